@@ -1,0 +1,131 @@
+//! The error type of sqd-core: small, `Copy`, with structured fields that name
+//! the offending parameter, so bindings can turn it into a precise message.
+
+use core::fmt;
+
+/// Everything that can go wrong in sqd-core when it is given bad input.
+///
+/// "It ran and here is the status" (a solver that hit its iteration limit) is
+/// not an error: such outcomes are reported as a status in the result.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum Error {
+    /// A value that must be finite is NaN or infinite.
+    NonFinite {
+        /// Name of the parameter or array.
+        name: &'static str,
+        /// Index of the first bad element (0 for a scalar).
+        index: usize,
+    },
+    /// A value lies outside its allowed range `[min, max]` (bounds may be infinite;
+    /// a strict bound is reported with `strict = true`).
+    OutOfRange {
+        /// Name of the parameter.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// Smallest allowed value.
+        min: f64,
+        /// Largest allowed value.
+        max: f64,
+        /// `true` when the bounds themselves are excluded (e.g. `dx > 0`).
+        strict: bool,
+    },
+    /// A buffer or array has the wrong length.
+    LengthMismatch {
+        /// Name of the buffer or array.
+        name: &'static str,
+        /// Required length.
+        expected: usize,
+        /// Length given.
+        got: usize,
+    },
+    /// A problem needs at least `min` nodes or samples but got `got`.
+    TooFewNodes {
+        /// Name of the array.
+        name: &'static str,
+        /// Minimum number of nodes.
+        min: usize,
+        /// Number given.
+        got: usize,
+    },
+}
+
+impl Error {
+    /// `value` must be finite and strictly positive.
+    pub(crate) fn check_positive(name: &'static str, value: f64) -> Result<(), Error> {
+        if !value.is_finite() {
+            return Err(Error::NonFinite { name, index: 0 });
+        }
+        if value <= 0.0 {
+            return Err(Error::OutOfRange {
+                name,
+                value,
+                min: 0.0,
+                max: f64::INFINITY,
+                strict: true,
+            });
+        }
+        Ok(())
+    }
+
+    /// `value` must be finite.
+    pub(crate) fn check_finite(name: &'static str, value: f64) -> Result<(), Error> {
+        if value.is_finite() {
+            Ok(())
+        } else {
+            Err(Error::NonFinite { name, index: 0 })
+        }
+    }
+
+    /// Every element of `values` must be finite.
+    pub(crate) fn check_all_finite(name: &'static str, values: &[f64]) -> Result<(), Error> {
+        match values.iter().position(|v| !v.is_finite()) {
+            Some(index) => Err(Error::NonFinite { name, index }),
+            None => Ok(()),
+        }
+    }
+
+    /// `got` must equal `expected`.
+    pub(crate) fn check_len(name: &'static str, expected: usize, got: usize) -> Result<(), Error> {
+        if expected == got {
+            Ok(())
+        } else {
+            Err(Error::LengthMismatch {
+                name,
+                expected,
+                got,
+            })
+        }
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Error::NonFinite { name, index } => {
+                write!(f, "`{name}` must be finite, but element {index} is not")
+            }
+            Error::OutOfRange {
+                name,
+                value,
+                min,
+                max,
+                strict,
+            } => {
+                let (lo, hi) = if strict { ("(", ")") } else { ("[", "]") };
+                write!(f, "`{name}` = {value} is outside {lo}{min}, {max}{hi}")
+            }
+            Error::LengthMismatch {
+                name,
+                expected,
+                got,
+            } => write!(f, "`{name}` has length {got}, expected {expected}"),
+            Error::TooFewNodes { name, min, got } => {
+                write!(f, "`{name}` has {got} nodes, at least {min} are needed")
+            }
+        }
+    }
+}
+
+impl core::error::Error for Error {}

@@ -1,0 +1,283 @@
+//! The Spatially Quantized Dynamics of the linear inverted pendulum (Section II.B)
+//! and its local optimisation (Section II.C).
+//!
+//! The hip moves on the grid `x_k = dx * k` (eq 1). Between two nodes the LIPM
+//! `ẍ = ω²(x − p)` (eq 3, `ω² = g / com_height`) is integrated over the variable
+//! time step `Δt_k = dx / v_k` (eq 4), giving the SQD update (eq 6)
+//!
+//! ```text
+//! v_{k+1} = v_k + ω² (x_k − p_k) dx / v_k
+//! ```
+//!
+//! evaluated in Algorithm 1's order (`a = ω²(x_k − p_k); Δt = dx / v_k;
+//! v_{k+1} = v_k + a Δt`, DESIGN.md §3 item 4) so that offline and real-time
+//! results agree bit for bit.
+
+use crate::Error;
+
+/// Standard gravity used as the default `g` (m/s²).
+pub const DEFAULT_GRAVITY: f64 = 9.81;
+/// Default grid size `dx` (m), as in the paper.
+pub const DEFAULT_DX: f64 = 0.001;
+/// Default lowest speed `eps` (m/s), as in the paper: 0.2 s per 1 mm node.
+pub const DEFAULT_EPS: f64 = 0.005;
+/// Default ZMP weight `beta` of eqs 7 and 9.
+pub const DEFAULT_BETA: f64 = 1.0;
+
+/// Number of grid intervals for a walking distance: `N = floor(D/dx + 1e-9)`
+/// (eq 1 with DESIGN.md §3 item 1; the `1e-9` keeps `1.5 / 0.001` at 1500).
+///
+/// Errors: `distance` not finite or negative, `dx` not finite or not positive.
+pub fn node_count(distance: f64, dx: f64) -> Result<usize, Error> {
+    Error::check_positive("dx", dx)?;
+    Error::check_finite("distance", distance)?;
+    if distance < 0.0 {
+        return Err(Error::OutOfRange {
+            name: "distance",
+            value: distance,
+            min: 0.0,
+            max: f64::INFINITY,
+            strict: false,
+        });
+    }
+    let n = libm::floor(distance / dx + 1e-9);
+    if n > (u32::MAX as f64) {
+        return Err(Error::OutOfRange {
+            name: "distance / dx",
+            value: n,
+            min: 0.0,
+            max: u32::MAX as f64,
+            strict: false,
+        });
+    }
+    Ok(n as usize)
+}
+
+/// Whether a speed update is floored at `eps`.
+///
+/// Algorithm 1 line 15 (and Algorithm 2 line 9) take `v_{k+1} = max(eq 6, eps)`;
+/// eq 6 itself has no floor. The offline global problem (eq 9) must use
+/// [`SpeedFloor::None`] so that the bound `v >= eps` stays a true constraint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SpeedFloor {
+    /// `v_{k+1} = max(v_k + a Δt, eps)` (Algorithm 1 line 15).
+    Eps,
+    /// `v_{k+1} = v_k + a Δt` (eq 6 as written).
+    None,
+}
+
+/// One SQD transition `k → k+1` computed by [`Sqd::local_step`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NodeStep {
+    /// ZMP `p_k` chosen by the local optimisation (eq 8), m.
+    pub zmp: f64,
+    /// Time step `Δt_k = dx / v_k` (eq 4), s.
+    pub dt: f64,
+    /// Speed `v_{k+1}` (eq 6, floored according to [`SpeedFloor`]), m/s.
+    pub next_speed: f64,
+}
+
+/// The validated parameters of the SQD model: grid size, `ω²`, ZMP weight and
+/// lowest speed. Immutable; cheap to copy.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sqd {
+    dx: f64,
+    omega2: f64,
+    beta: f64,
+    eps: f64,
+}
+
+impl Sqd {
+    /// Validates and builds the model.
+    ///
+    /// - `dx`: grid size (m), `> 0`;
+    /// - `com_height`: the constant CoM height `z` of eq 3 (m), `> 0`;
+    /// - `beta`: ZMP weight of eqs 7 and 9, `>= 0`;
+    /// - `eps`: lowest speed (m/s), `> 0`;
+    /// - `g`: gravity (m/s²), `> 0`.
+    pub fn new(dx: f64, com_height: f64, beta: f64, eps: f64, g: f64) -> Result<Self, Error> {
+        Error::check_positive("dx", dx)?;
+        Error::check_positive("com_height", com_height)?;
+        Error::check_finite("beta", beta)?;
+        if beta < 0.0 {
+            return Err(Error::OutOfRange {
+                name: "beta",
+                value: beta,
+                min: 0.0,
+                max: f64::INFINITY,
+                strict: false,
+            });
+        }
+        Error::check_positive("eps", eps)?;
+        Error::check_positive("g", g)?;
+        let omega2 = g / com_height;
+        Error::check_positive("g / com_height", omega2)?;
+        Ok(Self {
+            dx,
+            omega2,
+            beta,
+            eps,
+        })
+    }
+
+    /// Grid size `dx` (m).
+    pub fn dx(&self) -> f64 {
+        self.dx
+    }
+
+    /// `ω² = g / com_height` of eq 3 (1/s²).
+    pub fn omega2(&self) -> f64 {
+        self.omega2
+    }
+
+    /// ZMP weight `beta` of eqs 7 and 9.
+    pub fn beta(&self) -> f64 {
+        self.beta
+    }
+
+    /// Lowest speed `eps` (m/s).
+    pub fn eps(&self) -> f64 {
+        self.eps
+    }
+
+    /// Hip position of node `k`: `x_k = dx * k` (eq 1), m.
+    pub fn position(&self, k: usize) -> f64 {
+        self.dx * k as f64
+    }
+
+    /// Time step `Δt_k = dx / v_k` (eq 4), s. `speed` must be positive.
+    pub fn time_step(&self, speed: f64) -> f64 {
+        self.dx / speed
+    }
+
+    /// The SQD update, eq 6, in Algorithm 1's order: `v_k + ω²(x_k − p_k) dx / v_k`.
+    pub fn next_speed(&self, x: f64, zmp: f64, speed: f64) -> f64 {
+        let a = self.omega2 * (x - zmp);
+        let dt = self.dx / speed;
+        speed + a * dt
+    }
+
+    /// The local optimisation, eq 8: the ZMP `p_k` minimising eq 7,
+    /// `(v_{k+1} − v_cmd)² + β (p_k − p_cmd)²`, with `v_{k+1}` from eq 6:
+    ///
+    /// ```text
+    /// p_k = (β p_cmd − A (B − v_cmd)) / (β + A²),
+    /// A = −(dx / v_k) ω²,   B = (dx / v_k) ω² x_k + v_k.
+    /// ```
+    pub fn local_zmp(&self, x: f64, speed: f64, v_cmd: f64, p_cmd: f64) -> f64 {
+        let c = self.dx / speed * self.omega2;
+        let a = -c;
+        let b = c * x + speed;
+        (self.beta * p_cmd - a * (b - v_cmd)) / (self.beta + a * a)
+    }
+
+    /// One transition of node `k` with speed `v_k`: the ZMP of eq 8, `Δt_k` of
+    /// eq 4 and `v_{k+1}` of eq 6 (Algorithm 1 lines 7–16).
+    pub fn local_step(
+        &self,
+        k: usize,
+        speed: f64,
+        v_cmd: f64,
+        p_cmd: f64,
+        floor: SpeedFloor,
+    ) -> NodeStep {
+        let x = self.position(k);
+        let zmp = self.local_zmp(x, speed, v_cmd, p_cmd);
+        let a = self.omega2 * (x - zmp);
+        let dt = self.dx / speed;
+        let raw = speed + a * dt;
+        let next_speed = match floor {
+            SpeedFloor::Eps => libm::fmax(raw, self.eps),
+            SpeedFloor::None => raw,
+        };
+        NodeStep {
+            zmp,
+            dt,
+            next_speed,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn model() -> Sqd {
+        Sqd::new(0.001, 0.8, 1.0, 0.005, 9.81).unwrap()
+    }
+
+    #[test]
+    fn node_count_follows_the_design_rounding() {
+        assert_eq!(node_count(1.5, 0.001), Ok(1500));
+        assert_eq!(node_count(0.3, 0.1), Ok(3)); // 0.3/0.1 = 2.9999999999999996
+        assert!(matches!(
+            node_count(1.0, 0.0),
+            Err(Error::OutOfRange { name: "dx", .. })
+        ));
+        assert!(matches!(
+            node_count(f64::NAN, 0.001),
+            Err(Error::NonFinite {
+                name: "distance",
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn eq6_matches_the_lipm_acceleration_times_the_spatial_step() {
+        let m = model();
+        // Independent evaluation: Δv = ẍ Δt with ẍ = g/z (x − p), Δt = dx / v.
+        let (x, p, v) = (0.3, 0.25, 0.4);
+        let expected = v + 9.81 / 0.8 * (x - p) * (0.001 / v);
+        assert!((m.next_speed(x, p, v) - expected).abs() < 1e-15);
+    }
+
+    #[test]
+    fn eq8_is_the_minimiser_of_eq7() {
+        let m = model();
+        let cost = |x: f64, v: f64, vc: f64, pc: f64, p: f64| {
+            let vn = m.next_speed(x, p, v);
+            (vn - vc).powi(2) + m.beta() * (p - pc).powi(2)
+        };
+        for &(x, v, vc, pc) in &[
+            (0.0, 0.005, 0.01, 0.0),
+            (0.25, 0.5, 0.45, 0.5),
+            (1.2, 0.3, 0.2, 1.0),
+        ] {
+            let p = m.local_zmp(x, v, vc, pc);
+            let j0 = cost(x, v, vc, pc, p);
+            for h in [1e-3, 1e-4, -1e-3, -1e-4] {
+                assert!(cost(x, v, vc, pc, p + h) > j0, "p + {h} is not worse");
+            }
+        }
+    }
+
+    #[test]
+    fn the_eps_floor_is_applied_only_when_asked() {
+        let m = model();
+        // Far behind the ZMP at low speed: eq 6 goes negative.
+        let s = m.local_step(0, 0.005, 0.005, 0.5, SpeedFloor::None);
+        assert!(s.next_speed < 0.005);
+        let s = m.local_step(0, 0.005, 0.005, 0.5, SpeedFloor::Eps);
+        assert_eq!(s.next_speed, 0.005);
+    }
+
+    #[test]
+    fn bad_parameters_are_named() {
+        assert!(matches!(
+            Sqd::new(0.001, 0.0, 1.0, 0.005, 9.81),
+            Err(Error::OutOfRange {
+                name: "com_height",
+                ..
+            })
+        ));
+        assert!(matches!(
+            Sqd::new(0.001, 0.8, 1.0, -1.0, 9.81),
+            Err(Error::OutOfRange { name: "eps", .. })
+        ));
+        assert!(matches!(
+            Sqd::new(f64::INFINITY, 0.8, 1.0, 0.005, 9.81),
+            Err(Error::NonFinite { name: "dx", .. })
+        ));
+    }
+}

@@ -1,0 +1,69 @@
+//! The exception tree of DESIGN.md §2 and the mapping of Rust errors onto it.
+//!
+//! ```text
+//! SqdError(Exception)
+//! ├── InvalidInputError(SqdError, ValueError)
+//! ├── UrdfError(SqdError)
+//! ├── RiccatiError(SqdError)
+//! ├── PatternFileError(SqdError)
+//! ├── LogError(SqdError)
+//! └── SimulationError(SqdError)
+//! ```
+
+use pyo3::create_exception;
+use pyo3::exceptions::{PyException, PyValueError};
+use pyo3::prelude::*;
+
+create_exception!(_sqd, SqdError, PyException, "Base class of every error raised by sqd.");
+create_exception!(
+    _sqd,
+    InvalidInputError,
+    SqdError,
+    "An argument is out of range, non-finite, or has the wrong shape. Also a ValueError."
+);
+create_exception!(_sqd, UrdfError, SqdError, "A URDF file is malformed or describes an unusable robot.");
+create_exception!(_sqd, RiccatiError, SqdError, "The discrete algebraic Riccati equation has no usable solution.");
+create_exception!(_sqd, PatternFileError, SqdError, "A spatial walking pattern file is wrong, truncated or mismatched.");
+create_exception!(_sqd, LogError, SqdError, "An MCAP log cannot be written or read.");
+create_exception!(_sqd, SimulationError, SqdError, "The simulation cannot continue.");
+
+/// Adds the exception classes to the module. `InvalidInputError` also derives
+/// from `ValueError`, so it is created as a subclass of both.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("SqdError", py.get_type::<SqdError>())?;
+    // InvalidInputError(SqdError, ValueError): multiple inheritance is built in Python.
+    let builtins = py.import("builtins")?;
+    let type_fn = builtins.getattr("type")?;
+    let bases = (py.get_type::<SqdError>(), py.get_type::<PyValueError>());
+    let doc = pyo3::types::PyDict::new(py);
+    doc.set_item(
+        "__doc__",
+        "An argument is out of range, non-finite, or has the wrong shape. Also a ValueError.",
+    )?;
+    doc.set_item("__module__", "sqd")?;
+    let invalid = type_fn.call1(("InvalidInputError", bases, doc))?;
+    m.add("InvalidInputError", invalid)?;
+    m.add("UrdfError", py.get_type::<UrdfError>())?;
+    m.add("RiccatiError", py.get_type::<RiccatiError>())?;
+    m.add("PatternFileError", py.get_type::<PatternFileError>())?;
+    m.add("LogError", py.get_type::<LogError>())?;
+    m.add("SimulationError", py.get_type::<SimulationError>())?;
+    Ok(())
+}
+
+/// Raises `sqd.InvalidInputError` with `message`.
+pub fn invalid_input(py: Python<'_>, message: String) -> PyErr {
+    match py
+        .import("sqd._sqd")
+        .and_then(|m| m.getattr("InvalidInputError"))
+    {
+        Ok(cls) => PyErr::from_type(cls.cast_into().expect("InvalidInputError is a type"), message),
+        Err(e) => e,
+    }
+}
+
+/// Maps a core error onto `InvalidInputError`, keeping its message.
+pub fn core_error(py: Python<'_>, err: sqd_core::Error) -> PyErr {
+    invalid_input(py, err.to_string())
+}

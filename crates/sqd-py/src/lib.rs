@@ -1,0 +1,17 @@
+//! Python bindings of sqd: the extension module `sqd._sqd`.
+//!
+//! Thin by design: converts numpy arrays, validates, releases the GIL around long
+//! work, and maps errors onto the exception tree rooted at `sqd.SqdError`.
+#![forbid(unsafe_code)]
+
+use pyo3::prelude::*;
+
+mod errors;
+
+/// The extension module `sqd._sqd`.
+#[pymodule]
+fn _sqd(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(m)?;
+    Ok(())
+}

@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# sqd-core must build without std and without alloc. No extra rustup targets can
+# be installed here, so this checks on the host:
+#  1. no `extern crate std/alloc` in the sources, and `#![no_std]` present;
+#  2. the dependency graph of sqd-core enables no `std`/`alloc` feature;
+#  3. (scripts/no-alloc-check, once it exists) a `#![no_std]` binary without a
+#     global allocator links against it.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+grep -q '^#!\[no_std\]' crates/sqd-core/src/lib.rs || { echo "sqd-core lost #![no_std]"; exit 1; }
+if grep -rnE 'extern crate (std|alloc)' crates/sqd-core/src; then echo "sqd-core uses std/alloc"; exit 1; fi
+features=$(cargo tree -p sqd-core -e features --prefix none --edges normal 2>/dev/null | grep -E 'feature "(std|alloc)"' || true)
+if [ -n "$features" ]; then echo "sqd-core dependencies enable std/alloc:"; echo "$features"; exit 1; fi
+echo "sqd-core: no_std, no alloc"
