@@ -49,6 +49,19 @@ pub enum Error {
         /// Number given.
         got: usize,
     },
+    /// The initial guess of an optimisation is infeasible or unstable: its eq 6
+    /// rollout (without the `eps` floor) reaches a speed below `eps`, or a
+    /// non-finite speed, at node `node`.
+    InfeasibleStart {
+        /// Name of the initial guess.
+        name: &'static str,
+        /// First node whose speed is infeasible.
+        node: usize,
+        /// The speed reached there (m/s).
+        speed: f64,
+        /// The lowest allowed speed (m/s).
+        eps: f64,
+    },
 }
 
 impl Error {
@@ -124,6 +137,16 @@ impl fmt::Display for Error {
             Error::TooFewNodes { name, min, got } => {
                 write!(f, "`{name}` has {got} nodes, at least {min} are needed")
             }
+            Error::InfeasibleStart {
+                name,
+                node,
+                speed,
+                eps,
+            } => write!(
+                f,
+                "`{name}` is an infeasible start: its eq 6 rollout gives v_{node} = {speed}, \
+                 which is below eps = {eps} or not finite"
+            ),
         }
     }
 }

@@ -13,7 +13,10 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod commands;
+pub mod ddp;
 pub mod error;
+pub mod local_optimization;
 pub mod sqd;
 
 pub use error::Error;

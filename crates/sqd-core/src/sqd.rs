@@ -150,6 +150,42 @@ impl Sqd {
         self.dx / speed
     }
 
+    /// Node times of eq 4: `t_0 = 0`, `t_{k+1} = t_k + dx / v_k` (DESIGN.md §3
+    /// item 4).
+    ///
+    /// - `v`: speeds `v_0..v_N`, length `N + 1` (m/s), finite and `> 0`;
+    /// - `t`: output node times `t_0..t_N`, length `N + 1` (s).
+    ///
+    /// Errors: a length mismatch, an empty `v`, or a speed that is not finite
+    /// and positive (named `v`, with the node index as `NonFinite`'s index or in
+    /// the `OutOfRange` value).
+    pub fn node_times(&self, v: &[f64], t: &mut [f64]) -> Result<(), Error> {
+        if v.is_empty() {
+            return Err(Error::TooFewNodes {
+                name: "v",
+                min: 1,
+                got: 0,
+            });
+        }
+        Error::check_len("t", v.len(), t.len())?;
+        Error::check_all_finite("v", v)?;
+        if let Some(&bad) = v.iter().find(|&&s| s <= 0.0) {
+            return Err(Error::OutOfRange {
+                name: "v",
+                value: bad,
+                min: 0.0,
+                max: f64::INFINITY,
+                strict: true,
+            });
+        }
+        let mut time = 0.0;
+        for (tk, &vk) in t.iter_mut().zip(v.iter()) {
+            *tk = time;
+            time += self.time_step(vk);
+        }
+        Ok(())
+    }
+
     /// The SQD update, eq 6, in Algorithm 1's order: `v_k + ω²(x_k − p_k) dx / v_k`.
     pub fn next_speed(&self, x: f64, zmp: f64, speed: f64) -> f64 {
         let a = self.omega2 * (x - zmp);
@@ -260,6 +296,24 @@ mod tests {
         assert!(s.next_speed < 0.005);
         let s = m.local_step(0, 0.005, 0.005, 0.5, SpeedFloor::Eps);
         assert_eq!(s.next_speed, 0.005);
+    }
+
+    #[test]
+    fn node_times_accumulate_eq4() {
+        let m = model();
+        let mut t = [0.0; 3];
+        m.node_times(&[0.005, 0.01, 0.5], &mut t).unwrap();
+        // dx / v: 0.2 s then 0.1 s; the last speed only starts the next interval.
+        assert_eq!(t[0], 0.0);
+        assert!((t[1] - 0.2).abs() < 1e-15 && (t[2] - 0.3).abs() < 1e-15);
+        assert!(matches!(
+            m.node_times(&[0.005, 0.0, 0.5], &mut t),
+            Err(Error::OutOfRange { name: "v", .. })
+        ));
+        assert!(matches!(
+            m.node_times(&[0.005, 0.5], &mut t),
+            Err(Error::LengthMismatch { name: "t", .. })
+        ));
     }
 
     #[test]
