@@ -16,6 +16,8 @@ from ._sqd import (
     UrdfError,
     __version__,
 )
+from ._sqd import local_optimization, optimize_pattern, sagittal_commands
+from ._pattern import PatternSolution
 
 __all__ = [
     "InvalidInputError",
@@ -26,4 +28,8 @@ __all__ = [
     "SqdError",
     "UrdfError",
     "__version__",
+    "PatternSolution",
+    "local_optimization",
+    "optimize_pattern",
+    "sagittal_commands",
 ]

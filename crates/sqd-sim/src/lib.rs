@@ -5,4 +5,6 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod offline;
+
 pub use sqd_core;

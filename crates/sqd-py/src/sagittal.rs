@@ -1,0 +1,261 @@
+//! Python bindings of the offline sagittal planning (DESIGN.md §4):
+//! `sqd.sagittal_commands`, `sqd.local_optimization` and `sqd.optimize_pattern`.
+
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use sqd_core::commands::StepPlan;
+use sqd_core::ddp::{DdpSettings, DdpStatus};
+use sqd_core::sqd::Sqd;
+use sqd_sim::offline::{self, OfflineError, PatternOptimizer};
+
+use crate::errors;
+
+/// Maps an offline error onto the exception tree.
+fn offline_error(py: Python<'_>, err: OfflineError) -> PyErr {
+    match err {
+        OfflineError::Core(e) => errors::core_error(py, e),
+        OfflineError::Allocation { len } => pyo3::exceptions::PyMemoryError::new_err(format!(
+            "cannot allocate a buffer of {len} values"
+        )),
+        other => errors::invalid_input(py, other.to_string()),
+    }
+}
+
+/// Converts an array-like to a 1-D float64 vector, raising `InvalidInputError`
+/// for anything that is not a 1-D array of numbers.
+fn vector(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
+    let py = obj.py();
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("dtype", "float64")?;
+    let arr = py
+        .import("numpy")?
+        .getattr("asarray")?
+        .call((obj,), Some(&kwargs))
+        .map_err(|e| {
+            errors::invalid_input(
+                py,
+                format!("`{name}` must be an array of numbers: {}", e.value(py)),
+            )
+        })?;
+    let arr = arr.cast_into::<PyArray1<f64>>().map_err(|_| {
+        let shape = obj
+            .getattr("shape")
+            .map(|s| s.to_string())
+            .unwrap_or_else(|_| "()".to_string());
+        errors::invalid_input(py, format!("`{name}` must be 1-D, got shape {shape}"))
+    })?;
+    let ro = arr.readonly();
+    Ok(ro.as_array().to_vec())
+}
+
+/// A read-only float64 numpy array owning `data`.
+fn output<'py>(py: Python<'py>, data: Vec<f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let arr = PyArray1::from_vec(py, data);
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("write", false)?;
+    arr.call_method("setflags", (), Some(&kwargs))?;
+    Ok(arr)
+}
+
+/// A non-negative integer option, raising `InvalidInputError` otherwise.
+fn count(py: Python<'_>, value: i64, name: &'static str, min: i64) -> PyResult<usize> {
+    if value < min {
+        return Err(errors::invalid_input(
+            py,
+            format!("`{name}` = {value} must be at least {min}"),
+        ));
+    }
+    usize::try_from(value)
+        .map_err(|_| errors::invalid_input(py, format!("`{name}` = {value} is too large")))
+}
+
+fn model(py: Python<'_>, dx: f64, com_height: f64, beta: f64, eps: f64, g: f64) -> PyResult<Sqd> {
+    Sqd::new(dx, com_height, beta, eps, g).map_err(|e| errors::core_error(py, e))
+}
+
+/// Commanded sagittal ZMP and speed of a straight-line step plan (the paper's
+/// Fig. 4 example with the defaults).
+///
+/// The grid is ``x_k = dx*k``, ``k = 0..N``, ``N = floor(n_steps*step_length/dx + 1e-9)``.
+/// ``p_cmd`` is a staircase through the support-foot positions ``j*step_length``,
+/// switching at the midpoints (the node at a switch point takes the new value);
+/// ``v_cmd`` is a trapezoid linear in ``k``: from ``eps`` to ``v_max`` over the
+/// first half step, constant, and back to ``eps`` over the last half step.
+///
+/// Args:
+///     step_length: step length (m), > 0.
+///     n_steps: number of steps, >= 1.
+///     v_max: top commanded speed (m/s), >= eps.
+///     dx: grid size (m), > 0.
+///     eps: lowest speed (m/s), > 0.
+///
+/// Returns:
+///     ``(x, p_cmd, v_cmd)``: hip positions (m), commanded ZMP (m) and commanded
+///     speed (m/s), each a read-only float64 array of shape ``(N + 1,)``.
+///
+/// Raises:
+///     InvalidInputError: a parameter is non-finite or out of range, or the grid
+///         has fewer than 2 nodes.
+#[pyfunction]
+#[pyo3(signature = (*, step_length=0.5, n_steps=3, v_max=0.5, dx=0.001, eps=0.005))]
+fn sagittal_commands<'py>(
+    py: Python<'py>,
+    step_length: f64,
+    n_steps: i64,
+    v_max: f64,
+    dx: f64,
+    eps: f64,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let plan = StepPlan {
+        n_steps: count(py, n_steps, "n_steps", 1)?,
+        step_length,
+        v_max,
+        dx,
+        eps,
+    };
+    let c = offline::sagittal_commands(&plan).map_err(|e| offline_error(py, e))?;
+    PyTuple::new(
+        py,
+        [output(py, c.x)?, output(py, c.p_cmd)?, output(py, c.v_cmd)?],
+    )
+}
+
+/// The local optimisation (eq 8) over the whole grid, offline (the bold lines
+/// of the paper's Fig. 4).
+///
+/// For ``k = 0..N-1`` the ZMP ``p_k`` of eq 8 targets ``v_cmd[k]`` and
+/// ``v[k+1] = max(eq 6, eps)``, from ``v[0] = eps``.
+///
+/// Args:
+///     p_cmd: commanded ZMP (m), shape ``(N + 1,)``.
+///     v_cmd: commanded speed (m/s), shape ``(N + 1,)``.
+///     com_height: CoM height z of eq 3 (m), > 0.
+///     dx: grid size (m), > 0.
+///     beta: ZMP weight of eq 7, >= 0.
+///     eps: lowest speed (m/s), > 0.
+///     g: gravity (m/s^2), > 0.
+///
+/// Returns:
+///     ``(v, p)``: speeds (m/s), shape ``(N + 1,)``, and ZMP (m), shape ``(N,)``
+///     (``p_N`` is not produced), read-only float64 arrays.
+///
+/// Raises:
+///     InvalidInputError: non-finite or out-of-range values, arrays that are not
+///         1-D, of different lengths or with fewer than 2 nodes, or a result
+///         that overflows.
+#[pyfunction]
+#[pyo3(signature = (p_cmd, v_cmd, *, com_height, dx=0.001, beta=1.0, eps=0.005, g=9.81))]
+#[allow(clippy::too_many_arguments)]
+fn local_optimization<'py>(
+    py: Python<'py>,
+    p_cmd: &Bound<'py, PyAny>,
+    v_cmd: &Bound<'py, PyAny>,
+    com_height: f64,
+    dx: f64,
+    beta: f64,
+    eps: f64,
+    g: f64,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let sqd = model(py, dx, com_height, beta, eps, g)?;
+    let (p_cmd, v_cmd) = (vector(p_cmd, "p_cmd")?, vector(v_cmd, "v_cmd")?);
+    let (v, p) =
+        offline::local_optimization(&sqd, &p_cmd, &v_cmd).map_err(|e| offline_error(py, e))?;
+    PyTuple::new(py, [output(py, v)?, output(py, p)?])
+}
+
+fn status_name(status: DdpStatus) -> &'static str {
+    match status {
+        DdpStatus::Converged => "converged",
+        DdpStatus::MaxIterations => "max_iterations",
+        DdpStatus::LineSearchFailed => "line_search_failed",
+        DdpStatus::NonFinite => "non_finite",
+    }
+}
+
+/// The spatial walking pattern of eq 9 by control-limited DDP (Tassa, Mansard,
+/// Todorov 2014): the thin lines of the paper's Fig. 4.
+///
+/// Minimises ``J_G = sum_{k=0..N} (v_k - v_cmd_k)^2 + beta * sum_{k=0..N-1} (p_k - p_cmd_k)^2``
+/// over ``p_0..p_{N-1}``, with ``v_0 = eps``, ``v_{k+1}`` by eq 6 and the true
+/// constraint ``v_k >= eps``. The GIL is released while it runs.
+///
+/// Args:
+///     p_cmd: commanded ZMP (m), shape ``(N + 1,)``.
+///     v_cmd: commanded speed (m/s), shape ``(N + 1,)``.
+///     com_height: CoM height z of eq 3 (m), > 0.
+///     dx: grid size (m), > 0.
+///     beta: ZMP weight of eq 9, >= 0.
+///     eps: lowest speed (m/s), > 0.
+///     g: gravity (m/s^2), > 0.
+///     p_init: initial ZMP guess (m), shape ``(N,)``, whose eq 6 rollout keeps
+///         ``v >= eps``; ``None`` starts from the local optimisation.
+///     max_iter: largest number of DDP iterations, >= 0.
+///     tol: convergence tolerance on the predicted relative cost reduction, > 0.
+///
+/// Returns:
+///     PatternSolution: ``v`` (N + 1,) m/s, ``p`` (N,) m, ``t`` (N + 1,) s node
+///     times, ``cost`` (J_G), ``iterations``, ``status`` (``"converged"``,
+///     ``"max_iterations"``, ``"line_search_failed"`` or ``"non_finite"``),
+///     ``converged``, ``residual`` (first-order optimality residual, cost/m)
+///     and ``active_bounds`` (nodes where ``v_k = eps``).
+///
+/// Raises:
+///     InvalidInputError: non-finite or out-of-range values, arrays that are not
+///         1-D or of the wrong lengths, fewer than 2 nodes, or a ``p_init`` whose
+///         rollout violates ``v >= eps`` or overflows.
+#[pyfunction]
+#[pyo3(signature = (p_cmd, v_cmd, *, com_height, dx=0.001, beta=1.0, eps=0.005, g=9.81,
+                    p_init=None, max_iter=200, tol=1e-10))]
+#[allow(clippy::too_many_arguments)]
+fn optimize_pattern<'py>(
+    py: Python<'py>,
+    p_cmd: &Bound<'py, PyAny>,
+    v_cmd: &Bound<'py, PyAny>,
+    com_height: f64,
+    dx: f64,
+    beta: f64,
+    eps: f64,
+    g: f64,
+    p_init: Option<&Bound<'py, PyAny>>,
+    max_iter: i64,
+    tol: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let sqd = model(py, dx, com_height, beta, eps, g)?;
+    let (p_cmd, v_cmd) = (vector(p_cmd, "p_cmd")?, vector(v_cmd, "v_cmd")?);
+    let p_init = p_init.map(|p| vector(p, "p_init")).transpose()?;
+    let settings = DdpSettings {
+        max_iter: count(py, max_iter, "max_iter", 0)?,
+        tol,
+        ..DdpSettings::default()
+    };
+    let n = v_cmd.len().saturating_sub(1);
+    let solution = py
+        .detach(move || {
+            let mut optimizer = PatternOptimizer::new(n)?;
+            optimizer.optimize(&sqd, &p_cmd, &v_cmd, p_init.as_deref(), &settings)
+        })
+        .map_err(|e| offline_error(py, e))?;
+    let r = solution.result;
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("v", output(py, solution.v)?)?;
+    kwargs.set_item("p", output(py, solution.p)?)?;
+    kwargs.set_item("t", output(py, solution.t)?)?;
+    kwargs.set_item("cost", r.cost)?;
+    kwargs.set_item("iterations", r.iterations)?;
+    kwargs.set_item("status", status_name(r.status))?;
+    kwargs.set_item("converged", r.status == DdpStatus::Converged)?;
+    kwargs.set_item("residual", r.residual)?;
+    kwargs.set_item("active_bounds", r.active_bounds)?;
+    py.import("sqd._pattern")?
+        .getattr("PatternSolution")?
+        .call((), Some(&kwargs))
+}
+
+/// Adds the functions of this module to `sqd._sqd`.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(sagittal_commands, m)?)?;
+    m.add_function(wrap_pyfunction!(local_optimization, m)?)?;
+    m.add_function(wrap_pyfunction!(optimize_pattern, m)?)?;
+    Ok(())
+}
