@@ -1,0 +1,185 @@
+"""Offline sagittal planning: commands, local optimisation (eq 8) and the DDP
+pattern of eq 9, checked against closed forms, numpy re-implementations of
+eqs 6-8 and an independent NLP solver (casadi/IPOPT)."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+
+import sqd
+
+G = 9.81
+EPS = 0.005
+
+
+def rollout(p, *, com_height, dx=0.001, eps=EPS):
+    """Eq 6 from v_0 = eps, no floor (numpy, independent of sqd)."""
+    v = np.empty(len(p) + 1)
+    v[0] = eps
+    for k, pk in enumerate(p):
+        v[k + 1] = v[k] + G / com_height * (dx * k - pk) * dx / v[k]
+    return v
+
+
+def cost(p, p_cmd, v_cmd, *, com_height, dx=0.001, beta=1.0):
+    """J_G of eq 9 (DESIGN.md §3 item 6) through the rollout."""
+    v = rollout(p, com_height=com_height, dx=dx)
+    return float(np.sum((v - v_cmd) ** 2) + beta * np.sum((p - p_cmd[:-1]) ** 2))
+
+
+def ipopt_pattern(p_cmd, v_cmd, *, com_height, dx, beta=1.0, eps=EPS, p0, v0):
+    """Eq 9 by casadi/IPOPT in multiple-shooting form: variables p (N) and
+    v_1..v_N with eq 6 (multiplied by v_k) as equality constraints and the
+    bounds v_k >= eps, exact (bound_relax_factor = 0)."""
+    ca = pytest.importorskip("casadi")
+    n = len(p_cmd) - 1
+    p = ca.MX.sym("p", n)
+    v_free = ca.MX.sym("v", n)
+    v = ca.vertcat(eps, v_free)
+    x = dx * np.arange(n)
+    w2 = G / com_height
+    g = v[1:] * v[:-1] - v[:-1] ** 2 - w2 * (x - p) * dx
+    j = ca.sumsqr(v - v_cmd) + beta * ca.sumsqr(p - p_cmd[:-1])
+    solver = ca.nlpsol(
+        "s",
+        "ipopt",
+        {"x": ca.vertcat(p, v_free), "f": j, "g": g},
+        {
+            "ipopt.print_level": 0,
+            "print_time": 0,
+            "ipopt.tol": 1e-12,
+            "ipopt.acceptable_iter": 0,
+            "ipopt.bound_relax_factor": 0.0,
+            "ipopt.max_iter": 3000,
+        },
+    )
+    lbx = np.concatenate([np.full(n, -np.inf), np.full(n, eps)])
+    res = solver(x0=np.concatenate([p0, v0[1:]]), lbx=lbx, ubx=np.inf, lbg=0.0, ubg=0.0)
+    assert solver.stats()["success"], solver.stats()["return_status"]
+    return float(res["f"]), np.asarray(res["x"]).ravel()[:n]
+
+
+def test_commands_follow_the_design_formulas():
+    x, p_cmd, v_cmd = sqd.sagittal_commands()
+    k = np.arange(1501)
+    assert x.shape == p_cmd.shape == v_cmd.shape == (1501,)
+    assert x.dtype == np.float64
+    np.testing.assert_array_equal(p_cmd, 0.5 * np.floor((k + 250) / 500))
+    ramp = np.minimum(1.0, np.minimum(k, 1500 - k) / 250.0)
+    # dx*k/(L/2) vs k/250: rounding only.
+    np.testing.assert_allclose(v_cmd, EPS + (0.5 - EPS) * ramp, rtol=0, atol=1e-14)
+    for arr in (x, p_cmd, v_cmd):
+        assert not arr.flags.writeable
+    x2, _, _ = sqd.sagittal_commands(step_length=0.3, n_steps=2, dx=0.01)
+    assert x2.shape == (61,)
+
+
+def test_local_optimization_is_eq8_with_the_floor_and_does_not_stop():
+    x, p_cmd, v_cmd = sqd.sagittal_commands()
+    v, p = sqd.local_optimization(p_cmd, v_cmd, com_height=0.8)
+    assert v.shape == (1501,) and p.shape == (1500,)
+    assert not v.flags.writeable and not p.flags.writeable
+    w2 = G / 0.8
+    a = -0.001 / v[:-1] * w2
+    b = 0.001 / v[:-1] * w2 * x[:-1] + v[:-1]
+    np.testing.assert_allclose(p, (p_cmd[:-1] - a * (b - v_cmd[:-1])) / (1.0 + a * a), rtol=1e-12, atol=1e-15)
+    raw = v[:-1] + w2 * (x[:-1] - p) * 0.001 / v[:-1]
+    np.testing.assert_allclose(v[1:], np.maximum(raw, EPS), rtol=1e-13)
+    # The paper: "the speed still remains 0.2 m/s" at x = 1.5 m.
+    assert v[-1] > 20 * EPS
+
+
+def test_ddp_stops_at_eps_and_beats_the_local_optimisation():
+    x, p_cmd, v_cmd = sqd.sagittal_commands()
+    sol = sqd.optimize_pattern(p_cmd, v_cmd, com_height=0.8)
+    assert isinstance(sol, sqd.PatternSolution)
+    assert sol.converged and sol.status == "converged"
+    assert sol.v.shape == (1501,) and sol.p.shape == (1500,) and sol.t.shape == (1501,)
+    assert np.all(sol.v >= EPS)
+    assert sol.v[-1] == pytest.approx(EPS, abs=1e-12)
+    np.testing.assert_allclose(np.diff(sol.t), 0.001 / sol.v[:-1], rtol=1e-12)
+    assert sol.cost == pytest.approx(cost(sol.p, p_cmd, v_cmd, com_height=0.8), rel=1e-10)
+    _, p_loc = sqd.local_optimization(p_cmd, v_cmd, com_height=0.8)
+    assert sol.cost < cost(p_loc, p_cmd, v_cmd, com_height=0.8)
+    for arr in (sol.v, sol.p, sol.t):
+        assert not arr.flags.writeable
+    again = pickle.loads(pickle.dumps(sol))
+    np.testing.assert_array_equal(again.v, sol.v)
+    assert again.cost == sol.cost and again.status == sol.status
+    assert not again.v.flags.writeable
+
+
+@pytest.mark.parametrize("dx", [0.01, 0.001])
+def test_ddp_optimum_matches_ipopt(dx):
+    """Fig. 4 on a 1 cm grid (N = 150) and on the paper's 1 mm grid (N = 1500)."""
+    _, p_cmd, v_cmd = sqd.sagittal_commands(dx=dx)
+    sol = sqd.optimize_pattern(p_cmd, v_cmd, com_height=0.8, dx=dx)
+    assert sol.converged
+    v0, p0 = sqd.local_optimization(p_cmd, v_cmd, com_height=0.8, dx=dx)
+    j_ipopt, p_ipopt = ipopt_pattern(p_cmd, v_cmd, com_height=0.8, dx=dx, p0=np.asarray(p0), v0=np.asarray(v0))
+    # Both solvers converge to tight tolerances (DDP: predicted relative
+    # decrease 1e-10, IPOPT: tol 1e-12), so J_G agrees to 1e-8 relative.
+    assert sol.cost == pytest.approx(j_ipopt, rel=1e-8)
+    np.testing.assert_allclose(sol.p, p_ipopt, atol=1e-5)
+
+
+def test_p_init_restarts_and_infeasible_starts_are_errors():
+    _, p_cmd, v_cmd = sqd.sagittal_commands(dx=0.01)
+    sol = sqd.optimize_pattern(p_cmd, v_cmd, com_height=0.8, dx=0.01)
+    _, p_loc = sqd.local_optimization(p_cmd, v_cmd, com_height=0.8, dx=0.01)
+    from_loc = sqd.optimize_pattern(p_cmd, v_cmd, com_height=0.8, dx=0.01, p_init=p_loc)
+    assert from_loc.cost == pytest.approx(sol.cost, rel=1e-9)
+    with pytest.raises(sqd.InvalidInputError, match="infeasible"):
+        sqd.optimize_pattern(p_cmd, v_cmd, com_height=0.8, dx=0.01, p_init=np.ones(len(p_cmd) - 1))
+    capped = sqd.optimize_pattern(p_cmd, v_cmd, com_height=0.8, dx=0.01, max_iter=1)
+    assert capped.status == "max_iterations" and not capped.converged and capped.iterations == 1
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: sqd.sagittal_commands(dx=0.0),
+        lambda: sqd.sagittal_commands(eps=-1.0),
+        lambda: sqd.sagittal_commands(n_steps=0),
+        lambda: sqd.sagittal_commands(v_max=float("nan")),
+        lambda: sqd.sagittal_commands(dx=10.0),
+        lambda: sqd.local_optimization([0.0, 0.0], [EPS, EPS], com_height=0.0),
+        lambda: sqd.local_optimization([0.0, 0.0], [EPS, EPS], com_height=0.8, eps=0.0),
+        lambda: sqd.local_optimization([0.0], [EPS], com_height=0.8),
+        lambda: sqd.local_optimization([0.0, 0.0, 0.0], [EPS, EPS], com_height=0.8),
+        lambda: sqd.local_optimization([0.0, np.nan], [EPS, EPS], com_height=0.8),
+        lambda: sqd.local_optimization(np.zeros((2, 2)), np.zeros((2, 2)), com_height=0.8),
+        lambda: sqd.local_optimization(["a", "b"], [EPS, EPS], com_height=0.8),
+        lambda: sqd.optimize_pattern([0.0, 0.0], [EPS, EPS], com_height=0.8, dx=-1.0),
+        lambda: sqd.optimize_pattern([0.0, 0.0], [EPS, np.inf], com_height=0.8),
+        lambda: sqd.optimize_pattern([0.0, 0.0], [EPS, EPS], com_height=0.8, p_init=[0.0, 0.0]),
+        lambda: sqd.optimize_pattern([0.0, 0.0], [EPS, EPS], com_height=0.8, tol=0.0),
+        lambda: sqd.optimize_pattern([0.0, 0.0], [EPS, EPS], com_height=0.8, max_iter=-1),
+    ],
+)
+def test_bad_input_raises_invalid_input_error(call):
+    with pytest.raises(sqd.InvalidInputError) as info:
+        call()
+    assert isinstance(info.value, ValueError)
+    assert isinstance(info.value, sqd.SqdError)
+
+
+def test_options_are_keyword_only():
+    _, p_cmd, v_cmd = sqd.sagittal_commands(dx=0.01)
+    with pytest.raises(TypeError):
+        sqd.local_optimization(p_cmd, v_cmd, 0.8)  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        sqd.sagittal_commands(0.5)  # type: ignore[misc]
+
+
+def test_cli_fig4_writes_the_figure(tmp_path, capsys):
+    from sqd.cli import main
+
+    assert main(["fig4", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "converged" in out
+    png = tmp_path / "fig4.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
