@@ -30,14 +30,19 @@
 //! with its box QP. In this scalar case the box QP `min_δ ½ Q̃_uu δ² + Q_u δ,
 //! u_k + δ >= eps` has the closed-form solution `δ = max(−Q_u/Q̃_uu, eps − u_k)`;
 //! at a clamped stage the feedback gain is zero (Tassa et al.'s rule for the
-//! clamped rows), at a free stage it is `−Q_ux / Q̃_uu`. Since the new dynamics
+//! clamped rows), at a free stage it is `−Q_ux / Q̃_uu`. As in Tassa et al.'s
+//! projected-Newton box QP, a control already at its bound with the gradient
+//! pushing into it (`u_k = eps`, `Q_u >= 0`) is clamped before any curvature
+//! is needed, so a negative `Q_uu` there does not force regularisation. Since the new dynamics
 //! are linear, DDP and iLQR coincide and each backward pass is a Newton step on
 //! the free controls.
 //!
 //! # Algorithm
 //!
 //! Backward pass with Levenberg–Marquardt regularisation `Q̃_uu = Q_uu + μ`
-//! (the increase/decrease schedule of Tassa, Erez, Todorov 2012), a forward
+//! (the increase/decrease schedule of Tassa, Erez, Todorov 2012: `μ` grows when
+//! `Q̃_uu` is not positive or the line search fails — at least past the
+//! curvature deficit found — and shrinks after each accepted step), a forward
 //! pass that projects the controls onto `u >= eps` (the feasible set of the box
 //! QP), and a backtracking line search `α = 1, ½, ¼, …` with the Armijo-type
 //! acceptance `J − J(α) >= c·ΔV(α)`, where `ΔV(α) = −(α Σ k Q_u + ½ α² Σ k² Q_uu)`
@@ -352,16 +357,23 @@ impl Problem<'_> {
     }
 }
 
+/// After a failed backward pass `μ` is raised at least to this multiple of the
+/// curvature deficit `−Q_uu` found, rather than only by the schedule.
+const DEFICIT_MARGIN: f64 = 1.5;
+
 /// Outcome of a backward pass.
 enum Backward {
-    /// The predicted reduction terms `(Σ k Q_u, ½ Σ k² Q_uu)`.
+    /// The predicted-reduction terms `(Σ k Q_u, ½ Σ k² Q_uu)` of the true
+    /// quadratic model under the new policy.
     Done(f64, f64),
-    /// `Q̃_uu <= 0` somewhere: increase `μ`.
-    NotConvex,
+    /// `Q_uu + μ <= 0` at some stage: `μ` must exceed the given `−Q_uu` there.
+    NotConvex(f64),
     /// A non-finite value appeared.
     NonFinite,
 }
 
+/// The backward pass with pivot `Q̃_uu = Q_uu + μ`; the value recursion uses
+/// Tassa et al.'s form with the true `Q_uu`, valid for any gains.
 fn backward_pass(problem: &Problem<'_>, ws: &mut DdpWorkspace<'_>, mu: f64) -> Backward {
     let n = problem.n();
     let eps = problem.sqd.eps();
@@ -370,31 +382,43 @@ fn backward_pass(problem: &Problem<'_>, ws: &mut DdpWorkspace<'_>, mu: f64) -> B
     let mut v_xx = 2.0;
     let mut d1 = 0.0;
     let mut d2 = 0.0;
-    for k in (0..n).rev() {
-        let (vk, uk) = (v[k], v[k + 1]);
+    let stages = v
+        .windows(2)
+        .zip(ws.k_ff.iter_mut().zip(ws.k_fb.iter_mut()))
+        .enumerate()
+        .rev();
+    for (k, (w, (k_ff, k_fb))) in stages {
+        let (vk, uk) = (w[0], w[1]);
         let d = problem.stage(k).derivatives(vk, uk);
         let q_u = d.l_u + v_x;
         let q_uu = d.l_uu + v_xx;
-        let q_uu_reg = q_uu + mu;
-        if q_uu_reg.is_nan() {
-            return Backward::NonFinite;
-        }
-        if q_uu_reg <= 0.0 {
-            return Backward::NotConvex;
-        }
-        // Closed-form box QP: δ = max(−Q_u/Q̃_uu, eps − u); zero gain when clamped.
-        let free = -q_u / q_uu_reg;
-        let (kff, kfb) = if uk + free < eps {
-            (eps - uk, 0.0)
+        let (kff, kfb) = if uk <= eps && q_u >= 0.0 {
+            // At the bound with the gradient pushing into it: clamped whatever
+            // the curvature (the projected-Newton active set of the box QP).
+            (0.0, 0.0)
         } else {
-            (free, -d.l_uv / q_uu_reg)
+            let pivot = q_uu + mu;
+            if pivot.is_nan() {
+                return Backward::NonFinite;
+            }
+            if pivot <= 0.0 {
+                return Backward::NotConvex(-q_uu);
+            }
+            let inv = 1.0 / pivot;
+            // Closed-form box QP: δ = max(−Q_u/Q̃_uu, eps − u); zero gain when clamped.
+            let free = -q_u * inv;
+            if uk + free < eps {
+                (eps - uk, 0.0)
+            } else {
+                (free, -d.l_uv * inv)
+            }
         };
-        ws.k_ff[k] = kff;
-        ws.k_fb[k] = kfb;
+        *k_ff = kff;
+        *k_fb = kfb;
         d1 += kff * q_u;
         d2 += 0.5 * kff * kff * q_uu;
         v_x = d.l_v + kfb * q_uu * kff + kfb * q_u + d.l_uv * kff;
-        v_xx = d.l_vv + kfb * q_uu * kfb + 2.0 * kfb * d.l_uv;
+        v_xx = d.l_vv + kfb * (q_uu * kfb + 2.0 * d.l_uv);
     }
     if d1.is_finite() && d2.is_finite() && v_x.is_finite() && v_xx.is_finite() {
         Backward::Done(d1, d2)
@@ -406,18 +430,24 @@ fn backward_pass(problem: &Problem<'_>, ws: &mut DdpWorkspace<'_>, mu: f64) -> B
 /// Rolls the policy out with step `alpha` into `ws.v_trial`; returns its cost.
 fn forward_pass(problem: &Problem<'_>, ws: &mut DdpWorkspace<'_>, alpha: f64) -> f64 {
     let eps = problem.sqd.eps();
-    let n = problem.n();
-    ws.v_trial[0] = ws.v[0];
+    let mut vt = ws.v[0];
+    ws.v_trial[0] = vt;
     let mut total = 0.0;
-    for k in 0..n {
-        let vt = ws.v_trial[k];
-        let u = ws.v[k + 1] + alpha * ws.k_ff[k] + ws.k_fb[k] * (vt - ws.v[k]);
-        // Projection onto the control box u >= eps of the box QP.
-        let u = libm::fmax(u, eps);
-        ws.v_trial[k + 1] = u;
+    let stages =
+        ws.v.windows(2)
+            .zip(ws.k_ff.iter().zip(ws.k_fb.iter()))
+            .zip(ws.v_trial[1..].iter_mut())
+            .enumerate();
+    for (k, ((w, (&kff, &kfb)), next)) in stages {
+        let u = w[1] + alpha * kff + kfb * (vt - w[0]);
+        // Projection onto the control box u >= eps of the box QP (NaN stays NaN
+        // and makes the trial's cost NaN, so it is rejected).
+        let u = if u < eps { eps } else { u };
+        *next = u;
         total += problem.stage(k).cost(vt, u);
+        vt = u;
     }
-    let dv = ws.v_trial[n] - problem.terminal_v_cmd();
+    let dv = vt - problem.terminal_v_cmd();
     total + dv * dv
 }
 
@@ -560,7 +590,9 @@ pub fn optimize_pattern_observed<F: FnMut(&DdpIteration<'_>)>(
     let mut iterations = 0;
     'outer: while iterations < settings.max_iter {
         iterations += 1;
-        // Backward pass, increasing μ until Q̃_uu > 0 everywhere.
+        // Backward pass, increasing μ until Q_uu + μ > 0 at every stage: by the
+        // schedule, and at least past the deficit found (a bounded loop: μ
+        // grows geometrically up to mu_max).
         let (d1, d2) = loop {
             match backward_pass(&problem, ws, mu) {
                 Backward::Done(d1, d2) => break (d1, d2),
@@ -568,9 +600,11 @@ pub fn optimize_pattern_observed<F: FnMut(&DdpIteration<'_>)>(
                     status = DdpStatus::NonFinite;
                     break 'outer;
                 }
-                Backward::NotConvex => {
-                    mu_step = libm::fmax(mu_step * factor, factor);
-                    mu = libm::fmax(mu * mu_step, settings.mu_min);
+                Backward::NotConvex(deficit) => {
+                    mu_step = (mu_step * factor).max(factor);
+                    mu = (mu * mu_step)
+                        .max(settings.mu_min)
+                        .max(DEFICIT_MARGIN * deficit);
                     if mu > settings.mu_max {
                         status = DdpStatus::LineSearchFailed;
                         break 'outer;
@@ -578,13 +612,37 @@ pub fn optimize_pattern_observed<F: FnMut(&DdpIteration<'_>)>(
                 }
             }
         };
-        let predicted = -(d1 + d2);
-        // Converged: this last (tiny) Newton step is still taken, then the run stops.
-        let converged = predicted <= settings.tol * (1.0 + cost) && mu <= settings.mu_min;
+        let mut predicted = -(d1 + d2);
+        let (mut d1, mut d2) = (d1, d2);
+        let threshold = settings.tol * (1.0 + cost);
+        if predicted <= threshold && mu > settings.mu_min {
+            // A regularised step underestimates the Newton decrement: confirm
+            // with the unregularised model, keeping it if it is convex.
+            match backward_pass(&problem, ws, 0.0) {
+                Backward::Done(e1, e2) => {
+                    (d1, d2, mu, mu_step) = (e1, e2, 0.0, 1.0);
+                    predicted = -(d1 + d2);
+                }
+                _ => {
+                    // Restore the gains of the regularised pass.
+                    if let Backward::Done(e1, e2) = backward_pass(&problem, ws, mu) {
+                        (d1, d2) = (e1, e2);
+                    }
+                }
+            }
+        }
+        // Converged: this last (tiny) Newton step is still tried once, then the
+        // run stops.
+        let converged = predicted <= threshold && mu <= settings.mu_min;
+        let trials = if converged {
+            1
+        } else {
+            settings.max_line_search
+        };
         // Backtracking line search with the Armijo-type acceptance.
         let mut alpha = 1.0;
         let mut accepted = false;
-        for _ in 0..settings.max_line_search {
+        for _ in 0..trials {
             let trial = forward_pass(&problem, ws, alpha);
             let expected = -(alpha * d1 + alpha * alpha * d2);
             if trial.is_finite() && cost - trial >= settings.armijo * expected {
@@ -608,15 +666,16 @@ pub fn optimize_pattern_observed<F: FnMut(&DdpIteration<'_>)>(
             status = DdpStatus::Converged;
             break;
         }
+        // Levenberg–Marquardt schedule (Tassa, Erez, Todorov 2012).
         if accepted {
-            mu_step = libm::fmin(mu_step / factor, 1.0 / factor);
+            mu_step = (mu_step / factor).min(1.0 / factor);
             mu *= mu_step;
             if mu < settings.mu_min {
                 mu = 0.0;
             }
         } else {
-            mu_step = libm::fmax(mu_step * factor, factor);
-            mu = libm::fmax(mu * mu_step, settings.mu_min);
+            mu_step = (mu_step * factor).max(factor);
+            mu = (mu * mu_step).max(settings.mu_min);
             if mu > settings.mu_max {
                 status = DdpStatus::LineSearchFailed;
                 break;
