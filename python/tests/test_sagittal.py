@@ -126,6 +126,18 @@ def test_ddp_optimum_matches_ipopt(dx):
     np.testing.assert_allclose(sol.p, p_ipopt, atol=1e-5)
 
 
+def test_ddp_optimum_matches_ipopt_on_another_plan():
+    """Two 0.3 m steps at 0.3 m/s, a lower CoM and a heavier ZMP weight."""
+    kw = dict(com_height=0.6, dx=0.005, beta=2.0)
+    _, p_cmd, v_cmd = sqd.sagittal_commands(step_length=0.3, n_steps=2, v_max=0.3, dx=0.005)
+    sol = sqd.optimize_pattern(p_cmd, v_cmd, **kw)
+    assert sol.converged
+    v0, p0 = sqd.local_optimization(p_cmd, v_cmd, **kw)
+    j_ipopt, _ = ipopt_pattern(p_cmd, v_cmd, p0=np.asarray(p0), v0=np.asarray(v0), **kw)
+    assert sol.cost == pytest.approx(j_ipopt, rel=1e-8)
+    assert sol.cost == pytest.approx(cost(sol.p, p_cmd, v_cmd, com_height=0.6, dx=0.005, beta=2.0), rel=1e-10)
+
+
 def test_p_init_restarts_and_infeasible_starts_are_errors():
     _, p_cmd, v_cmd = sqd.sagittal_commands(dx=0.01)
     sol = sqd.optimize_pattern(p_cmd, v_cmd, com_height=0.8, dx=0.01)
