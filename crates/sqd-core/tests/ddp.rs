@@ -424,3 +424,37 @@ fn local_zmp_cost(case: &Case, v: &[f64]) -> f64 {
         })
         .sum()
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+    /// Arbitrary finite commands (not from a step plan) and parameters: the
+    /// solver returns a typed error or a feasible, finite pattern — never a
+    /// panic, a NaN or a hang.
+    #[test]
+    fn arbitrary_commands_give_an_error_or_a_feasible_pattern(
+        p_cmd in proptest::collection::vec(-1e3f64..1e3, 2..40),
+        v_seed in proptest::collection::vec(0.0f64..3.0, 40),
+        dx in 1e-4f64..0.1,
+        com_height in 0.05f64..5.0,
+        beta in 0.0f64..100.0,
+        eps in 1e-4f64..0.1,
+    ) {
+        let len = p_cmd.len();
+        let v_cmd: Vec<f64> = v_seed[..len].to_vec();
+        let sqd = Sqd::new(dx, com_height, beta, eps, G).unwrap();
+        let n = len - 1;
+        let mut buf = vec![0.0; DdpWorkspace::required_len(n)];
+        let mut ws = DdpWorkspace::new(&mut buf, n).unwrap();
+        let settings = DdpSettings { max_iter: 50, ..DdpSettings::default() };
+        match optimize_pattern(&sqd, &p_cmd, &v_cmd, None, &settings, &mut ws) {
+            Ok(r) => {
+                prop_assert!(r.iterations <= 50);
+                prop_assert!(!r.cost.is_nan() && !r.residual.is_nan());
+                prop_assert!(ws.v().iter().all(|&s| s >= eps && s.is_finite()));
+                prop_assert!(ws.p().iter().all(|z| !z.is_nan()));
+            }
+            Err(e) => prop_assert!(matches!(e, Error::NonFinite { .. } | Error::InfeasibleStart { .. }), "{e:?}"),
+        }
+    }
+}
