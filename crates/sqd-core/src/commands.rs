@@ -126,10 +126,10 @@ impl StepPlan {
             let pos = self.dx * k as f64;
             *xk = pos;
             let foot = libm::floor(pos / l + 0.5 + SWITCH_TOLERANCE);
-            *pk = l * libm::fmin(foot, steps);
+            *pk = l * foot.min(steps);
             let up = pos / half;
             let down = self.dx * (n - k) as f64 / half;
-            *vk = self.eps + rise * libm::fmin(1.0, libm::fmin(up, down));
+            *vk = self.eps + rise * up.min(down).min(1.0);
         }
         Ok(())
     }

@@ -469,12 +469,12 @@ fn optimality_residual(problem: &Problem<'_>, v: &[f64]) -> (f64, usize) {
         let g = d.l_u + l_v_next;
         let r = if uk <= eps {
             active += 1;
-            libm::fmin(g, 0.0)
+            g.min(0.0)
         } else {
             g
         };
         s = r + a_next * s;
-        norm = libm::fmax(norm, libm::fabs(-problem.c / vk * s));
+        norm = norm.max((problem.c / vk * s).abs());
         a_next = 2.0 - uk / vk;
         l_v_next = d.l_v;
     }

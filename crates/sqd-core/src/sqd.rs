@@ -223,7 +223,8 @@ impl Sqd {
         let dt = self.dx / speed;
         let raw = speed + a * dt;
         let next_speed = match floor {
-            SpeedFloor::Eps => libm::fmax(raw, self.eps),
+            // `f64::max` returns `eps` for a NaN `raw`, like C `fmax`, and inlines.
+            SpeedFloor::Eps => raw.max(self.eps),
             SpeedFloor::None => raw,
         };
         NodeStep {
