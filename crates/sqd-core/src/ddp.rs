@@ -33,9 +33,9 @@
 //! clamped rows), at a free stage it is `−Q_ux / Q̃_uu`. As in Tassa et al.'s
 //! projected-Newton box QP, a control already at its bound with the gradient
 //! pushing into it (`u_k = eps`, `Q_u >= 0`) is clamped before any curvature
-//! is needed, so a negative `Q_uu` there does not force regularisation. Since the new dynamics
-//! are linear, DDP and iLQR coincide and each backward pass is a Newton step on
-//! the free controls.
+//! is needed, so a negative `Q_uu` there does not force regularisation. Since
+//! the new dynamics are linear, DDP and iLQR coincide and each backward pass is
+//! a Newton step on the free controls.
 //!
 //! # Algorithm
 //!
@@ -51,8 +51,15 @@
 //!
 //! The solver stops with [`DdpStatus::Converged`] when the predicted reduction
 //! of a full step is `<= tol · (1 + J)` with the regularisation at or below
-//! `mu_min` (that last step is still line-searched and taken), and reports the first-order optimality residual of the result in
+//! `mu_min`; a small prediction under a larger `μ` is confirmed by an
+//! unregularised backward pass first (a regularised step underestimates the
+//! Newton decrement). That last step is still tried once at `α = 1`. The
+//! first-order optimality residual of the result is reported in
 //! [`DdpResult::residual`].
+//!
+//! The default start is the local optimisation (eq 8 with the floored eq 6),
+//! whose speeds always satisfy the bound; its ZMP is then recovered by eq 6
+//! inverted, so the start is feasible for eq 9 by construction.
 
 use crate::local_optimization::local_optimization;
 use crate::sqd::Sqd;
@@ -184,6 +191,13 @@ pub struct DdpResult {
     /// `‖∇_p J_G − Σ_k ν_k ∇_p v_k‖_∞`, with multipliers `ν_k = max(∂J/∂v_k, 0)`
     /// at the active bounds `v_k = eps` and `ν_k = 0` elsewhere (so a wrong-sign
     /// multiplier counts as a violation). Units: cost per metre.
+    ///
+    /// Here `∂J/∂v_k` is the gradient of `J_G` in the speed variables, which
+    /// is the bound's multiplier. The gradient in `p` carries the eq 6
+    /// sensitivity `∂v/∂p`, a product of the factors `2 − v_{k+1}/v_k` along
+    /// the grid: on plans that brake hard at low speed it can be huge (even
+    /// `+inf`) at a point whose speed-space gradient is tiny. On the Fig. 4
+    /// problem it is about `1e-10`.
     pub residual: f64,
     /// Number of nodes `k = 1..N` where the bound `v_k >= eps` is active.
     pub active_bounds: usize,

@@ -197,8 +197,10 @@ fn status_name(status: DdpStatus) -> &'static str {
 ///     PatternSolution: ``v`` (N + 1,) m/s, ``p`` (N,) m, ``t`` (N + 1,) s node
 ///     times, ``cost`` (J_G), ``iterations``, ``status`` (``"converged"``,
 ///     ``"max_iterations"``, ``"line_search_failed"`` or ``"non_finite"``),
-///     ``converged``, ``residual`` (first-order optimality residual, cost/m)
-///     and ``active_bounds`` (nodes where ``v_k = eps``).
+///     ``converged``, ``residual`` (first-order optimality residual: the
+///     infinity norm of the Lagrangian's gradient in ``p``, cost/m; it carries
+///     the sensitivity of eq 6 and can be very large on plans that brake hard
+///     at low speed) and ``active_bounds`` (nodes where ``v_k = eps``).
 ///
 /// Raises:
 ///     InvalidInputError: non-finite or out-of-range values, arrays that are not
@@ -229,7 +231,17 @@ fn optimize_pattern<'py>(
         tol,
         ..DdpSettings::default()
     };
-    let n = v_cmd.len().saturating_sub(1);
+    if v_cmd.len() < 2 {
+        return Err(errors::core_error(
+            py,
+            sqd_core::Error::TooFewNodes {
+                name: "v_cmd",
+                min: 2,
+                got: v_cmd.len(),
+            },
+        ));
+    }
+    let n = v_cmd.len() - 1;
     let solution = py
         .detach(move || {
             let mut optimizer = PatternOptimizer::new(n)?;
