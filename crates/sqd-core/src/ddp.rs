@@ -406,9 +406,13 @@ fn backward_pass(problem: &Problem<'_>, ws: &mut DdpWorkspace<'_>, mu: f64) -> B
         let d = problem.stage(k).derivatives(vk, uk);
         let q_u = d.l_u + v_x;
         let q_uu = d.l_uu + v_xx;
+        // Gains and the value recursion `V_x = Q_x + K Q_uu k + K Q_u + Q_ux k`,
+        // `V_xx = Q_xx + K Q_uu K + 2 K Q_ux`, in closed form per case.
         let (kff, kfb) = if uk <= eps && q_u >= 0.0 {
             // At the bound with the gradient pushing into it: clamped whatever
             // the curvature (the projected-Newton active set of the box QP).
+            v_x = d.l_v;
+            v_xx = d.l_vv;
             (0.0, 0.0)
         } else {
             let pivot = q_uu + mu;
@@ -422,8 +426,17 @@ fn backward_pass(problem: &Problem<'_>, ws: &mut DdpWorkspace<'_>, mu: f64) -> B
             // Closed-form box QP: δ = max(−Q_u/Q̃_uu, eps − u); zero gain when clamped.
             let free = -q_u * inv;
             if uk + free < eps {
-                (eps - uk, 0.0)
+                let kff = eps - uk;
+                v_x = d.l_v + d.l_uv * kff;
+                v_xx = d.l_vv;
+                (kff, 0.0)
             } else {
+                // With k = −Q_u/Q̃_uu, K = −Q_ux/Q̃_uu and Q̃_uu = Q_uu + μ:
+                // K Q_uu K + 2 K Q_ux = −Q_ux² r, K Q_uu k + K Q_u + Q_ux k = −Q_ux Q_u r,
+                // r = (Q̃_uu + μ)/Q̃_uu² (so r = 1/Q_uu without regularisation).
+                let r = inv * (1.0 + mu * inv);
+                v_x = d.l_v - d.l_uv * q_u * r;
+                v_xx = d.l_vv - d.l_uv * d.l_uv * r;
                 (free, -d.l_uv * inv)
             }
         };
@@ -431,8 +444,6 @@ fn backward_pass(problem: &Problem<'_>, ws: &mut DdpWorkspace<'_>, mu: f64) -> B
         *k_fb = kfb;
         d1 += kff * q_u;
         d2 += 0.5 * kff * kff * q_uu;
-        v_x = d.l_v + kfb * q_uu * kff + kfb * q_u + d.l_uv * kff;
-        v_xx = d.l_vv + kfb * (q_uu * kfb + 2.0 * d.l_uv);
     }
     if d1.is_finite() && d2.is_finite() && v_x.is_finite() && v_xx.is_finite() {
         Backward::Done(d1, d2)
