@@ -12,7 +12,7 @@ grep -q '^#!\[no_std\]' crates/sqd-core/src/lib.rs || { echo "sqd-core lost #![n
 if grep -rnE 'extern crate (std|alloc)' crates/sqd-core/src; then echo "sqd-core uses std/alloc"; exit 1; fi
 features=$(cargo tree -p sqd-core -e features --prefix none --edges normal 2>/dev/null | grep -E 'feature "(std|alloc)"' || true)
 if [ -n "$features" ]; then echo "sqd-core dependencies enable std/alloc:"; echo "$features"; exit 1; fi
-CARGO_TARGET_DIR="$PWD/target/no-alloc-check" cargo build --quiet --release --locked \
+CARGO_TARGET_DIR="$PWD/target/no-alloc-check" cargo build --quiet --release --locked --offline \
     --manifest-path scripts/no-alloc-check/Cargo.toml
 target/no-alloc-check/release/sqd-no-alloc-check || { echo "no-alloc-check binary failed (exit $?)"; exit 1; }
 echo "sqd-core: no_std, no alloc (links and runs without an allocator)"
