@@ -286,7 +286,7 @@ impl<'a> DdpWorkspace<'a> {
 /// Stage `k` of eq 9 in the variables `(v_k, u_k = v_{k+1})`.
 #[derive(Debug, Clone, Copy)]
 struct Stage {
-    /// `1 / (ω² dx)` (s²/m²).
+    /// `1 / (ω² dx)` (s²/m).
     inv_c: f64,
     beta: f64,
     x: f64,
@@ -719,4 +719,62 @@ pub fn optimize_pattern_observed<F: FnMut(&DdpIteration<'_>)>(
         residual,
         active_bounds,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stage_derivatives_match_finite_differences() {
+        let st = Stage {
+            inv_c: 1.0 / (9.81 / 0.8 * 0.001),
+            beta: 1.7,
+            x: 0.3,
+            p_cmd: 0.5,
+            v_cmd: 0.4,
+        };
+        let l = |v: f64, u: f64| st.cost(v, u);
+        // Central differences with h = 1e-5: the truncation error (h² times a
+        // third derivative) and rounding (1e-16 l / h²) stay far below the
+        // 1e-5 relative tolerance.
+        let h = 1e-5;
+        for &(v, u) in &[(0.3, 0.31), (0.05, 0.04), (0.6, 0.58)] {
+            let d = st.derivatives(v, u);
+            let fd_v = (l(v + h, u) - l(v - h, u)) / (2.0 * h);
+            let fd_u = (l(v, u + h) - l(v, u - h)) / (2.0 * h);
+            let fd_vv = (l(v + h, u) - 2.0 * l(v, u) + l(v - h, u)) / (h * h);
+            let fd_uu = (l(v, u + h) - 2.0 * l(v, u) + l(v, u - h)) / (h * h);
+            let fd_uv = (l(v + h, u + h) - l(v + h, u - h) - l(v - h, u + h) + l(v - h, u - h))
+                / (4.0 * h * h);
+            for (name, exact, fd) in [
+                ("l_v", d.l_v, fd_v),
+                ("l_u", d.l_u, fd_u),
+                ("l_vv", d.l_vv, fd_vv),
+                ("l_uu", d.l_uu, fd_uu),
+                ("l_uv", d.l_uv, fd_uv),
+            ] {
+                let scale = exact.abs().max(1.0);
+                assert!(
+                    (exact - fd).abs() < 1e-5 * scale,
+                    "{name}: {exact} vs {fd} at ({v}, {u})"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_inverted_zmp_reproduces_eq6() {
+        let sqd = Sqd::new(0.001, 0.8, 1.0, 0.005, 9.81).unwrap();
+        let st = Stage {
+            inv_c: 1.0 / (sqd.omega2() * sqd.dx()),
+            beta: 1.0,
+            x: sqd.position(250),
+            p_cmd: 0.5,
+            v_cmd: 0.5,
+        };
+        let (v, u) = (0.45, 0.452);
+        let p = st.zmp(v, u);
+        assert!((sqd.next_speed(st.x, p, v) - u).abs() < 1e-15);
+    }
 }
