@@ -13,6 +13,8 @@ from ._sqd import (
     RiccatiError,
     SimulationError,
     SqdError,
+    SqdTracker,
+    TrackerStatus,
     UrdfError,
     __version__,
 )
@@ -24,6 +26,8 @@ __all__ = [
     "RiccatiError",
     "SimulationError",
     "SqdError",
+    "SqdTracker",
+    "TrackerStatus",
     "UrdfError",
     "__version__",
 ]

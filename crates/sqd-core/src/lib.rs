@@ -15,5 +15,6 @@
 
 pub mod error;
 pub mod sqd;
+pub mod tracker;
 
 pub use error::Error;

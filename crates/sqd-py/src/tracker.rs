@@ -1,0 +1,322 @@
+//! `sqd.SqdTracker`: Algorithm 1 (with the feedback of eqs 11–12), one control
+//! cycle per `step`, over a spatial walking pattern owned by the Python object.
+
+use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use sqd_core::sqd::Sqd;
+use sqd_core::tracker::{SqdTracker, TrackerSettings, TrackerStatus};
+
+use crate::errors;
+
+/// Copies an array-like of any dimension into a flat row-major `Vec`, checking
+/// its number of dimensions; returns the data and the shape.
+fn flat_array(
+    py: Python<'_>,
+    name: &str,
+    array: &PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+    ndim: usize,
+) -> PyResult<(Vec<f64>, Vec<usize>)> {
+    if array.ndim() != ndim {
+        return Err(errors::invalid_input(
+            py,
+            format!(
+                "`{name}` must have {ndim} dimension(s), got shape {:?}",
+                array.shape()
+            ),
+        ));
+    }
+    Ok((
+        array.as_array().iter().copied().collect(),
+        array.shape().to_vec(),
+    ))
+}
+
+/// A read-only float64 numpy copy of `values`.
+fn readonly<'py>(py: Python<'py>, values: &[f64]) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let array = PyArray1::from_slice(py, values);
+    array.call_method1("setflags", (false,))?;
+    Ok(array)
+}
+
+/// Algorithm 1 of the paper ("SQD gait control") with the speed and ZMP
+/// feedback of eqs 11-12, stepped one control cycle at a time.
+///
+/// The state (k, t_k, v_k) persists between cycles; cycle n has
+/// t_now = n * dt. The first cycle has h = 0; once k reaches N the walk is
+/// finished and every further cycle holds q = q*_N with 0 iterations.
+///
+/// Args:
+///     v_star: reference speed v*_k of the spatial walking pattern, (N+1,) m/s, > 0.
+///     p_star: reference ZMP p*_k, (N+1,) m.
+///     com_height: CoM height z of eq 3 (m), > 0.
+///     dx: grid size (m), > 0.
+///     beta: ZMP weight of eq 7, >= 0.
+///     eps: lowest speed (m/s), > 0.
+///     g: gravity (m/s^2), > 0.
+///     dt: control cycle T (s), > 0.
+///     kv: speed feedback gain K_v of eq 11 (the paper uses -0.03).
+///     kzmp: ZMP feedback gain K_zmp of eq 12 (the paper uses -1.5).
+///     q_star: optional joint angles q*_k, (N+1, n_joints) rad; when given,
+///         each status carries the interpolated q of line 24.
+///     max_speed_error: saturation of |v_sens - v*_k| in eq 11 (m/s), > 0.
+///     max_zmp_error: saturation of |p_sens - p*_k| in eq 12 (m), > 0.
+///     max_iterations: optional cap on loop passes per cycle (>= 1); None
+///         means exact Algorithm 1 (at most N - k passes).
+///
+/// Raises:
+///     InvalidInputError: a parameter is non-finite or out of range, an array
+///         has the wrong shape or length, or a pattern value is non-finite.
+#[pyclass(module = "sqd._sqd", name = "SqdTracker")]
+pub struct PySqdTracker {
+    tracker: SqdTracker,
+    v_star: Vec<f64>,
+    p_star: Vec<f64>,
+    /// `(N + 1) × n_joints`, row-major, when given.
+    q_star: Option<(Vec<f64>, usize)>,
+}
+
+/// What one control cycle of Algorithm 1 did.
+#[pyclass(module = "sqd._sqd", name = "TrackerStatus", frozen)]
+pub struct PyTrackerStatus {
+    status: TrackerStatus,
+    q: Option<Py<PyArray1<f64>>>,
+}
+
+#[pymethods]
+impl PyTrackerStatus {
+    /// Cycle number n (0 on the first cycle).
+    #[getter]
+    fn cycle(&self) -> u64 {
+        self.status.cycle
+    }
+    /// t_now = n * T (s).
+    #[getter]
+    fn t(&self) -> f64 {
+        self.status.t
+    }
+    /// Current node k (N once finished).
+    #[getter]
+    fn k(&self) -> usize {
+        self.status.k
+    }
+    /// Hip position of node k, x_k = dx * k (m).
+    #[getter]
+    fn x(&self) -> f64 {
+        self.status.x
+    }
+    /// Interpolation parameter h of eq 13, in [0, 1].
+    #[getter]
+    fn h(&self) -> f64 {
+        self.status.h
+    }
+    /// Loop passes executed this cycle (the breaking one included; 0 once finished).
+    #[getter]
+    fn iterations(&self) -> usize {
+        self.status.iterations
+    }
+    /// Node time t_k (s).
+    #[getter]
+    fn node_time(&self) -> f64 {
+        self.status.node_time
+    }
+    /// Node speed v_k (m/s).
+    #[getter]
+    fn speed(&self) -> f64 {
+        self.status.speed
+    }
+    /// Node ZMP p_k of eq 8 (m).
+    #[getter]
+    fn zmp(&self) -> f64 {
+        self.status.zmp
+    }
+    /// Tentative v_{k+1} (m/s).
+    #[getter]
+    fn next_speed(&self) -> f64 {
+        self.status.next_speed
+    }
+    /// Delta t = dx / v_k of the last pass (s); 0 once finished.
+    #[getter]
+    fn node_dt(&self) -> f64 {
+        self.status.node_dt
+    }
+    /// v_cmd of eq 11 (m/s).
+    #[getter]
+    fn v_cmd(&self) -> f64 {
+        self.status.v_cmd
+    }
+    /// p_cmd of eq 12 (m).
+    #[getter]
+    fn p_cmd(&self) -> f64 {
+        self.status.p_cmd
+    }
+    /// True once k has reached N.
+    #[getter]
+    fn finished(&self) -> bool {
+        self.status.finished
+    }
+    /// Joint targets of line 24, (n_joints,) rad, or None without q_star.
+    #[getter]
+    fn q(&self, py: Python<'_>) -> Option<Py<PyArray1<f64>>> {
+        self.q.as_ref().map(|q| q.clone_ref(py))
+    }
+    /// The degraded modes of this cycle, as a dict of bools.
+    #[getter]
+    fn flags<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        let f = self.status.flags;
+        let d = pyo3::types::PyDict::new(py);
+        d.set_item("speed_sensor_invalid", f.speed_sensor_invalid)?;
+        d.set_item("zmp_sensor_invalid", f.zmp_sensor_invalid)?;
+        d.set_item("speed_error_saturated", f.speed_error_saturated)?;
+        d.set_item("zmp_error_saturated", f.zmp_error_saturated)?;
+        d.set_item("iteration_limited", f.iteration_limited)?;
+        Ok(d)
+    }
+    fn __repr__(&self) -> String {
+        let s = &self.status;
+        format!(
+            "TrackerStatus(cycle={}, t={}, k={}, h={}, iterations={}, speed={}, zmp={}, finished={})",
+            s.cycle, s.t, s.k, s.h, s.iterations, s.speed, s.zmp, s.finished
+        )
+    }
+}
+
+#[pymethods]
+impl PySqdTracker {
+    #[new]
+    #[pyo3(signature = (v_star, p_star, *, com_height, dx=0.001, beta=1.0, eps=0.005, g=9.81,
+                        dt=0.002, kv=0.0, kzmp=0.0, q_star=None, max_speed_error=1.0,
+                        max_zmp_error=0.5, max_iterations=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        v_star: PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+        p_star: PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+        com_height: f64,
+        dx: f64,
+        beta: f64,
+        eps: f64,
+        g: f64,
+        dt: f64,
+        kv: f64,
+        kzmp: f64,
+        q_star: Option<PyArrayLikeDyn<'_, f64, AllowTypeChange>>,
+        max_speed_error: f64,
+        max_zmp_error: f64,
+        max_iterations: Option<usize>,
+    ) -> PyResult<Self> {
+        let (v_star, _) = flat_array(py, "v_star", &v_star, 1)?;
+        let (p_star, _) = flat_array(py, "p_star", &p_star, 1)?;
+        let sqd = Sqd::new(dx, com_height, beta, eps, g).map_err(|e| errors::core_error(py, e))?;
+        let settings = TrackerSettings {
+            dt,
+            kv,
+            kzmp,
+            max_speed_error,
+            max_zmp_error,
+            max_iterations: max_iterations.unwrap_or(usize::MAX),
+        };
+        let tracker = SqdTracker::new(sqd, settings, &v_star, &p_star)
+            .map_err(|e| errors::core_error(py, e))?;
+        let q_star = match q_star {
+            None => None,
+            Some(q) => {
+                let (data, shape) = flat_array(py, "q_star", &q, 2)?;
+                let rows = shape.first().copied().unwrap_or(0);
+                let width = shape.get(1).copied().unwrap_or(0);
+                if rows != v_star.len() || width == 0 {
+                    return Err(errors::invalid_input(
+                        py,
+                        format!(
+                            "`q_star` must have shape ({}, n_joints) with n_joints >= 1, got {:?}",
+                            v_star.len(),
+                            shape
+                        ),
+                    ));
+                }
+                if let Some(i) = data.iter().position(|v| !v.is_finite()) {
+                    return Err(errors::core_error(
+                        py,
+                        sqd_core::Error::NonFinite {
+                            name: "q_star",
+                            index: i,
+                        },
+                    ));
+                }
+                Some((data, width))
+            }
+        };
+        Ok(Self {
+            tracker,
+            v_star,
+            p_star,
+            q_star,
+        })
+    }
+
+    /// Runs one control cycle with the measured CoM speed v_sens (m/s) and ZMP
+    /// p_sens (m) along the walking direction.
+    ///
+    /// Any float is accepted: a NaN/inf reading drops that feedback for the
+    /// cycle, a huge one is saturated; both are reported in status.flags.
+    ///
+    /// Returns:
+    ///     TrackerStatus: k, h, iterations, speed (v_k), zmp (p_k), finished,
+    ///     t, ... and q ((n_joints,) rad) when q_star was given.
+    ///
+    /// Raises:
+    ///     InvalidInputError: never for sensor values; only if the stored
+    ///         pattern is unusable (cannot happen after a successful __init__).
+    fn step(&mut self, py: Python<'_>, v_sens: f64, p_sens: f64) -> PyResult<PyTrackerStatus> {
+        let status = self
+            .tracker
+            .step(&self.v_star, &self.p_star, v_sens, p_sens)
+            .map_err(|e| errors::core_error(py, e))?;
+        let q = match &self.q_star {
+            None => None,
+            Some((table, width)) => {
+                let mut q = vec![0.0; *width];
+                self.tracker
+                    .interpolate("q_star", table, *width, &mut q)
+                    .map_err(|e| errors::core_error(py, e))?;
+                Some(readonly(py, &q)?.unbind())
+            }
+        };
+        Ok(PyTrackerStatus { status, q })
+    }
+
+    /// Returns to the state before the first cycle.
+    fn reset(&mut self) {
+        self.tracker.reset();
+    }
+
+    /// Number of grid intervals N (the pattern has N + 1 nodes).
+    #[getter]
+    fn n(&self) -> usize {
+        self.tracker.intervals()
+    }
+
+    /// Current node k.
+    #[getter]
+    fn k(&self) -> usize {
+        self.tracker.state().k
+    }
+
+    /// True once the walk is finished.
+    #[getter]
+    fn finished(&self) -> bool {
+        self.tracker.state().finished
+    }
+
+    /// Number of cycles run so far.
+    #[getter]
+    fn cycles(&self) -> u64 {
+        self.tracker.state().cycles
+    }
+}
+
+/// Adds `SqdTracker` and `TrackerStatus` to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PySqdTracker>()?;
+    m.add_class::<PyTrackerStatus>()?;
+    Ok(())
+}
