@@ -18,5 +18,6 @@ pub mod ddp;
 pub mod error;
 pub mod local_optimization;
 pub mod sqd;
+pub mod tracker;
 
 pub use error::Error;
