@@ -49,6 +49,31 @@ pub enum Error {
         /// Number given.
         got: usize,
     },
+    /// A matrix that must be symmetric is not (asymmetry above its tolerance).
+    NotSymmetric {
+        /// Name of the matrix.
+        name: &'static str,
+    },
+    /// A matrix that must be positive definite (`semidefinite = false`) or
+    /// positive semidefinite (`semidefinite = true`) is not.
+    NotPositiveDefinite {
+        /// Name of the matrix.
+        name: &'static str,
+        /// `true` when only positive semidefiniteness was required.
+        semidefinite: bool,
+    },
+    /// The discrete algebraic Riccati equation has no stabilising solution:
+    /// `(A, B)` is not stabilisable (a mode that `Q` penalises cannot be
+    /// controlled) or `(A, Q)` is not detectable (a mode with `|λ| >= 1` is not
+    /// seen by `Q`, so the optimal feedback leaves it unstable).
+    NoStabilizingSolution,
+    /// The Riccati iteration did not reach its tolerance.
+    RiccatiNoConvergence {
+        /// Iterations performed.
+        iterations: usize,
+        /// Relative residual of the last iterate.
+        residual: f64,
+    },
 }
 
 impl Error {
@@ -124,6 +149,28 @@ impl fmt::Display for Error {
             Error::TooFewNodes { name, min, got } => {
                 write!(f, "`{name}` has {got} nodes, at least {min} are needed")
             }
+            Error::NotSymmetric { name } => write!(f, "`{name}` must be symmetric"),
+            Error::NotPositiveDefinite { name, semidefinite } => {
+                let what = if semidefinite {
+                    "semidefinite"
+                } else {
+                    "definite"
+                };
+                write!(f, "`{name}` must be positive {what}")
+            }
+            Error::NoStabilizingSolution => write!(
+                f,
+                "the Riccati equation has no stabilising solution: \
+                 (A, B) is not stabilisable or (A, Q) is not detectable"
+            ),
+            Error::RiccatiNoConvergence {
+                iterations,
+                residual,
+            } => write!(
+                f,
+                "the Riccati iteration did not converge in {iterations} iterations \
+                 (relative residual {residual:e})"
+            ),
         }
     }
 }

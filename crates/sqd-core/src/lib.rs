@@ -13,7 +13,12 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod cart_table;
+pub mod dare;
 pub mod error;
+pub mod preview;
+pub mod preview_gains;
+pub mod previewed_zmp;
 pub mod sqd;
 
 pub use error::Error;

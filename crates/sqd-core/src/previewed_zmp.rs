@@ -1,0 +1,411 @@
+//! Algorithm 2 of the paper: the previewed lateral ZMP for the next `T_prev`
+//! seconds, predicted from the current SQD state (Section III.A), with the
+//! conventions of DESIGN.md §3 item 8.
+//!
+//! From Algorithm 1's state after the cycle (`k`, `t_k`, `v_k`, `t_now`), the
+//! SQD dynamics are run forward on the pattern commands without feedback:
+//!
+//! ```text
+//! s = k
+//! while t_s < t_now + T_prev and s < N:            (the paper's "t_k" is t_s)
+//!     p_s     = eq 8 with v_cmd = v*_s, p_cmd = p*_x,s   (Algorithm 2 lines 3–6)
+//!     v_{s+1} = max(eq 6, eps);  t_{s+1} = t_s + dx / v_s (lines 7–10)
+//!     s = s + 1
+//! p_prev[j] = Interpolate(t_{k:s}, p*_y,k:s) at t_now + jT,  j = 0..L
+//! ```
+//!
+//! Interpolate() is linear in time between consecutive nodes and holds the
+//! first value before `t_k` and the last value after `t_s`.
+//! `L = floor(T_prev / T + 1e-9)` ([`crate::preview_gains::preview_len`]).
+//!
+//! Work per call, bounded whatever the inputs: the node loop runs at most
+//! `min(N − k, n_h)` times, where `n_h` is the number of nodes inside the
+//! horizon (`≈ T_prev v / dx`: 8 at the lowest speed `eps` = 5 mm/s, where a
+//! node lasts 0.2 s; 1120 at 0.7 m/s), each iteration one [`Sqd::local_step`]
+//! (two divisions); the samples are emitted while streaming through the nodes
+//! (each sample once, `L + 1` in total), so no node times are stored.
+
+use crate::preview_gains::preview_len;
+use crate::sqd::{SpeedFloor, Sqd};
+use crate::Error;
+
+/// Algorithm 1's state after the current cycle, the input of Algorithm 2.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PreviewStart {
+    /// Current node `k` (`0 <= k <= N`).
+    pub k: usize,
+    /// Node time `t_k` (s).
+    pub t_k: f64,
+    /// Node speed `v_k` (m/s, `> 0`).
+    pub v_k: f64,
+    /// Current time `t_now = nT` (s).
+    pub t_now: f64,
+}
+
+/// The spatial walking pattern Algorithm 2 reads, borrowed: node speeds and
+/// ZMPs `k = 0..=N`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PatternView<'a> {
+    v_star: &'a [f64],
+    px_star: &'a [f64],
+    py_star: &'a [f64],
+}
+
+impl<'a> PatternView<'a> {
+    /// Checks the lengths (O(1); the values are checked as Algorithm 2 reads them):
+    /// `py_star` (`p*_y`, m) has `N + 1 >= 2` entries, `v_star` (`v*`, m/s)
+    /// has `N + 1`, `px_star` (`p*_x`, m) has `N + 1` or `N` (`p*_x,N` is never
+    /// read).
+    pub fn new(v_star: &'a [f64], px_star: &'a [f64], py_star: &'a [f64]) -> Result<Self, Error> {
+        if py_star.len() < 2 {
+            return Err(Error::TooFewNodes {
+                name: "py_star",
+                min: 2,
+                got: py_star.len(),
+            });
+        }
+        Error::check_len("v_star", py_star.len(), v_star.len())?;
+        if px_star.len() + 1 != py_star.len() {
+            Error::check_len("px_star", py_star.len(), px_star.len())?;
+        }
+        Ok(Self {
+            v_star,
+            px_star,
+            py_star,
+        })
+    }
+
+    /// Number of grid intervals `N`.
+    pub fn intervals(&self) -> usize {
+        self.py_star.len() - 1
+    }
+}
+
+/// What one call of [`PreviewedZmp::compute`] did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PreviewedZmpInfo {
+    /// Nodes integrated (`s − k`).
+    pub nodes: usize,
+    /// Last node reached `s` (`<= N`).
+    pub end_node: usize,
+    /// Its predicted time `t_s` (s).
+    pub end_time: f64,
+}
+
+/// Algorithm 2 with its fixed parameters: the SQD model, the control period
+/// `T` and the horizon `T_prev`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PreviewedZmp {
+    sqd: Sqd,
+    dt: f64,
+    horizon: f64,
+    len: usize,
+}
+
+impl PreviewedZmp {
+    /// Algorithm 2 on model `sqd` with control period `dt` (`T`, s, `> 0`)
+    /// and horizon `horizon` (`T_prev`, s, `>= 0`).
+    pub fn new(sqd: Sqd, dt: f64, horizon: f64) -> Result<Self, Error> {
+        let len = preview_len(dt, horizon)?;
+        Ok(Self {
+            sqd,
+            dt,
+            horizon,
+            len,
+        })
+    }
+
+    /// Preview length `L`; the output has `L + 1` samples.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether `L = 0` (the output is the single sample at `t_now`).
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Runs Algorithm 2 from `start` on `pattern` and writes the previewed
+    /// lateral ZMP at `t_now + jT`, `j = 0..=L`, to `out[j]` (length `L + 1`, m).
+    ///
+    /// Errors (nothing useful is in `out` then): [`Error::LengthMismatch`] for
+    /// `out`; [`Error::OutOfRange`] for `k > N` or `v_k <= 0`;
+    /// [`Error::NonFinite`] for `t_k`, `t_now`, `v_k`, or the first non-finite
+    /// pattern value read (`v_star`, `px_star`, `py_star` with its node index).
+    pub fn compute(
+        &self,
+        pattern: &PatternView<'_>,
+        start: &PreviewStart,
+        out: &mut [f64],
+    ) -> Result<PreviewedZmpInfo, Error> {
+        Error::check_len("out", self.len + 1, out.len())?;
+        let n = pattern.intervals();
+        if start.k > n {
+            return Err(Error::OutOfRange {
+                name: "k",
+                value: start.k as f64,
+                min: 0.0,
+                max: n as f64,
+                strict: false,
+            });
+        }
+        Error::check_finite("t_k", start.t_k)?;
+        Error::check_finite("t_now", start.t_now)?;
+        Error::check_positive("v_k", start.v_k)?;
+        let (py, vs, px) = (pattern.py_star, pattern.v_star, pattern.px_star);
+
+        let limit = start.t_now + self.horizon;
+        let mut s = start.k;
+        let mut t_s = start.t_k;
+        let mut v_s = start.v_k;
+        let mut p_s = py[s];
+        if !p_s.is_finite() {
+            return Err(Error::NonFinite {
+                name: "py_star",
+                index: s,
+            });
+        }
+        // Samples are emitted in order; `j` is the next one, at t_now + jT.
+        let mut j = 0;
+        let sample_time = |j: usize| start.t_now + j as f64 * self.dt;
+        // Before t_k (only for inconsistent inputs t_now < t_k): hold p_k.
+        while j < out.len() && sample_time(j) < t_s {
+            out[j] = p_s;
+            j += 1;
+        }
+        while t_s < limit && s < n {
+            let step = self.sqd.local_step(s, v_s, vs[s], px[s], SpeedFloor::Eps);
+            let t_next = t_s + step.dt;
+            let p_next = py[s + 1];
+            if !(step.zmp.is_finite() && step.next_speed.is_finite() && p_next.is_finite()) {
+                return Err(non_finite_at(pattern, s));
+            }
+            // Samples in [t_s, t_next): linear in time (Interpolate()).
+            while j < out.len() {
+                let tau = sample_time(j);
+                if tau >= t_next {
+                    break;
+                }
+                out[j] = p_s + (p_next - p_s) * ((tau - t_s) / (t_next - t_s));
+                j += 1;
+            }
+            s += 1;
+            t_s = t_next;
+            v_s = step.next_speed;
+            p_s = p_next;
+        }
+        // After t_s: hold the last value.
+        for o in out.iter_mut().skip(j) {
+            *o = p_s;
+        }
+        Ok(PreviewedZmpInfo {
+            nodes: s - start.k,
+            end_node: s,
+            end_time: t_s,
+        })
+    }
+}
+
+/// The error for a non-finite value met at node `s` (which input it came
+/// from, or the predicted speed if the inputs are finite but overflowed).
+fn non_finite_at(pattern: &PatternView<'_>, s: usize) -> Error {
+    let (name, index) = if !pattern.v_star[s].is_finite() {
+        ("v_star", s)
+    } else if !pattern.px_star[s].is_finite() {
+        ("px_star", s)
+    } else if !pattern.py_star[s + 1].is_finite() {
+        ("py_star", s + 1)
+    } else {
+        ("predicted speed", s + 1)
+    };
+    Error::NonFinite { name, index }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DX: f64 = 0.001;
+    const N: usize = 1500;
+    const T: f64 = 0.002;
+    const L: usize = 800;
+
+    fn sqd() -> Sqd {
+        Sqd::new(DX, 0.8, 1.0, 0.005, 9.81).unwrap()
+    }
+
+    /// A triangle wave in x with its kinks on nodes (every 250 mm), so that
+    /// linear interpolation between nodes is exact.
+    fn py_of_x(x: f64) -> f64 {
+        let u = x / 0.25;
+        let f = u - libm::floor(u);
+        let tri = if (libm::floor(u) as i64) % 2 == 0 {
+            f
+        } else {
+            1.0 - f
+        };
+        0.1 * (2.0 * tri - 1.0)
+    }
+
+    /// Constant-speed pattern: v* = v and p*_x = x_k, so eq 8 picks p_k = x_k
+    /// and eq 6 keeps the speed (no acceleration).
+    fn constant_speed(v: f64) -> ([f64; N + 1], [f64; N + 1], [f64; N + 1]) {
+        let vs = [v; N + 1];
+        let px = core::array::from_fn(|k| DX * k as f64);
+        let py = core::array::from_fn(|k| py_of_x(DX * k as f64));
+        (vs, px, py)
+    }
+
+    fn check_time_shift(v: f64, k: usize, t_k: f64, t_now: f64) -> PreviewedZmpInfo {
+        let (vs, px, py) = constant_speed(v);
+        let pattern = PatternView::new(&vs, &px, &py).unwrap();
+        let alg = PreviewedZmp::new(sqd(), T, 1.6).unwrap();
+        assert_eq!(alg.len(), L);
+        let mut out = [f64::NAN; L + 1];
+        let start = PreviewStart {
+            k,
+            t_k,
+            v_k: v,
+            t_now,
+        };
+        let info = alg.compute(&pattern, &start, &mut out).unwrap();
+        let x_end = DX * N as f64;
+        for (j, &p) in out.iter().enumerate() {
+            // The analytic time shift p*_y(x(t)), x(t) = x_k + v (t − t_k),
+            // held at x_N once the walk ends.
+            let t = t_now + j as f64 * T;
+            let x = libm::fmin(DX * k as f64 + v * (t - t_k), x_end);
+            // Node times are sums of up to 1500 steps dx/v (1e-13 s of
+            // rounding) and the slope of p*_y is 0.8 m/m: 1e-10 m is ample.
+            assert!(
+                libm::fabs(p - py_of_x(x)) < 1e-10,
+                "v={v} j={j}: {p} vs {}",
+                py_of_x(x)
+            );
+        }
+        info
+    }
+
+    #[test]
+    fn constant_speed_reproduces_the_analytic_time_shift() {
+        // Mid-walk at 0.5 m/s: 800 nodes ahead, none reaching N.
+        let info = check_time_shift(0.5, 300, 0.61, 0.6113);
+        assert_eq!(info.end_node, 300 + 800 + 1);
+        // Near the end: the loop stops at s = N and the last value is held.
+        let info = check_time_shift(0.5, 1200, 2.4, 2.4015);
+        assert_eq!(info.end_node, N);
+        // At 0.7 m/s (the benchmark's speed): ~1120 nodes.
+        let info = check_time_shift(0.7, 10, 0.02, 0.021);
+        assert!(info.nodes >= 1120 && info.nodes <= 1122, "{}", info.nodes);
+    }
+
+    #[test]
+    fn the_slowest_case_integrates_eight_nodes() {
+        // At eps = 5 mm/s each node lasts 0.2 s: 1.6 s of preview is 8 nodes
+        // (+1 when t_now lies inside node k).
+        let info = check_time_shift(0.005, 500, 10.0, 10.05);
+        assert_eq!(info.nodes, 9);
+        assert!(info.end_time >= 10.05 + 1.6);
+    }
+
+    #[test]
+    fn the_fastest_case_runs_to_the_end_and_holds() {
+        // 1000 m/s: 1 µs per node, the whole walk (1.5 ms) fits inside one cycle.
+        let (vs, px, py) = constant_speed(1000.0);
+        let pattern = PatternView::new(&vs, &px, &py).unwrap();
+        let alg = PreviewedZmp::new(sqd(), T, 1.6).unwrap();
+        let mut out = [0.0; L + 1];
+        let start = PreviewStart {
+            k: 0,
+            t_k: 0.0,
+            v_k: 1000.0,
+            t_now: 0.0,
+        };
+        let info = alg.compute(&pattern, &start, &mut out).unwrap();
+        assert_eq!(info.nodes, N);
+        assert!(out[1..].iter().all(|&p| p == py[N]));
+        // A stale state (t_now far after t_k) also stops at N.
+        let start = PreviewStart {
+            t_now: 1e9,
+            v_k: 0.005,
+            ..start
+        };
+        let info = alg.compute(&pattern, &start, &mut out).unwrap();
+        assert_eq!(info.end_node, N);
+        // At the end of the walk (k = N) nothing is integrated.
+        let start = PreviewStart { k: N, ..start };
+        assert_eq!(alg.compute(&pattern, &start, &mut out).unwrap().nodes, 0);
+        assert!(out.iter().all(|&p| p == py[N]));
+    }
+
+    #[test]
+    fn bad_inputs_are_named() {
+        let (vs, px, mut py) = constant_speed(0.5);
+        let alg = PreviewedZmp::new(sqd(), T, 1.6).unwrap();
+        let mut out = [0.0; L + 1];
+        let start = PreviewStart {
+            k: 100,
+            t_k: 0.2,
+            v_k: 0.5,
+            t_now: 0.2,
+        };
+        let pattern = PatternView::new(&vs, &px, &py).unwrap();
+        assert_eq!(
+            alg.compute(&pattern, &start, &mut out[..L]),
+            Err(Error::LengthMismatch {
+                name: "out",
+                expected: L + 1,
+                got: L
+            })
+        );
+        let bad = |s: PreviewStart| alg.compute(&pattern, &s, &mut [0.0; L + 1]);
+        assert!(matches!(
+            bad(PreviewStart { k: N + 1, ..start }),
+            Err(Error::OutOfRange { name: "k", .. })
+        ));
+        assert!(matches!(
+            bad(PreviewStart { v_k: 0.0, ..start }),
+            Err(Error::OutOfRange { name: "v_k", .. })
+        ));
+        assert!(matches!(
+            bad(PreviewStart {
+                t_now: f64::NAN,
+                ..start
+            }),
+            Err(Error::NonFinite { name: "t_now", .. })
+        ));
+        // A NaN inside the horizon is found; one beyond it is never read.
+        py[700] = f64::NAN;
+        let pattern = PatternView::new(&vs, &px, &py).unwrap();
+        assert_eq!(
+            alg.compute(&pattern, &start, &mut out),
+            Err(Error::NonFinite {
+                name: "py_star",
+                index: 700
+            })
+        );
+        py[700] = 0.0;
+        py[1400] = f64::NAN;
+        let pattern = PatternView::new(&vs, &px, &py).unwrap();
+        assert!(alg.compute(&pattern, &start, &mut out).is_ok());
+        let mut vs2 = vs;
+        vs2[150] = f64::INFINITY;
+        let pattern = PatternView::new(&vs2, &px, &py).unwrap();
+        assert_eq!(
+            alg.compute(&pattern, &start, &mut out),
+            Err(Error::NonFinite {
+                name: "v_star",
+                index: 150
+            })
+        );
+        assert!(matches!(
+            PatternView::new(&vs[..N], &px, &py),
+            Err(Error::LengthMismatch { name: "v_star", .. })
+        ));
+        assert!(PatternView::new(&vs, &px[..N], &py).is_ok());
+        assert!(matches!(
+            PatternView::new(&vs[..1], &px[..1], &py[..1]),
+            Err(Error::TooFewNodes { .. })
+        ));
+    }
+}
