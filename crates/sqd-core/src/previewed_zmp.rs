@@ -21,12 +21,12 @@
 //! Work per call, bounded whatever the inputs: the node loop runs at most
 //! `min(N − k, n_h)` times, where `n_h` is the number of nodes inside the
 //! horizon (`≈ T_prev v / dx`: 8 at the lowest speed `eps` = 5 mm/s, where a
-//! node lasts 0.2 s; 1120 at 0.7 m/s), each iteration one [`Sqd::local_step`]
-//! (two divisions); the samples are emitted while streaming through the nodes
+//! node lasts 0.2 s; 1120 at 0.7 m/s), each iteration a handful of flops and
+//! two divisions (`predicted_speed`, eq 4); the samples are emitted while streaming through the nodes
 //! (each sample once, `L + 1` in total), so no node times are stored.
 
 use crate::preview_gains::preview_len;
-use crate::sqd::{SpeedFloor, Sqd};
+use crate::sqd::Sqd;
 use crate::Error;
 
 /// Algorithm 1's state after the current cycle, the input of Algorithm 2.
@@ -155,6 +155,8 @@ impl PreviewedZmp {
         let (py, vs, px) = (pattern.py_star, pattern.v_star, pattern.px_star);
 
         let limit = start.t_now + self.horizon;
+        let eps = self.sqd.eps();
+        let inv_dx = 1.0 / self.sqd.dx();
         let mut s = start.k;
         let mut t_s = start.t_k;
         let mut v_s = start.v_k;
@@ -174,24 +176,39 @@ impl PreviewedZmp {
             j += 1;
         }
         while t_s < limit && s < n {
-            let step = self.sqd.local_step(s, v_s, vs[s], px[s], SpeedFloor::Eps);
-            let t_next = t_s + step.dt;
+            // Lines 3–10: eq 8 then eq 6, floored at eps (see `predicted_speed`).
+            let raw = predicted_speed(&self.sqd, s, v_s, vs[s], px[s]);
+            let t_next = t_s + self.sqd.time_step(v_s);
             let p_next = py[s + 1];
-            if !(step.zmp.is_finite() && step.next_speed.is_finite() && p_next.is_finite()) {
+            if !(raw.is_finite() && p_next.is_finite()) {
                 return Err(non_finite_at(pattern, s));
             }
-            // Samples in [t_s, t_next): linear in time (Interpolate()).
-            while j < out.len() {
+            // `raw` is finite here, so this is max(raw, eps) (one `maxsd`).
+            let next_speed = if raw > eps { raw } else { eps };
+            // Samples in [t_s, t_next): linear in time (Interpolate()), with
+            // 1 / (t_next − t_s) = v_s / dx. The first candidate is written
+            // without a branch and kept only if it lies in the interval (a
+            // sample written too early is overwritten later): at speeds above
+            // dx / T every node has at most one sample, and an unpredictable
+            // branch here would flush the speculated next nodes.
+            let rate = v_s * inv_dx;
+            let dp = p_next - p_s;
+            if let Some(o) = out.get_mut(j) {
                 let tau = sample_time(j);
-                if tau >= t_next {
-                    break;
+                *o = p_s + dp * ((tau - t_s) * rate);
+                j += usize::from(tau < t_next);
+                while let Some(o) = out.get_mut(j) {
+                    let tau = sample_time(j);
+                    if tau >= t_next {
+                        break;
+                    }
+                    *o = p_s + dp * ((tau - t_s) * rate);
+                    j += 1;
                 }
-                out[j] = p_s + (p_next - p_s) * ((tau - t_s) / (t_next - t_s));
-                j += 1;
             }
             s += 1;
             t_s = t_next;
-            v_s = step.next_speed;
+            v_s = next_speed;
             p_s = p_next;
         }
         // After t_s: hold the last value.
@@ -204,6 +221,28 @@ impl PreviewedZmp {
             end_time: t_s,
         })
     }
+}
+
+/// `v_{s+1}` of Algorithm 2 lines 3–9 before the `eps` floor: eq 6 applied
+/// to the ZMP of eq 8, `v + ω²(x_s − p_s) dx / v`, in the closed form
+///
+/// ```text
+/// v_{s+1} = v* + β v (κ (x_s − p*) + v (v − v*)) / (β v² + κ²),   κ = ω² dx,
+/// ```
+///
+/// (substitute `p_s = (β p* − A(B − v*)) / (β + A²)` into `A p_s + B` and
+/// multiply through by `v²`). Mathematically identical to
+/// [`Sqd::local_step`]`(.., SpeedFloor::None).next_speed`, it has one division
+/// instead of two on the node-to-node dependency chain, which is what bounds
+/// the speed of this loop (1120 sequential nodes at 0.7 m/s): the prediction
+/// agrees with Algorithm 1's arithmetic to a few ulps, not bit for bit.
+fn predicted_speed(sqd: &Sqd, s: usize, v: f64, v_cmd: f64, p_cmd: f64) -> f64 {
+    let kappa = sqd.omega2() * sqd.dx();
+    let beta = sqd.beta();
+    let x = sqd.position(s);
+    let num = beta * v * (kappa * (x - p_cmd) + v * (v - v_cmd));
+    let den = beta * v * v + kappa * kappa;
+    v_cmd + num / den
 }
 
 /// The error for a non-finite value met at node `s` (which input it came
@@ -297,6 +336,31 @@ mod tests {
         // At 0.7 m/s (the benchmark's speed): ~1120 nodes.
         let info = check_time_shift(0.7, 10, 0.02, 0.021);
         assert!(info.nodes >= 1120 && info.nodes <= 1122, "{}", info.nodes);
+    }
+
+    #[test]
+    fn the_closed_form_speed_is_eq8_then_eq6() {
+        use crate::sqd::SpeedFloor;
+        // Sweep of states and commands, including beta = 0 and speeds far from
+        // the command: the one-division form equals local_step to rounding.
+        for &beta in &[0.0, 0.3, 1.0, 10.0] {
+            let m = Sqd::new(DX, 0.8, beta, 0.005, 9.81).unwrap();
+            for s in (0..=N).step_by(97) {
+                for &v in &[0.005, 0.05, 0.3, 0.7, 1.5] {
+                    for &(dv, dp) in &[(0.0, 0.0), (0.1, -0.05), (-0.3, 0.2), (0.002, 0.5)] {
+                        let (v_cmd, p_cmd) = (v + dv, m.position(s) + dp);
+                        let reference = m.local_step(s, v, v_cmd, p_cmd, SpeedFloor::None);
+                        let fast = predicted_speed(&m, s, v, v_cmd, p_cmd);
+                        // Both are O(1 m/s) sums of O(1) terms: a few ulps apart.
+                        assert!(
+                            libm::fabs(fast - reference.next_speed) < 1e-13,
+                            "beta={beta} s={s} v={v}: {fast} vs {}",
+                            reference.next_speed
+                        );
+                    }
+                }
+            }
+        }
     }
 
     #[test]
