@@ -13,10 +13,15 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod cart_table;
 pub mod commands;
+pub mod dare;
 pub mod ddp;
 pub mod error;
 pub mod local_optimization;
+pub mod preview;
+pub mod preview_gains;
+pub mod previewed_zmp;
 pub mod sqd;
 pub mod tracker;
 
