@@ -14,6 +14,11 @@
 #![deny(missing_docs)]
 
 pub mod error;
+pub mod kinematics;
+pub mod mass_model;
 pub mod sqd;
+pub mod walking_pattern;
 
 pub use error::Error;
+/// The nalgebra version sqd-core's types use (isometries, vectors).
+pub use nalgebra;
