@@ -18,11 +18,16 @@ pub mod commands;
 pub mod dare;
 pub mod ddp;
 pub mod error;
+pub mod kinematics;
 pub mod local_optimization;
+pub mod mass_model;
 pub mod preview;
 pub mod preview_gains;
 pub mod previewed_zmp;
 pub mod sqd;
 pub mod tracker;
+pub mod walking_pattern;
 
 pub use error::Error;
+/// The nalgebra version sqd-core's types use (isometries, vectors).
+pub use nalgebra;
