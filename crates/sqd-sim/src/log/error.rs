@@ -1,0 +1,40 @@
+//! Errors of MCAP log writing and reading.
+
+use std::path::PathBuf;
+
+/// Why a log could not be written or read.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum LogError {
+    /// A file could not be created, written or read.
+    #[error("log file {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The MCAP layer failed (writing, or a corrupt record while reading).
+    #[error("MCAP: {0}")]
+    Mcap(String),
+    /// A message could not be decoded.
+    #[error("cannot decode a message on {topic}: {reason}")]
+    Decode {
+        /// The topic of the message.
+        topic: String,
+        /// What went wrong.
+        reason: String,
+    },
+    /// The file is not an sqd simulation log (no `/joint_states` channel).
+    #[error("{0} is not an sqd simulation log (no /joint_states messages)")]
+    NotASimLog(PathBuf),
+    /// A gait field was set that the log was not created with.
+    #[error("unknown gait field '{0}' (declare it in LogSetup::gait_fields)")]
+    UnknownGaitField(String),
+}
+
+impl From<mcap::McapError> for LogError {
+    fn from(e: mcap::McapError) -> Self {
+        LogError::Mcap(e.to_string())
+    }
+}

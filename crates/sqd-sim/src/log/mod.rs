@@ -1,0 +1,24 @@
+//! MCAP logs of simulations that open in Foxglove, and a reader that turns them back into arrays.
+//!
+//! Topics (see [`topics`]): `/tf` (`foxglove.FrameTransforms`), `/joint_states` and
+//! `/sqd/joint_targets` (`foxglove.JointStates`), `/robot_description`
+//! (`std_msgs/msg/String`, ros2msg + cdr), `/sqd/scene` (`foxglove.SceneUpdate`),
+//! `/sqd/gait` (JSON scalars, extensible by the caller). Every message is stamped
+//! (log time, publish time, and its own timestamp) with simulation time. Chunks are
+//! closed every `chunk_seconds` of simulation time, so a killed writer loses at most
+//! that much; [`read_log`] returns everything before the damage.
+
+mod cdr;
+mod error;
+mod gait;
+mod reader;
+mod scene;
+mod tf;
+mod writer;
+
+pub use cdr::{decode_string, encode_string};
+pub use error::LogError;
+pub use gait::{GaitRow, SIM_GAIT_FIELDS};
+pub use reader::{read_log, read_log_bytes, LogData};
+pub use tf::{joint_transform, quaternion_mul, robot_frames, rotate, rpy_to_quaternion};
+pub use writer::{topics, LogSetup, SimLog, SIM_METADATA};

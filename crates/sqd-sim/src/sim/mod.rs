@@ -1,0 +1,25 @@
+//! The simulator: a rapier multibody humanoid loaded from URDF, stiff PD joint
+//! servos, contact-force ZMP and CoM sensing, scripted disturbances.
+//!
+//! See [`Simulator`] for the runner and notes/rapier.md for the measured rapier
+//! 0.36 facts this follows.
+
+mod config;
+mod contact;
+mod description;
+mod error;
+mod loader;
+mod noise;
+mod package;
+mod sensors;
+mod simulator;
+
+pub use config::{Disturbance, SensorNoise, SimConfig};
+pub use contact::{convex_hull, zmp, FootContact};
+pub use description::{is_movable, validate, RobotDescription};
+pub use error::{LoadError, SimError};
+pub use loader::LoadReport;
+pub use package::resolve_mesh_uri;
+pub use rapier3d_urdf::urdf_rs;
+pub use sensors::Sensors;
+pub use simulator::Simulator;
