@@ -28,8 +28,15 @@ fn main() {
     let t0 = std::time::Instant::now();
     let n = (secs / 0.002) as usize;
     let m = sim.mass();
+    let mut a1 = 0.0;
     for i in 0..n {
-        let s = sim.step_with(&q0).unwrap();
+        let fz = sim.step_with(&q0).unwrap().total_normal_force();
+        a1 += fz;
+        if i % 250 == 249 {
+            println!("mean fz over 0.5 s {:.2}", a1 / 250.0);
+            a1 = 0.0;
+        }
+        let s = sim.sensors();
         if i % 250 == 0 || i == n - 1 {
             println!(
                 "t {:.3} fz {:.3} (mg {:.3}) zmp {:?} com {:?} contact {:?}",

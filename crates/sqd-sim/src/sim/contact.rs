@@ -1,8 +1,10 @@
 //! Foot contact wrenches, centres of pressure and the ZMP, from the solver's contact impulses.
 //!
 //! Each contact point `i` between a foot and the ground carries the force
-//! `f_i = (λ_n n + λ_t) / Δt` (the impulses of the physics step divided by its
-//! duration, read from `solver_manifolds()`; notes/rapier.md). With the ground
+//! `f_i = (λ_n n + λ_t) / Δt` on the foot (normal and friction impulses of the physics step divided
+//! by its duration, read from `solver_manifolds()`; notes/rapier.md). The sensors
+//! average these over the physics steps of a control cycle, so that the momentum
+//! balance `m Δv_CoM = Σ (F_contact + F_ext + m g) Δt` holds cycle by cycle. With the ground
 //! plane at z = 0 the ZMP is the point of the plane about which the horizontal
 //! moment of all contact forces vanishes:
 //!
@@ -11,8 +13,9 @@
 //! The same formula restricted to one foot is that foot's centre of pressure (CoP).
 
 use rapier3d::prelude::*;
+use rapier3d::utils::OrthonormalBasis;
 
-/// Contact forces of one foot during the last physics step.
+/// Contact forces of one foot, averaged over the physics steps of the last control cycle.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct FootContact {
     /// Force on the foot, N, world frame (fx, fy, fz), and moment about the foot
@@ -20,26 +23,58 @@ pub struct FootContact {
     pub wrench: [f64; 6],
     /// Centre of pressure on the ground plane, m (x, y, 0); NaN without normal force.
     pub cop: [f64; 3],
-    /// Contact points carrying a positive normal force, m (x, y), world frame.
+    /// Contact points carrying a positive normal force in the last physics step, m (x, y).
     pub points: Vec<[f64; 2]>,
 }
 
-/// Sums the ground contact forces on the bodies of each foot.
+/// Running sums of the contact forces of both feet over the physics steps of a cycle.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct ContactSums {
+    /// Per foot: Σ(x f_z − z f_x), Σ(y f_z − z f_y), Σ f_z, weighted like the wrench.
+    moments: [[f64; 3]; 2],
+}
+
+impl ContactSums {
+    /// Starts a cycle: clears `out` and the sums.
+    pub(crate) fn clear(&mut self, out: &mut [FootContact; 2]) {
+        self.moments = [[0.0; 3]; 2];
+        for o in out.iter_mut() {
+            o.wrench = [0.0; 6];
+            o.points.clear();
+        }
+    }
+
+    /// Ends a cycle: the CoP of each foot from the sums.
+    pub(crate) fn finish(&self, out: &mut [FootContact; 2]) {
+        for (o, mo) in out.iter_mut().zip(self.moments) {
+            o.cop = if mo[2] > 0.0 {
+                [mo[0] / mo[2], mo[1] / mo[2], 0.0]
+            } else {
+                [f64::NAN, f64::NAN, 0.0]
+            };
+        }
+    }
+}
+
+/// Adds `weight ×` the ground contact forces of the last physics step on the bodies of
+/// each foot to `out` (wrench) and `sums` (ZMP moments); the contact points are replaced.
 ///
 /// - `feet`: the bodies of the (left, right) foot.
 /// - `foot_origins`: world position of each foot link origin, m (moment reference).
-/// - `dt`: physics step, s.
-pub(crate) fn foot_contacts(
+/// - `dt`: physics step, s. `weight`: 1 / (physics steps per cycle).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn add_foot_contacts(
     world: &PhysicsWorld,
     ground: ColliderHandle,
     feet: &[Vec<RigidBodyHandle>; 2],
     foot_origins: [[f64; 3]; 2],
     dt: f64,
+    weight: f64,
+    sums: &mut ContactSums,
     out: &mut [FootContact; 2],
 ) {
-    let mut moments = [[0.0f64; 3]; 2]; // Σ(x f_z − z f_x), Σ(y f_z − z f_y), Σ f_z
+    let moments = &mut sums.moments;
     for o in out.iter_mut() {
-        o.wrench = [0.0; 6];
         o.points.clear();
     }
     for pair in world.narrow_phase.contact_pairs_with(ground) {
@@ -61,15 +96,20 @@ pub(crate) fn foot_contacts(
                 let Some(pt) = m.points.get(id as usize) else {
                     continue;
                 };
-                // The normal points from collider1 to collider2 and the contact pushes
-                // collider1's body along −n: the force on the foot is −(λ n + λ_t)/Δt when
-                // the foot is collider1 and +(λ n + λ_t)/Δt when it is collider2.
-                let sign: f64 = if ground_is_first { 1.0 } else { -1.0 };
-                let lin = n * pt.data.impulse + pt.data.warmstart_tangent_world;
+                // The normal n points from collider1 to collider2. The solver applies
+                // λ_n along −n and the total friction impulse λ_t along its tangent basis
+                // (t1 = (−n).orthonormal_vector(), t2 = −n × t1) to collider1's body, and
+                // the opposite to collider2's: the force on the foot follows.
+                let sign: f64 = if ground_is_first { -1.0 } else { 1.0 };
+                let d = -n;
+                let t1 = d.orthonormal_vector();
+                let t2 = d.cross(t1);
+                let ti = pt.data.tangent_impulse;
+                let lin = d * pt.data.impulse + t1 * ti.x + t2 * ti.y;
                 let f = [
-                    sign * f64::from(lin.x) / dt,
-                    sign * f64::from(lin.y) / dt,
-                    sign * f64::from(lin.z) / dt,
+                    weight * sign * f64::from(lin.x) / dt,
+                    weight * sign * f64::from(lin.y) / dt,
+                    weight * sign * f64::from(lin.z) / dt,
                 ];
                 let (p1, p2) = m.data.solver_contact_world_points(sc, &world.bodies);
                 let p = (p1 + p2) * 0.5;
@@ -95,13 +135,6 @@ pub(crate) fn foot_contacts(
                 }
             }
         }
-    }
-    for (o, mo) in out.iter_mut().zip(moments) {
-        o.cop = if mo[2] > 0.0 {
-            [mo[0] / mo[2], mo[1] / mo[2], 0.0]
-        } else {
-            [f64::NAN, f64::NAN, 0.0]
-        };
     }
 }
 

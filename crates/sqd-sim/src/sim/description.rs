@@ -66,6 +66,22 @@ impl RobotDescription {
         })
     }
 
+    /// The built-in humanoid (`robots/sqd_humanoid.urdf`, shipped in the crate; see
+    /// its README): 62.4 kg, 12 leg joints, feet `L_SOLE` / `R_SOLE` (sole centres).
+    pub fn builtin() -> Self {
+        let text = include_str!("../../robots/sqd_humanoid.urdf");
+        // The shipped file is checked by the crate's tests; parsing it cannot fail.
+        let urdf = urdf_rs::read_from_string(text)
+            .unwrap_or_else(|e| unreachable!("the built-in URDF parses: {e}"));
+        Self {
+            urdf,
+            urdf_text: text.to_owned(),
+            base_dir: None,
+            package_dirs: Vec::new(),
+            foot_links: Some(["L_SOLE".to_owned(), "R_SOLE".to_owned()]),
+        }
+    }
+
     /// The same description with explicit (left, right) foot link names.
     pub fn with_foot_links(mut self, left: &str, right: &str) -> Self {
         self.foot_links = Some([left.to_owned(), right.to_owned()]);

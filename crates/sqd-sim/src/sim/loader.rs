@@ -15,6 +15,7 @@ use rapier3d_urdf::{urdf_rs, UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot}
 use super::config::SimConfig;
 use super::description::{is_movable, RobotDescription};
 use super::error::LoadError;
+use super::lumping::{lump_fixed_links, Frame};
 use super::package::resolve_mesh_uri;
 
 /// What the loader substituted or decided on its own. Each entry is one sentence.
@@ -49,13 +50,15 @@ pub(crate) struct LoadedWorld {
     pub multibody: MultibodyIndex,
     /// Movable joints in URDF order.
     pub joints: Vec<JointDof>,
-    /// Rigid body of every URDF link (URDF link order).
-    pub link_bodies: Vec<RigidBodyHandle>,
+    /// The robot's rigid bodies (one per link left after lumping fixed joints).
+    pub bodies: Vec<RigidBodyHandle>,
+    /// For every URDF link: (index into `bodies`, the link's pose in that body's frame).
+    pub link_frames: Vec<(usize, Frame)>,
     /// The root link's body (the floating base).
     pub root: RigidBodyHandle,
     /// Bodies whose ground contacts make the (left, right) foot wrench.
     pub feet: [Vec<RigidBodyHandle>; 2],
-    /// URDF index of the (left, right) foot link.
+    /// URDF index of the (left, right) foot link (its origin is the foot wrench's moment reference).
     pub foot_links: [usize; 2],
     /// The ground's collider (top face at z = 0).
     pub ground: ColliderHandle,
@@ -113,6 +116,15 @@ pub(crate) fn build_world(
         .notes
         .push("self-collisions disabled (only robot-ground contacts are simulated)".into());
 
+    let original = urdf;
+    let lumped = lump_fixed_links(&original);
+    let n_fixed = original.joints.len() - lumped.robot.joints.len();
+    if n_fixed > 0 {
+        report.notes.push(format!(
+            "{n_fixed} fixed joints welded: their child links are lumped into the parent body (exact for rigid joints, fewer multibody links)"
+        ));
+    }
+    let urdf = lumped.robot;
     let options = UrdfLoaderOptions {
         create_colliders_from_collision_shapes: true,
         create_colliders_from_visual_shapes: false,
@@ -175,8 +187,9 @@ pub(crate) fn build_world(
         &mut world.multibody_joints,
         UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
     );
-    let link_bodies: Vec<RigidBodyHandle> = handles.links.iter().map(|l| l.body).collect();
-    for &h in &link_bodies {
+    let bodies: Vec<RigidBodyHandle> = handles.links.iter().map(|l| l.body).collect();
+    let link_bodies = &bodies;
+    for &h in link_bodies {
         if let Some(rb) = world.bodies.get_mut(h) {
             rb.recompute_mass_properties_from_colliders(&world.colliders);
         }
@@ -342,7 +355,8 @@ pub(crate) fn build_world(
         return Err(LoadError::NoMass);
     }
 
-    // Feet: named, or the lowest colliding link on each side at q = 0.
+    // Feet: named, or the lowest colliding link on each side at q = 0. A foot's bodies
+    // are the body carrying the foot link and everything below it.
     let subtree = |link: usize| -> Vec<RigidBodyHandle> {
         let mut out = vec![link_bodies[link]];
         let mut stack = vec![urdf.links[link].name.as_str()];
@@ -357,11 +371,12 @@ pub(crate) fn build_world(
     let foot_links = match &desc.foot_links {
         Some([l, r]) => {
             let find = |n: &String| {
-                link_index
-                    .get(n.as_str())
-                    .copied()
+                original
+                    .links
+                    .iter()
+                    .position(|l| &l.name == n)
                     .filter(|&i| {
-                        !subtree(i)
+                        !subtree(lumped.link_to_body[i].0)
                             .iter()
                             .all(|&h| world.bodies[h].colliders().is_empty())
                     })
@@ -383,25 +398,32 @@ pub(crate) fn build_world(
                 }
             }
             let pick = |b: Option<(f32, usize)>, side: &str| {
-                b.map(|(_, i)| i).ok_or_else(|| {
+                b.and_then(|(_, i)| {
+                    original
+                        .links
+                        .iter()
+                        .position(|l| l.name == urdf.links[i].name)
+                })
+                .ok_or_else(|| {
                     LoadError::BadFootLink(format!("<no colliding link on the {side} side>"))
                 })
             };
             let feet = [pick(best[0], "left")?, pick(best[1], "right")?];
             report.notes.push(format!(
                 "foot links detected as the lowest colliding links: left '{}', right '{}'",
-                urdf.links[feet[0]].name, urdf.links[feet[1]].name
+                original.links[feet[0]].name, original.links[feet[1]].name
             ));
             feet
         }
     };
-    let feet = [subtree(foot_links[0]), subtree(foot_links[1])];
+    let feet = foot_links.map(|f| subtree(lumped.link_to_body[f].0));
 
     Ok(LoadedWorld {
         world,
         multibody,
         joints,
-        link_bodies,
+        bodies,
+        link_frames: lumped.link_to_body,
         root,
         feet,
         foot_links,

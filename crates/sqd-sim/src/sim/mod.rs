@@ -9,6 +9,7 @@ mod contact;
 mod description;
 mod error;
 mod loader;
+mod lumping;
 mod noise;
 mod package;
 mod sensors;

@@ -5,10 +5,11 @@ use std::collections::VecDeque;
 use rapier3d::prelude::*;
 
 use super::config::{Disturbance, SimConfig};
-use super::contact::{convex_hull, foot_contacts, zmp};
+use super::contact::{add_foot_contacts, convex_hull, zmp, ContactSums};
 use super::description::RobotDescription;
 use super::error::SimError;
 use super::loader::{build_world, LoadReport, LoadedWorld};
+use super::lumping::Frame;
 use super::noise::Gaussian;
 use super::sensors::Sensors;
 
@@ -49,6 +50,7 @@ pub struct Simulator {
     out: Sensors,
     delayed: VecDeque<Sensors>,
     rng: Gaussian,
+    contact_sums: ContactSums,
     log: Option<crate::log::SimLog>,
 }
 
@@ -92,6 +94,7 @@ impl Simulator {
             truth: Sensors::default(),
             out: Sensors::default(),
             delayed: VecDeque::new(),
+            contact_sums: ContactSums::default(),
             log: None,
         };
         sim.reset(&vec![0.0; n])?;
@@ -163,6 +166,8 @@ impl Simulator {
         self.delayed.clear();
         self.apply_gains();
         self.apply_targets();
+        self.contact_sums.clear(&mut self.truth.feet);
+        self.contact_sums.finish(&mut self.truth.feet);
         self.sense(&vec![false; q.len()]);
         self.publish();
         Ok(&self.out)
@@ -208,6 +213,8 @@ impl Simulator {
         let n = self.joint_names.len();
         let mut saturated = vec![false; n];
         let pdt = self.cfg.physics_dt;
+        self.contact_sums.clear(&mut self.truth.feet);
+        let weight = 1.0 / self.steps_per_cycle as f64;
         for _ in 0..self.steps_per_cycle {
             let t0 = self.physics_steps as f64 * pdt;
             let force = self.disturbance_force(t0, pdt);
@@ -222,6 +229,17 @@ impl Simulator {
             }
             self.lw.world.step();
             self.physics_steps += 1;
+            let origins = self.lw.foot_links.map(|i| self.link_pose_index(i).0);
+            add_foot_contacts(
+                &self.lw.world,
+                self.lw.ground,
+                &self.lw.feet,
+                origins,
+                pdt,
+                weight,
+                &mut self.contact_sums,
+                &mut self.truth.feet,
+            );
             let (q, qd) = self.joint_state();
             for (k, j) in self.lw.joints.iter().enumerate() {
                 if j.mimic.is_none() {
@@ -234,6 +252,7 @@ impl Simulator {
         for (c, s) in self.saturation_count.iter_mut().zip(&saturated) {
             *c += u64::from(*s);
         }
+        self.contact_sums.finish(&mut self.truth.feet);
         self.sense(&saturated);
         let t = self.truth.t;
         if !(self
@@ -319,6 +338,28 @@ impl Simulator {
     pub fn foot_links(&self) -> [&str; 2] {
         let n = |i: usize| self.desc.urdf.links[self.lw.foot_links[i]].name.as_str();
         [n(0), n(1)]
+    }
+
+    /// World pose of URDF link `name` as simulated: position (m) and quaternion (x, y, z, w);
+    /// `None` for an unknown link.
+    pub fn link_pose(&self, name: &str) -> Option<([f64; 3], [f64; 4])> {
+        let i = self.desc.urdf.links.iter().position(|l| l.name == name)?;
+        Some(self.link_pose_index(i))
+    }
+
+    fn link_pose_index(&self, i: usize) -> ([f64; 3], [f64; 4]) {
+        let (b, f) = self.lw.link_frames[i];
+        let Some(rb) = self.lw.world.bodies.get(self.lw.bodies[b]) else {
+            return ([f64::NAN; 3], [f64::NAN; 4]);
+        };
+        let p = rb.position();
+        let r = p.rotation;
+        let body = Frame {
+            t: [p.translation.x, p.translation.y, p.translation.z].map(f64::from),
+            r: super::lumping::quaternion_matrix([r.x, r.y, r.z, r.w].map(f64::from)),
+        };
+        let w = body.compose(&f);
+        (w.t, w.quaternion())
     }
 
     /// Substitutions and fallbacks made while loading.
@@ -469,7 +510,7 @@ impl Simulator {
         mb.generalized_velocity_mut().fill(0.0);
         mb.forward_kinematics(&world.bodies, true);
         mb.update_rigid_bodies(&mut world.bodies, true);
-        for &h in &self.lw.link_bodies {
+        for &h in &self.lw.bodies {
             if let Some(rb) = world.bodies.get_mut(h) {
                 rb.set_linvel(Vector::ZERO, true);
                 rb.set_angvel(AngVector::ZERO, true);
@@ -481,7 +522,7 @@ impl Simulator {
     fn lowest_point(&self) -> Real {
         let w = &self.lw.world;
         self.lw
-            .link_bodies
+            .bodies
             .iter()
             .filter_map(|&h| w.bodies.get(h))
             .flat_map(|rb| {
@@ -525,7 +566,7 @@ impl Simulator {
         }
     }
 
-    /// Reads the true state into `self.truth`.
+    /// Reads the true state into `self.truth` (the feet were summed during the cycle).
     fn sense(&mut self, saturated: &[bool]) {
         let (q, qd) = self.joint_state();
         let tau: Vec<f64> = self
@@ -543,10 +584,33 @@ impl Simulator {
             .collect();
         let w = &self.lw.world;
         let v3 = |v: Vector| [f64::from(v.x), f64::from(v.y), f64::from(v.z)];
+        // Link velocities from the multibody's generalized velocities and body Jacobians
+        // (rows 0..3: CoM linear velocity, 3..6: angular velocity): the rigid bodies'
+        // own velocity fields are only refreshed at the start of the next step.
+        let mb = self.multibody();
+        let gv = mb.generalized_velocity();
+        let link_vel = |link: &MultibodyLink| {
+            let j = mb.body_jacobian(link.link_id());
+            let mut out = [0.0f64; 6];
+            for (r, o) in out.iter_mut().enumerate() {
+                *o = (0..gv.len())
+                    .map(|k| f64::from(j[(r, k)]) * f64::from(gv[k]))
+                    .sum();
+            }
+            out
+        };
         let (mut m, mut c, mut v) = (0.0f64, [0.0f64; 3], [0.0f64; 3]);
-        for rb in self.lw.link_bodies.iter().filter_map(|&h| w.bodies.get(h)) {
+        let mut root_vel = [0.0f64; 6];
+        for link in mb.links() {
+            let Some(rb) = w.bodies.get(link.rigid_body_handle()) else {
+                continue;
+            };
             let mi = f64::from(rb.mass());
-            let (ci, vi) = (v3(rb.center_of_mass()), v3(rb.linvel()));
+            let ci = v3(rb.center_of_mass());
+            let vi = link_vel(link);
+            if link.rigid_body_handle() == self.lw.root {
+                root_vel = vi;
+            }
             m += mi;
             for a in 0..3 {
                 c[a] += mi * ci[a];
@@ -562,23 +626,9 @@ impl Simulator {
             s.base_position = v3(p.translation);
             let r = p.rotation;
             s.base_orientation = [r.x, r.y, r.z, r.w].map(f64::from);
-            s.base_linear_velocity = v3(root.linvel());
-            s.base_angular_velocity = v3(root.angvel());
+            s.base_linear_velocity = [root_vel[0], root_vel[1], root_vel[2]];
+            s.base_angular_velocity = [root_vel[3], root_vel[4], root_vel[5]];
         }
-        let origin = |i: usize| {
-            w.bodies
-                .get(self.lw.link_bodies[self.lw.foot_links[i]])
-                .map_or([f64::NAN; 3], |rb| v3(rb.position().translation))
-        };
-        let origins = [origin(0), origin(1)];
-        foot_contacts(
-            w,
-            self.lw.ground,
-            &self.lw.feet,
-            origins,
-            self.cfg.physics_dt,
-            &mut s.feet,
-        );
         s.zmp = zmp(&s.feet);
         s.foot_contact = [0, 1].map(|i| s.feet[i].wrench[2] > self.cfg.contact_threshold);
         let loaded: Vec<[f64; 2]> = (0..2)
