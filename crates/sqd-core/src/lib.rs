@@ -15,6 +15,7 @@
 
 pub mod error;
 pub mod sqd;
+pub mod stabilizer;
 pub mod tracker;
 
 pub use error::Error;
