@@ -18,6 +18,8 @@ from ._sqd import (
     UrdfError,
     __version__,
 )
+from ._sqd import local_optimization, optimize_pattern, sagittal_commands
+from ._pattern import PatternSolution
 
 __all__ = [
     "InvalidInputError",
@@ -30,4 +32,8 @@ __all__ = [
     "TrackerStatus",
     "UrdfError",
     "__version__",
+    "PatternSolution",
+    "local_optimization",
+    "optimize_pattern",
+    "sagittal_commands",
 ]

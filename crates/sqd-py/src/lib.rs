@@ -8,6 +8,7 @@ use pyo3::prelude::*;
 
 mod errors;
 mod tracker;
+mod sagittal;
 
 /// The extension module `sqd._sqd`.
 #[pymodule]
@@ -15,5 +16,6 @@ fn _sqd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
     tracker::register(m)?;
+    sagittal::register(m)?;
     Ok(())
 }
