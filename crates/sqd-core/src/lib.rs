@@ -25,6 +25,7 @@ pub mod preview;
 pub mod preview_gains;
 pub mod previewed_zmp;
 pub mod sqd;
+pub mod stabilizer;
 pub mod tracker;
 pub mod walking_pattern;
 
