@@ -30,14 +30,19 @@
 //! with its box QP. In this scalar case the box QP `min_δ ½ Q̃_uu δ² + Q_u δ,
 //! u_k + δ >= eps` has the closed-form solution `δ = max(−Q_u/Q̃_uu, eps − u_k)`;
 //! at a clamped stage the feedback gain is zero (Tassa et al.'s rule for the
-//! clamped rows), at a free stage it is `−Q_ux / Q̃_uu`. Since the new dynamics
-//! are linear, DDP and iLQR coincide and each backward pass is a Newton step on
-//! the free controls.
+//! clamped rows), at a free stage it is `−Q_ux / Q̃_uu`. As in Tassa et al.'s
+//! projected-Newton box QP, a control already at its bound with the gradient
+//! pushing into it (`u_k = eps`, `Q_u >= 0`) is clamped before any curvature
+//! is needed, so a negative `Q_uu` there does not force regularisation. Since
+//! the new dynamics are linear, DDP and iLQR coincide and each backward pass is
+//! a Newton step on the free controls.
 //!
 //! # Algorithm
 //!
 //! Backward pass with Levenberg–Marquardt regularisation `Q̃_uu = Q_uu + μ`
-//! (the increase/decrease schedule of Tassa, Erez, Todorov 2012), a forward
+//! (the increase/decrease schedule of Tassa, Erez, Todorov 2012: `μ` grows when
+//! `Q̃_uu` is not positive or the line search fails — at least past the
+//! curvature deficit found — and shrinks after each accepted step), a forward
 //! pass that projects the controls onto `u >= eps` (the feasible set of the box
 //! QP), and a backtracking line search `α = 1, ½, ¼, …` with the Armijo-type
 //! acceptance `J − J(α) >= c·ΔV(α)`, where `ΔV(α) = −(α Σ k Q_u + ½ α² Σ k² Q_uu)`
@@ -46,8 +51,15 @@
 //!
 //! The solver stops with [`DdpStatus::Converged`] when the predicted reduction
 //! of a full step is `<= tol · (1 + J)` with the regularisation at or below
-//! `mu_min` (that last step is still line-searched and taken), and reports the first-order optimality residual of the result in
+//! `mu_min`; a small prediction under a larger `μ` is confirmed by an
+//! unregularised backward pass first (a regularised step underestimates the
+//! Newton decrement). That last step is still tried once at `α = 1`. The
+//! first-order optimality residual of the result is reported in
 //! [`DdpResult::residual`].
+//!
+//! The default start is the local optimisation (eq 8 with the floored eq 6),
+//! whose speeds always satisfy the bound; its ZMP is then recovered by eq 6
+//! inverted, so the start is feasible for eq 9 by construction.
 
 use crate::local_optimization::local_optimization;
 use crate::sqd::Sqd;
@@ -179,6 +191,13 @@ pub struct DdpResult {
     /// `‖∇_p J_G − Σ_k ν_k ∇_p v_k‖_∞`, with multipliers `ν_k = max(∂J/∂v_k, 0)`
     /// at the active bounds `v_k = eps` and `ν_k = 0` elsewhere (so a wrong-sign
     /// multiplier counts as a violation). Units: cost per metre.
+    ///
+    /// Here `∂J/∂v_k` is the gradient of `J_G` in the speed variables, which
+    /// is the bound's multiplier. The gradient in `p` carries the eq 6
+    /// sensitivity `∂v/∂p`, a product of the factors `2 − v_{k+1}/v_k` along
+    /// the grid: on plans that brake hard at low speed it can be huge (even
+    /// `+inf`) at a point whose speed-space gradient is tiny. On the Fig. 4
+    /// problem it is about `1e-10`.
     pub residual: f64,
     /// Number of nodes `k = 1..N` where the bound `v_k >= eps` is active.
     pub active_bounds: usize,
@@ -352,16 +371,23 @@ impl Problem<'_> {
     }
 }
 
+/// After a failed backward pass `μ` is raised at least to this multiple of the
+/// curvature deficit `−Q_uu` found, rather than only by the schedule.
+const DEFICIT_MARGIN: f64 = 1.5;
+
 /// Outcome of a backward pass.
 enum Backward {
-    /// The predicted reduction terms `(Σ k Q_u, ½ Σ k² Q_uu)`.
+    /// The predicted-reduction terms `(Σ k Q_u, ½ Σ k² Q_uu)` of the true
+    /// quadratic model under the new policy.
     Done(f64, f64),
-    /// `Q̃_uu <= 0` somewhere: increase `μ`.
-    NotConvex,
+    /// `Q_uu + μ <= 0` at some stage: `μ` must exceed the given `−Q_uu` there.
+    NotConvex(f64),
     /// A non-finite value appeared.
     NonFinite,
 }
 
+/// The backward pass with pivot `Q̃_uu = Q_uu + μ`; the value recursion uses
+/// Tassa et al.'s form with the true `Q_uu`, valid for any gains.
 fn backward_pass(problem: &Problem<'_>, ws: &mut DdpWorkspace<'_>, mu: f64) -> Backward {
     let n = problem.n();
     let eps = problem.sqd.eps();
@@ -370,31 +396,54 @@ fn backward_pass(problem: &Problem<'_>, ws: &mut DdpWorkspace<'_>, mu: f64) -> B
     let mut v_xx = 2.0;
     let mut d1 = 0.0;
     let mut d2 = 0.0;
-    for k in (0..n).rev() {
-        let (vk, uk) = (v[k], v[k + 1]);
+    let stages = v
+        .windows(2)
+        .zip(ws.k_ff.iter_mut().zip(ws.k_fb.iter_mut()))
+        .enumerate()
+        .rev();
+    for (k, (w, (k_ff, k_fb))) in stages {
+        let (vk, uk) = (w[0], w[1]);
         let d = problem.stage(k).derivatives(vk, uk);
         let q_u = d.l_u + v_x;
         let q_uu = d.l_uu + v_xx;
-        let q_uu_reg = q_uu + mu;
-        if q_uu_reg.is_nan() {
-            return Backward::NonFinite;
-        }
-        if q_uu_reg <= 0.0 {
-            return Backward::NotConvex;
-        }
-        // Closed-form box QP: δ = max(−Q_u/Q̃_uu, eps − u); zero gain when clamped.
-        let free = -q_u / q_uu_reg;
-        let (kff, kfb) = if uk + free < eps {
-            (eps - uk, 0.0)
+        // Gains and the value recursion `V_x = Q_x + K Q_uu k + K Q_u + Q_ux k`,
+        // `V_xx = Q_xx + K Q_uu K + 2 K Q_ux`, in closed form per case.
+        let (kff, kfb) = if uk <= eps && q_u >= 0.0 {
+            // At the bound with the gradient pushing into it: clamped whatever
+            // the curvature (the projected-Newton active set of the box QP).
+            v_x = d.l_v;
+            v_xx = d.l_vv;
+            (0.0, 0.0)
         } else {
-            (free, -d.l_uv / q_uu_reg)
+            let pivot = q_uu + mu;
+            if pivot.is_nan() {
+                return Backward::NonFinite;
+            }
+            if pivot <= 0.0 {
+                return Backward::NotConvex(-q_uu);
+            }
+            let inv = 1.0 / pivot;
+            // Closed-form box QP: δ = max(−Q_u/Q̃_uu, eps − u); zero gain when clamped.
+            let free = -q_u * inv;
+            if uk + free < eps {
+                let kff = eps - uk;
+                v_x = d.l_v + d.l_uv * kff;
+                v_xx = d.l_vv;
+                (kff, 0.0)
+            } else {
+                // With k = −Q_u/Q̃_uu, K = −Q_ux/Q̃_uu and Q̃_uu = Q_uu + μ:
+                // K Q_uu K + 2 K Q_ux = −Q_ux² r, K Q_uu k + K Q_u + Q_ux k = −Q_ux Q_u r,
+                // r = (Q̃_uu + μ)/Q̃_uu² (so r = 1/Q_uu without regularisation).
+                let r = inv * (1.0 + mu * inv);
+                v_x = d.l_v - d.l_uv * q_u * r;
+                v_xx = d.l_vv - d.l_uv * d.l_uv * r;
+                (free, -d.l_uv * inv)
+            }
         };
-        ws.k_ff[k] = kff;
-        ws.k_fb[k] = kfb;
+        *k_ff = kff;
+        *k_fb = kfb;
         d1 += kff * q_u;
         d2 += 0.5 * kff * kff * q_uu;
-        v_x = d.l_v + kfb * q_uu * kff + kfb * q_u + d.l_uv * kff;
-        v_xx = d.l_vv + kfb * q_uu * kfb + 2.0 * kfb * d.l_uv;
     }
     if d1.is_finite() && d2.is_finite() && v_x.is_finite() && v_xx.is_finite() {
         Backward::Done(d1, d2)
@@ -406,18 +455,24 @@ fn backward_pass(problem: &Problem<'_>, ws: &mut DdpWorkspace<'_>, mu: f64) -> B
 /// Rolls the policy out with step `alpha` into `ws.v_trial`; returns its cost.
 fn forward_pass(problem: &Problem<'_>, ws: &mut DdpWorkspace<'_>, alpha: f64) -> f64 {
     let eps = problem.sqd.eps();
-    let n = problem.n();
-    ws.v_trial[0] = ws.v[0];
+    let mut vt = ws.v[0];
+    ws.v_trial[0] = vt;
     let mut total = 0.0;
-    for k in 0..n {
-        let vt = ws.v_trial[k];
-        let u = ws.v[k + 1] + alpha * ws.k_ff[k] + ws.k_fb[k] * (vt - ws.v[k]);
-        // Projection onto the control box u >= eps of the box QP.
-        let u = libm::fmax(u, eps);
-        ws.v_trial[k + 1] = u;
+    let stages =
+        ws.v.windows(2)
+            .zip(ws.k_ff.iter().zip(ws.k_fb.iter()))
+            .zip(ws.v_trial[1..].iter_mut())
+            .enumerate();
+    for (k, ((w, (&kff, &kfb)), next)) in stages {
+        let u = w[1] + alpha * kff + kfb * (vt - w[0]);
+        // Projection onto the control box u >= eps of the box QP (NaN stays NaN
+        // and makes the trial's cost NaN, so it is rejected).
+        let u = if u < eps { eps } else { u };
+        *next = u;
         total += problem.stage(k).cost(vt, u);
+        vt = u;
     }
-    let dv = ws.v_trial[n] - problem.terminal_v_cmd();
+    let dv = vt - problem.terminal_v_cmd();
     total + dv * dv
 }
 
@@ -439,12 +494,12 @@ fn optimality_residual(problem: &Problem<'_>, v: &[f64]) -> (f64, usize) {
         let g = d.l_u + l_v_next;
         let r = if uk <= eps {
             active += 1;
-            libm::fmin(g, 0.0)
+            g.min(0.0)
         } else {
             g
         };
         s = r + a_next * s;
-        norm = libm::fmax(norm, libm::fabs(-problem.c / vk * s));
+        norm = norm.max((problem.c / vk * s).abs());
         a_next = 2.0 - uk / vk;
         l_v_next = d.l_v;
     }
@@ -560,7 +615,9 @@ pub fn optimize_pattern_observed<F: FnMut(&DdpIteration<'_>)>(
     let mut iterations = 0;
     'outer: while iterations < settings.max_iter {
         iterations += 1;
-        // Backward pass, increasing μ until Q̃_uu > 0 everywhere.
+        // Backward pass, increasing μ until Q_uu + μ > 0 at every stage: by the
+        // schedule, and at least past the deficit found (a bounded loop: μ
+        // grows geometrically up to mu_max).
         let (d1, d2) = loop {
             match backward_pass(&problem, ws, mu) {
                 Backward::Done(d1, d2) => break (d1, d2),
@@ -568,9 +625,11 @@ pub fn optimize_pattern_observed<F: FnMut(&DdpIteration<'_>)>(
                     status = DdpStatus::NonFinite;
                     break 'outer;
                 }
-                Backward::NotConvex => {
-                    mu_step = libm::fmax(mu_step * factor, factor);
-                    mu = libm::fmax(mu * mu_step, settings.mu_min);
+                Backward::NotConvex(deficit) => {
+                    mu_step = (mu_step * factor).max(factor);
+                    mu = (mu * mu_step)
+                        .max(settings.mu_min)
+                        .max(DEFICIT_MARGIN * deficit);
                     if mu > settings.mu_max {
                         status = DdpStatus::LineSearchFailed;
                         break 'outer;
@@ -578,13 +637,37 @@ pub fn optimize_pattern_observed<F: FnMut(&DdpIteration<'_>)>(
                 }
             }
         };
-        let predicted = -(d1 + d2);
-        // Converged: this last (tiny) Newton step is still taken, then the run stops.
-        let converged = predicted <= settings.tol * (1.0 + cost) && mu <= settings.mu_min;
+        let mut predicted = -(d1 + d2);
+        let (mut d1, mut d2) = (d1, d2);
+        let threshold = settings.tol * (1.0 + cost);
+        if predicted <= threshold && mu > settings.mu_min {
+            // A regularised step underestimates the Newton decrement: confirm
+            // with the unregularised model, keeping it if it is convex.
+            match backward_pass(&problem, ws, 0.0) {
+                Backward::Done(e1, e2) => {
+                    (d1, d2, mu, mu_step) = (e1, e2, 0.0, 1.0);
+                    predicted = -(d1 + d2);
+                }
+                _ => {
+                    // Restore the gains of the regularised pass.
+                    if let Backward::Done(e1, e2) = backward_pass(&problem, ws, mu) {
+                        (d1, d2) = (e1, e2);
+                    }
+                }
+            }
+        }
+        // Converged: this last (tiny) Newton step is still tried once, then the
+        // run stops.
+        let converged = predicted <= threshold && mu <= settings.mu_min;
+        let trials = if converged {
+            1
+        } else {
+            settings.max_line_search
+        };
         // Backtracking line search with the Armijo-type acceptance.
         let mut alpha = 1.0;
         let mut accepted = false;
-        for _ in 0..settings.max_line_search {
+        for _ in 0..trials {
             let trial = forward_pass(&problem, ws, alpha);
             let expected = -(alpha * d1 + alpha * alpha * d2);
             if trial.is_finite() && cost - trial >= settings.armijo * expected {
@@ -608,15 +691,16 @@ pub fn optimize_pattern_observed<F: FnMut(&DdpIteration<'_>)>(
             status = DdpStatus::Converged;
             break;
         }
+        // Levenberg–Marquardt schedule (Tassa, Erez, Todorov 2012).
         if accepted {
-            mu_step = libm::fmin(mu_step / factor, 1.0 / factor);
+            mu_step = (mu_step / factor).min(1.0 / factor);
             mu *= mu_step;
             if mu < settings.mu_min {
                 mu = 0.0;
             }
         } else {
-            mu_step = libm::fmax(mu_step * factor, factor);
-            mu = libm::fmax(mu * mu_step, settings.mu_min);
+            mu_step = (mu_step * factor).max(factor);
+            mu = (mu * mu_step).max(settings.mu_min);
             if mu > settings.mu_max {
                 status = DdpStatus::LineSearchFailed;
                 break;
