@@ -10,20 +10,28 @@ from ._sqd import (
     InvalidInputError,
     LogError,
     PatternFileError,
+    PreviewController,
+    PreviewGains,
     RiccatiError,
     SimulationError,
     SqdError,
     UrdfError,
     __version__,
+    preview_gains,
+    previewed_zmp,
 )
 
 __all__ = [
     "InvalidInputError",
     "LogError",
     "PatternFileError",
+    "PreviewController",
+    "PreviewGains",
     "RiccatiError",
     "SimulationError",
     "SqdError",
     "UrdfError",
     "__version__",
+    "preview_gains",
+    "previewed_zmp",
 ]

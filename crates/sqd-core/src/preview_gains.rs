@@ -145,24 +145,25 @@ pub fn preview_gains(params: &PreviewParams, gp: &mut [f64]) -> Result<PreviewGa
     at.fixed_view_mut::<1, 3>(0, 1).copy_from(&ca);
     at.fixed_view_mut::<3, 3>(1, 1).copy_from(&a);
     let bt = Vector4::new(cb, b[0], b[1], b[2]);
-    let q = Matrix4::from_diagonal(&Vector4::new(params.qe, 0.0, 0.0, 0.0));
-    let sol = solve_dare(
-        &at,
-        &bt,
-        &q,
-        &Matrix1::new(params.r),
-        &DareSettings::default(),
-    )?;
+    // The gains depend on R / Qe only (scaling Q and R by α scales P by α), so
+    // the DARE is solved for Q = diag(1, 0, 0, 0), R / Qe and P scaled back:
+    // the solver then sees the same conditioning whatever the units of Qe.
+    let r = params.r / params.qe;
+    Error::check_positive("r / qe", r)?;
+    let q = Matrix4::from_diagonal(&Vector4::new(1.0, 0.0, 0.0, 0.0));
+    let sol = solve_dare(&at, &bt, &q, &Matrix1::new(r), &DareSettings::default())?;
 
     let p = sol.x;
     let k = sol.gain;
-    let s = params.r + (bt.transpose() * p * bt)[(0, 0)];
+    let s = r + (bt.transpose() * p * bt)[(0, 0)];
     let ac_t = (at - bt * k).transpose();
     let mut x: Vector4<f64> = p.column(0).into_owned();
     for g in gp.iter_mut() {
         *g = -bt.dot(&x) / s;
         x = ac_t * x;
     }
+    let p = p * params.qe;
+    Error::check_all_finite("p", p.as_slice())?;
     Ok(PreviewGains {
         cart,
         gi: k[(0, 0)],

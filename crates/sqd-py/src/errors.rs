@@ -100,3 +100,15 @@ pub fn invalid_input(py: Python<'_>, message: String) -> PyErr {
 pub fn core_error(py: Python<'_>, err: sqd_core::Error) -> PyErr {
     invalid_input(py, err.to_string())
 }
+
+/// Maps a core error from the Riccati solver or the preview gains: failures of
+/// the equation itself (no stabilising solution, no convergence) become
+/// `sqd.RiccatiError`, everything else `InvalidInputError`.
+pub fn riccati_error(py: Python<'_>, err: sqd_core::Error) -> PyErr {
+    match err {
+        sqd_core::Error::NoStabilizingSolution | sqd_core::Error::RiccatiNoConvergence { .. } => {
+            RiccatiError::new_err(err.to_string())
+        }
+        _ => core_error(py, err),
+    }
+}

@@ -1,0 +1,407 @@
+//! Python face of the lateral control (Section III): the preview-servo gains
+//! (`sqd.preview_gains`), the cart-table preview controller
+//! (`sqd.PreviewController`) and Algorithm 2 (`sqd.previewed_zmp`).
+
+use numpy::{AllowTypeChange, IxDyn, PyArray1, PyArray2, PyArrayLike, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use sqd_core::preview::PreviewController as CoreController;
+use sqd_core::preview_gains::{
+    preview_gains as core_gains, preview_len, PreviewGains as CoreGains, PreviewParams,
+};
+use sqd_core::previewed_zmp::{PatternView, PreviewStart, PreviewedZmp};
+use sqd_core::sqd::Sqd;
+
+use crate::errors;
+
+/// Registers the classes and functions of this module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PreviewGains>()?;
+    m.add_class::<PreviewController>()?;
+    m.add_function(wrap_pyfunction!(preview_gains, m)?)?;
+    m.add_function(wrap_pyfunction!(previewed_zmp, m)?)?;
+    Ok(())
+}
+
+/// A read-only float64 copy of `values` with shape `(len,)`.
+fn readonly1<'py>(py: Python<'py>, values: &[f64]) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let array = PyArray1::from_slice(py, values);
+    set_readonly(py, array.as_any())?;
+    Ok(array)
+}
+
+fn set_readonly(py: Python<'_>, array: &Bound<'_, PyAny>) -> PyResult<()> {
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("write", false)?;
+    array.call_method("setflags", (), Some(&kwargs))?;
+    Ok(())
+}
+
+/// `value` as a 1-D float64 vector, or `sqd.InvalidInputError` naming it.
+fn vector(py: Python<'_>, name: &str, value: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    let array: PyArrayLike<'_, f64, IxDyn, AllowTypeChange> = value.extract().map_err(|_| {
+        errors::invalid_input(py, format!("`{name}` must be a 1-D array of floats"))
+    })?;
+    let shape = array.shape().to_vec();
+    if shape.len() != 1 {
+        return Err(errors::invalid_input(
+            py,
+            format!("`{name}` must be 1-D, got shape {shape:?}"),
+        ));
+    }
+    Ok(array.as_array().iter().copied().collect())
+}
+
+/// The gains of the ZMP preview servo (Kajita 2003, DESIGN.md §3 item 9), as
+/// returned by `sqd.preview_gains`. Control law for the cart-table state
+/// `y = [y, ẏ, ÿ]` and the previewed ZMP `p_ref[0..=L]`:
+/// `u = -gi * Σe - gx @ y - gp @ p_ref[1:]`, `e = c y - p_ref[0]`.
+#[pyclass(module = "sqd", frozen)]
+pub struct PreviewGains {
+    core: CoreGains,
+    gp: Vec<f64>,
+    params: PreviewParams,
+}
+
+#[pymethods]
+impl PreviewGains {
+    /// Integral gain G_I on the summed ZMP error (float; the paper's K_s = -gi).
+    #[getter]
+    fn gi(&self) -> f64 {
+        self.core.gi
+    }
+
+    /// State gain G_x on [y, ẏ, ÿ], shape (3,) (the paper's K).
+    #[getter]
+    fn gx<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        readonly1(py, &self.core.gx)
+    }
+
+    /// Preview gains G_p(j), j = 1..L, shape (L,) (the paper's g_j = -gp[j-1]).
+    #[getter]
+    fn gp<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        readonly1(py, &self.gp)
+    }
+
+    /// Stabilising DARE solution P of the augmented system [e; Δy], shape (4, 4).
+    #[getter]
+    fn p<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let rows: Vec<Vec<f64>> = (0..4)
+            .map(|i| (0..4).map(|j| self.core.p[(i, j)]).collect())
+            .collect();
+        let array =
+            PyArray2::from_vec2(py, &rows).map_err(|e| errors::invalid_input(py, e.to_string()))?;
+        set_readonly(py, array.as_any())?;
+        Ok(array)
+    }
+
+    /// Preview length L = floor(horizon / dt + 1e-9) (int).
+    #[getter]
+    fn l(&self) -> usize {
+        self.core.len
+    }
+
+    /// Preview horizon T_prev (s).
+    #[getter]
+    fn horizon(&self) -> f64 {
+        self.params.horizon
+    }
+
+    /// Control period T (s).
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.params.dt
+    }
+
+    /// CoM height z (m).
+    #[getter]
+    fn com_height(&self) -> f64 {
+        self.params.com_height
+    }
+
+    /// ZMP-error weight Qe.
+    #[getter]
+    fn qe(&self) -> f64 {
+        self.params.qe
+    }
+
+    /// Jerk-increment weight R.
+    #[getter]
+    fn r(&self) -> f64 {
+        self.params.r
+    }
+
+    /// Gravity g (m/s²).
+    #[getter]
+    fn g(&self) -> f64 {
+        self.params.g
+    }
+
+    /// Doubling iterations the DARE solver needed (int).
+    #[getter]
+    fn dare_iterations(&self) -> usize {
+        self.core.dare_iterations
+    }
+
+    /// Relative residual of P in the DARE.
+    #[getter]
+    fn dare_residual(&self) -> f64 {
+        self.core.dare_residual
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "PreviewGains(com_height={}, dt={}, horizon={}, qe={}, r={}, g={}, l={}, gi={})",
+            self.params.com_height,
+            self.params.dt,
+            self.params.horizon,
+            self.params.qe,
+            self.params.r,
+            self.params.g,
+            self.core.len,
+            self.core.gi
+        )
+    }
+}
+
+fn compute_gains(py: Python<'_>, params: PreviewParams) -> PyResult<PreviewGains> {
+    let len = preview_len(params.dt, params.horizon).map_err(|e| errors::core_error(py, e))?;
+    let mut gp = vec![0.0; len];
+    let core = core_gains(&params, &mut gp).map_err(|e| errors::riccati_error(py, e))?;
+    Ok(PreviewGains { core, gp, params })
+}
+
+/// Gains of the ZMP preview servo for the lateral CoM (Kajita et al. 2003;
+/// paper eqs 17-20), from the DARE of the augmented cart-table system.
+///
+/// Args:
+///     com_height: CoM height z of the cart-table model (m), > 0.
+///     dt: control period T (s), > 0.
+///     horizon: preview horizon T_prev (s), >= 0; L = floor(horizon/dt + 1e-9).
+///     qe: weight of the squared ZMP error, > 0.
+///     r: weight of the squared jerk increment, > 0.
+///     g: gravity (m/s²), > 0.
+///
+/// Returns:
+///     PreviewGains with gi (float), gx (3,), gp (L,), p (4, 4), l, horizon.
+///
+/// Raises:
+///     InvalidInputError: a parameter is non-finite or out of range.
+///     RiccatiError: the Riccati equation has no usable solution.
+#[pyfunction]
+#[pyo3(signature = (*, com_height, dt=0.002, horizon=1.6, qe=1.0, r=1e-6, g=9.81))]
+fn preview_gains(
+    py: Python<'_>,
+    com_height: f64,
+    dt: f64,
+    horizon: f64,
+    qe: f64,
+    r: f64,
+    g: f64,
+) -> PyResult<PreviewGains> {
+    compute_gains(
+        py,
+        PreviewParams {
+            com_height,
+            dt,
+            horizon,
+            qe,
+            r,
+            g,
+        },
+    )
+}
+
+/// The cart-table ZMP preview controller of the lateral CoM (paper eqs 17-20,
+/// Kajita 2003 signs): one `step` per control cycle with the previewed ZMP
+/// window p_ref (L+1,), p_ref[0] being the reference now.
+///
+/// Build it from `gains` (a PreviewGains) or from the keywords of
+/// `sqd.preview_gains` (then `com_height` is required). Starts at rest at the
+/// origin.
+///
+/// Raises:
+///     InvalidInputError: both or neither of `gains` / `com_height` given, or
+///         invalid parameters.
+///     RiccatiError: the Riccati equation has no usable solution.
+#[pyclass(module = "sqd")]
+pub struct PreviewController {
+    core: CoreController<Vec<f64>>,
+    gains: Py<PreviewGains>,
+}
+
+#[pymethods]
+impl PreviewController {
+    #[new]
+    #[pyo3(signature = (gains=None, *, com_height=None, dt=0.002, horizon=1.6, qe=1.0, r=1e-6, g=9.81))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        gains: Option<Py<PreviewGains>>,
+        com_height: Option<f64>,
+        dt: f64,
+        horizon: f64,
+        qe: f64,
+        r: f64,
+        g: f64,
+    ) -> PyResult<Self> {
+        let gains = match (gains, com_height) {
+            (Some(gains), None) => gains,
+            (None, Some(com_height)) => Py::new(
+                py,
+                compute_gains(
+                    py,
+                    PreviewParams {
+                        com_height,
+                        dt,
+                        horizon,
+                        qe,
+                        r,
+                        g,
+                    },
+                )?,
+            )?,
+            _ => {
+                return Err(errors::invalid_input(
+                    py,
+                    "give either `gains` or `com_height` (with the other keywords)".to_string(),
+                ))
+            }
+        };
+        let g = gains.get();
+        let core =
+            CoreController::new(g.core, g.gp.clone()).map_err(|e| errors::core_error(py, e))?;
+        Ok(Self { core, gains })
+    }
+
+    /// One control cycle: the jerk of eq 19 from the current state, the error
+    /// sum (eq 20) and the window, then the cart-table update (eq 17).
+    ///
+    /// Args:
+    ///     p_ref: previewed ZMP (m), shape (L+1,), p_ref[j] at t_now + j*dt.
+    ///
+    /// Returns:
+    ///     The new state y = [y, ẏ, ÿ] (m, m/s, m/s²), shape (3,): the lateral
+    ///     CoM for the next instant.
+    ///
+    /// Raises:
+    ///     InvalidInputError: wrong length or non-finite values (state unchanged).
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        p_ref: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let window = vector(py, "p_ref", p_ref)?;
+        let step = self
+            .core
+            .step(&window)
+            .map_err(|e| errors::core_error(py, e))?;
+        readonly1(py, &step.state)
+    }
+
+    /// Puts the controller at state `y` (default zeros), shape (3,), and clears
+    /// the error sum.
+    ///
+    /// Raises:
+    ///     InvalidInputError: `y` is not 3 finite floats.
+    #[pyo3(signature = (y=None))]
+    fn reset(&mut self, py: Python<'_>, y: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let y = match y {
+            Some(y) => {
+                let v = vector(py, "y", y)?;
+                <[f64; 3]>::try_from(v.as_slice()).map_err(|_| {
+                    errors::invalid_input(py, format!("`y` must have 3 entries, got {}", v.len()))
+                })?
+            }
+            None => [0.0; 3],
+        };
+        self.core.reset(y).map_err(|e| errors::core_error(py, e))
+    }
+
+    /// State y = [y, ẏ, ÿ] (m, m/s, m/s²), shape (3,).
+    #[getter]
+    fn y<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        readonly1(py, &self.core.state())
+    }
+
+    /// ZMP c y of the current state (m).
+    #[getter]
+    fn zmp(&self) -> f64 {
+        self.core.zmp()
+    }
+
+    /// Summed ZMP error Σ (c y_i - p_ref_i) over past steps (m; Kajita 2003
+    /// sign, the paper's e^sum is its negative).
+    #[getter]
+    fn error_sum(&self) -> f64 {
+        self.core.error_sum()
+    }
+
+    /// Length L+1 of the window `step` takes.
+    #[getter]
+    fn window_len(&self) -> usize {
+        self.core.window_len()
+    }
+
+    /// The PreviewGains in use.
+    #[getter]
+    fn gains(&self, py: Python<'_>) -> Py<PreviewGains> {
+        self.gains.clone_ref(py)
+    }
+}
+
+/// Algorithm 2: the previewed lateral ZMP for the next `horizon` seconds from
+/// Algorithm 1's state after the cycle (k, t_k, v_k, t_now), integrating the
+/// SQD dynamics (eq 8 then eq 6, floored at eps) on the pattern commands
+/// without feedback, until t_s >= t_now + horizon or s = N; sampled at
+/// t_now + j*dt, j = 0..L, linearly in time, holding the last value.
+///
+/// Args:
+///     v_star: pattern speeds v* (m/s), shape (N+1,).
+///     px_star: pattern sagittal ZMP p*_x (m), shape (N+1,) or (N,).
+///     py_star: pattern lateral ZMP p*_y (m), shape (N+1,), N >= 1.
+///     k: current node (0 <= k <= N).
+///     t_k: its node time (s).
+///     v_k: its speed (m/s), > 0.
+///     t_now: current time (s).
+///     com_height, dx, beta, eps, g: the SQD model (m, m, -, m/s, m/s²).
+///     dt: control period T (s); horizon: T_prev (s).
+///
+/// Returns:
+///     Previewed lateral ZMP (m), shape (L+1,), L = floor(horizon/dt + 1e-9).
+///
+/// Raises:
+///     InvalidInputError: bad shapes, out-of-range or non-finite inputs.
+#[pyfunction]
+#[pyo3(signature = (v_star, px_star, py_star, *, k, t_k, v_k, t_now, com_height, dx=0.001, beta=1.0, eps=0.005, g=9.81, dt=0.002, horizon=1.6))]
+#[allow(clippy::too_many_arguments)]
+fn previewed_zmp<'py>(
+    py: Python<'py>,
+    v_star: &Bound<'py, PyAny>,
+    px_star: &Bound<'py, PyAny>,
+    py_star: &Bound<'py, PyAny>,
+    k: usize,
+    t_k: f64,
+    v_k: f64,
+    t_now: f64,
+    com_height: f64,
+    dx: f64,
+    beta: f64,
+    eps: f64,
+    g: f64,
+    dt: f64,
+    horizon: f64,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let v_star = vector(py, "v_star", v_star)?;
+    let px_star = vector(py, "px_star", px_star)?;
+    let py_star = vector(py, "py_star", py_star)?;
+    let err = |e| errors::core_error(py, e);
+    let sqd = Sqd::new(dx, com_height, beta, eps, g).map_err(err)?;
+    let alg = PreviewedZmp::new(sqd, dt, horizon).map_err(err)?;
+    let pattern = PatternView::new(&v_star, &px_star, &py_star).map_err(err)?;
+    let start = PreviewStart { k, t_k, v_k, t_now };
+    let mut out = vec![0.0; alg.len() + 1];
+    alg.compute(&pattern, &start, &mut out).map_err(err)?;
+    readonly1(py, &out)
+}
