@@ -90,6 +90,8 @@ def test_gain_errors():
         sqd.preview_gains(com_height=0.8, horizon=float("nan"))
     with pytest.raises(TypeError):
         sqd.preview_gains(0.8)  # keyword-only
+    with pytest.raises(sqd.InvalidInputError, match="limit"):
+        sqd.preview_gains(com_height=0.8, dt=1e-8, horizon=1.0)
     # R / Qe so small that (At, bt) is numerically unstabilisable: the doubling
     # iterates overflow, which is a Riccati failure, not bad input.
     with pytest.raises(sqd.RiccatiError):
@@ -190,6 +192,10 @@ def test_previewed_zmp_errors():
     assert sqd.previewed_zmp(*args, **ok).shape == (801,)
     with pytest.raises(sqd.InvalidInputError, match="k"):
         sqd.previewed_zmp(*args, **{**ok, "k": n + 1})
+    with pytest.raises(sqd.InvalidInputError, match="k"):
+        sqd.previewed_zmp(*args, **{**ok, "k": -1})
+    with pytest.raises(sqd.InvalidInputError, match="limit"):
+        sqd.previewed_zmp(*args, **{**ok, "dt": 1e-8, "horizon": 1.0})
     with pytest.raises(sqd.InvalidInputError, match="v_k"):
         sqd.previewed_zmp(*args, **{**ok, "v_k": -1.0})
     with pytest.raises(sqd.InvalidInputError, match="v_star"):

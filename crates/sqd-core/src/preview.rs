@@ -291,10 +291,11 @@ mod tests {
         // The CoM stays within 0.5 mm of the exact bounded LIPM solution
         // for the same ZMP (mid-step it is 0.1(1 − 1/cosh(ωτ/2)) = 53.5 mm).
         assert!(worst_com < 1e-3, "CoM off the ideal by {worst_com}");
-        // After 4 s of constant reference, the integral action and the stable
-        // closed loop (ρ = 0.993 per 2 ms cycle, ~0.29 s time constant) have
-        // removed the error: e^(−4/0.29) ~ 1e-6 of a step, far below 1e-9 m
-        // once the slow modes have decayed (numpy: 3e-13).
+        // After 4 s of constant reference the integral action has removed the
+        // error: the slowest closed-loop pole (ρ = 0.993 per 2 ms cycle) alone
+        // bounds it by 0.993^2000 ≈ 1e-6 of the initial error, and the modes the
+        // last jump excites are faster still (this loop and its numpy replica
+        // both end at 2.7e-13 m); 1e-9 m leaves room for rounding.
         let last = last.unwrap();
         assert!(
             libm::fabs(last.zmp_error) < 1e-9,

@@ -15,6 +15,23 @@ use sqd_core::sqd::Sqd;
 
 use crate::errors;
 
+/// Largest preview length `L` the bindings allocate for (10 million samples,
+/// 80 MB): the core takes any length, but an absurd `horizon / dt` must be an
+/// error here, not an out-of-memory abort.
+const MAX_PREVIEW_LEN: usize = 10_000_000;
+
+/// `L = floor(horizon / dt + 1e-9)`, refused above [`MAX_PREVIEW_LEN`].
+fn checked_len(py: Python<'_>, dt: f64, horizon: f64) -> PyResult<usize> {
+    let len = preview_len(dt, horizon).map_err(|e| errors::core_error(py, e))?;
+    if len > MAX_PREVIEW_LEN {
+        return Err(errors::invalid_input(
+            py,
+            format!("horizon / dt = {len} samples exceeds the limit of {MAX_PREVIEW_LEN}"),
+        ));
+    }
+    Ok(len)
+}
+
 /// Registers the classes and functions of this module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PreviewGains>()?;
@@ -166,7 +183,7 @@ impl PreviewGains {
 }
 
 fn compute_gains(py: Python<'_>, params: PreviewParams) -> PyResult<PreviewGains> {
-    let len = preview_len(params.dt, params.horizon).map_err(|e| errors::core_error(py, e))?;
+    let len = checked_len(py, params.dt, params.horizon)?;
     let mut gp = vec![0.0; len];
     let core = core_gains(&params, &mut gp).map_err(|e| errors::riccati_error(py, e))?;
     Ok(PreviewGains { core, gp, params })
@@ -381,7 +398,7 @@ fn previewed_zmp<'py>(
     v_star: &Bound<'py, PyAny>,
     px_star: &Bound<'py, PyAny>,
     py_star: &Bound<'py, PyAny>,
-    k: usize,
+    k: i64,
     t_k: f64,
     v_k: f64,
     t_now: f64,
@@ -393,6 +410,9 @@ fn previewed_zmp<'py>(
     dt: f64,
     horizon: f64,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let k = usize::try_from(k)
+        .map_err(|_| errors::invalid_input(py, format!("`k` = {k} must be >= 0")))?;
+    checked_len(py, dt, horizon)?;
     let v_star = vector(py, "v_star", v_star)?;
     let px_star = vector(py, "px_star", px_star)?;
     let py_star = vector(py, "py_star", py_star)?;
