@@ -204,3 +204,63 @@ def test_previewed_zmp_errors():
         sqd.previewed_zmp(*args, **{**ok, "com_height": 0.0})
     with pytest.raises(sqd.InvalidInputError, match="py_star"):
         sqd.previewed_zmp(*args[:2], np.full(n + 1, np.inf), **ok)
+
+
+def reference_algorithm2(v_star, px_star, py_star, k, t_k, v_k, t_now, zc, dx, beta, eps, g, dt, horizon):
+    """Algorithm 2 as printed (lines 1-14), storing every node, then np.interp
+    (linear, holding the end values) at t_now + j*dt."""
+    n = len(py_star) - 1
+    w2 = g / zc
+    s, v, times = k, v_k, [t_k]
+    while times[-1] < t_now + horizon and s < n:
+        x = dx * s
+        a_ = -(dx / v) * w2
+        b_ = (dx / v) * w2 * x + v
+        p = (beta * px_star[s] - a_ * (b_ - v_star[s])) / (beta + a_ * a_)
+        acc = w2 * (x - p)
+        step = dx / v
+        v = max(v + acc * step, eps)
+        times.append(times[-1] + step)
+        s += 1
+    length = int(np.floor(horizon / dt + 1e-9))
+    tau = t_now + dt * np.arange(length + 1)
+    return np.interp(tau, np.array(times), py_star[k : s + 1]), s
+
+
+def consistent_pattern(n=1500, dx=0.001, zc=0.8):
+    """A dynamically consistent pattern with a varying speed: the sagittal ZMP
+    p*_x = x - 0.05 sin(2 pi x / 0.5) integrated by eq 6 from 0.4 m/s gives the
+    speeds v_k (about 0.3 to 0.5 m/s); v*_s = v_{s+1} is what eq 8 must reach
+    from node s, so on the pattern eq 8 returns p*_x exactly. The lateral ZMP
+    switches feet every 0.5 m."""
+    x = dx * np.arange(n + 1)
+    px_star = x - 0.05 * np.sin(2 * np.pi * x / 0.5)
+    v = np.empty(n + 2)
+    v[0] = 0.4
+    for s in range(n + 1):
+        v[s + 1] = v[s] + G / zc * (x[s] - px_star[s]) * dx / v[s]
+    py_star = 0.09 * (-1.0) ** np.floor(x / 0.5 + 0.5)
+    return x, v, v[1:], px_star, py_star
+
+
+@pytest.mark.parametrize(
+    "k, dv, lag",
+    [(0, 0.0, 0.0), (300, 0.0, 0.3), (700, -0.1, 0.9), (1100, 0.15, 0.2), (1490, 0.0, 0.5)],
+)
+def test_previewed_zmp_matches_the_printed_algorithm(k, dv, lag):
+    n, dx, eps, zc = 1500, 0.001, 0.005, 0.8
+    x, v, v_star, px_star, py_star = consistent_pattern(n, dx, zc)
+    v_k = v[k] + dv  # off the pattern by dv, as feedback would leave it
+    t_k = 0.002 * k
+    t_now = t_k + lag * dx / v_k
+    kw = dict(k=k, t_k=t_k, v_k=v_k, t_now=t_now, com_height=zc, dx=dx, beta=1.0, eps=eps)
+    out = sqd.previewed_zmp(v_star, px_star, py_star, **kw)
+    expected, s_end = reference_algorithm2(
+        v_star, px_star, py_star, k, t_k, v_k, t_now, zc, dx, 1.0, eps, G, 0.002, 1.6
+    )
+    assert s_end > min(k + 400, n) - 1  # hundreds of nodes, or to the end
+    assert np.ptp(out) > 0.1 or k >= 1490  # crosses at least one foot switch
+    # The core evaluates eq 8 + eq 6 in a one-division closed form: speeds
+    # agree to a few ulps, node times to ~1e-13 s, and p*_y jumps by 0.18 m
+    # within one node (1e-3 m / 0.3 m/s = 3 ms), so 1e-9 m is generous.
+    np.testing.assert_allclose(out, expected, rtol=0, atol=1e-9)
