@@ -22,8 +22,9 @@
 //! `min(N − k, n_h)` times, where `n_h` is the number of nodes inside the
 //! horizon (`≈ T_prev v / dx`: 8 at the lowest speed `eps` = 5 mm/s, where a
 //! node lasts 0.2 s; 1120 at 0.7 m/s), each iteration a handful of flops and
-//! two divisions (`predicted_speed`, eq 4); the samples are emitted while streaming through the nodes
-//! (each sample once, `L + 1` in total), so no node times are stored.
+//! two divisions (`predicted_speed`, eq 4); the samples are emitted while
+//! streaming through the nodes (each sample once, `L + 1` in total), so no
+//! node times are stored. Total: `O(min(N − k, n_h) + L)`.
 
 use crate::preview_gains::preview_len;
 use crate::sqd::Sqd;
