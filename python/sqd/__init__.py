@@ -10,6 +10,8 @@ from ._sqd import (
     InvalidInputError,
     LogError,
     PatternFileError,
+    PreviewController,
+    PreviewGains,
     RiccatiError,
     SimulationError,
     SqdError,
@@ -17,6 +19,8 @@ from ._sqd import (
     TrackerStatus,
     UrdfError,
     __version__,
+    preview_gains,
+    previewed_zmp,
 )
 from ._sqd import local_optimization, optimize_pattern, sagittal_commands
 from ._pattern import PatternSolution
@@ -25,6 +29,8 @@ __all__ = [
     "InvalidInputError",
     "LogError",
     "PatternFileError",
+    "PreviewController",
+    "PreviewGains",
     "RiccatiError",
     "SimulationError",
     "SqdError",
@@ -36,4 +42,6 @@ __all__ = [
     "local_optimization",
     "optimize_pattern",
     "sagittal_commands",
+    "preview_gains",
+    "previewed_zmp",
 ]

@@ -7,8 +7,9 @@
 use pyo3::prelude::*;
 
 mod errors;
-mod tracker;
+mod preview;
 mod sagittal;
+mod tracker;
 
 /// The extension module `sqd._sqd`.
 #[pymodule]
@@ -17,5 +18,6 @@ fn _sqd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     tracker::register(m)?;
     sagittal::register(m)?;
+    preview::register(m)?;
     Ok(())
 }
