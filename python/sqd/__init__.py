@@ -11,19 +11,37 @@ from ._sqd import (
     LogError,
     PatternFileError,
     RiccatiError,
+    Robot,
+    SpatialPattern,
     SimulationError,
     SqdError,
     UrdfError,
     __version__,
+    plan_walk,
 )
+from . import plot
 
 __all__ = [
     "InvalidInputError",
     "LogError",
     "PatternFileError",
     "RiccatiError",
+    "Robot",
+    "SpatialPattern",
     "SimulationError",
     "SqdError",
     "UrdfError",
     "__version__",
+    "load_pattern",
+    "plan_walk",
+    "plot",
 ]
+
+
+def load_pattern(path, *, robot=None):  # type: ignore[no-untyped-def]
+    """Loads a saved spatial walking pattern (same as ``SpatialPattern.load``).
+
+    Raises:
+        PatternFileError: wrong, truncated or mismatched file.
+    """
+    return SpatialPattern.load(path, robot=robot)

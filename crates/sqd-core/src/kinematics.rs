@@ -44,7 +44,7 @@ pub struct Leg {
 /// [`KNEE_UNSTICK`] beyond it before iterating.
 const KNEE_UNSTICK_BAND: f64 = 1e-3;
 /// Knee bend (rad beyond stretched) a free-IK guess at the singularity starts from.
-const KNEE_UNSTICK: f64 = 0.1;
+const KNEE_UNSTICK: f64 = 0.05;
 
 /// Settings of [`Leg::inverse`] and [`Leg::inverse_stretched`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,7 +52,8 @@ pub struct IkSettings {
     /// Most Newton iterations (default 60).
     pub max_iterations: usize,
     /// Converged when the position error (m) and the orientation error (rad)
-    /// are both below this (default 1e-12).
+    /// are both below this (default 1e-10: far below mechanical precision, and
+    /// Newton's last step usually lands near 1e-15 anyway).
     pub tolerance: f64,
     /// Damping λ of the least-squares step `Δ = Jᵀ(JJᵀ + λ²I)⁻¹e` (default
     /// 1e-7, mixed units m and rad): negligible away from the singularity, it
@@ -66,7 +67,7 @@ impl Default for IkSettings {
     fn default() -> Self {
         Self {
             max_iterations: 60,
-            tolerance: 1e-12,
+            tolerance: 1e-10,
             damping: 1e-7,
             max_step: 0.4,
         }
@@ -209,7 +210,7 @@ impl Leg {
     /// Damped least-squares Newton (`Δq = Jᵀ(JJᵀ + λ²I)⁻¹ e`, each component
     /// limited to `max_step`), at most `max_iterations` iterations, no
     /// allocation. A guess whose knee is within 1e-3 rad of stretched starts
-    /// from 0.1 rad of bend (Newton cannot leave the singular configuration).
+    /// from 0.05 rad of bend (Newton cannot leave the singular configuration).
     /// The knee is kept at or above its stretched angle, so near
     /// and beyond full reach it ends exactly stretched with the sole as close
     /// as it gets ([`IkStatus::ReachLimited`]). Away from the singularity the
@@ -250,7 +251,7 @@ impl Leg {
         &self,
         target: &Isometry3<f64>,
         q: &mut [f64; 6],
-        mut base_z: Option<&mut f64>,
+        base_z: Option<&mut f64>,
         settings: &IkSettings,
     ) -> Result<IkReport, Error> {
         Error::check_all_finite("q", q)?;
@@ -269,96 +270,303 @@ impl Leg {
             // has no radial column there): start slightly bent instead.
             q[KNEE] = self.knee_stretched + KNEE_UNSTICK;
         }
-        let lambda2 = settings.damping * settings.damping;
+        let mut z = base_z.as_deref().copied().unwrap_or(0.0);
+        let stretched_mode = base_z.is_some();
+        let mut e = self.iterate(target, q, &mut z, stretched_mode, false, settings);
+        let mut iterations = e.1;
+        if !stretched_mode
+            && !self.converged(&e.0, settings)
+            && q[KNEE] < self.knee_stretched + 1e-2
+        {
+            // Near or beyond full reach Newton creeps towards the singularity:
+            // try the leg exactly stretched and keep it if it is at least as close.
+            let mut q_locked = *q;
+            q_locked[KNEE] = self.knee_stretched;
+            let locked = self.iterate(target, &mut q_locked, &mut z, false, true, settings);
+            iterations += locked.1;
+            if locked.0.norm_squared() <= e.0.norm_squared() {
+                *q = q_locked;
+                e = locked;
+            }
+        }
+        if let Some(bz) = base_z {
+            *bz = z;
+        }
+        let e = e.0;
+        let status = if self.converged(&e, settings) {
+            IkStatus::Converged
+        } else if !stretched_mode && q[KNEE] <= self.knee_stretched {
+            IkStatus::ReachLimited
+        } else {
+            IkStatus::MaxIterations
+        };
+        Ok(IkReport {
+            status,
+            iterations,
+            position_error: e.fixed_rows::<3>(0).norm(),
+            orientation_error: e.fixed_rows::<3>(3).norm(),
+        })
+    }
+
+    fn converged(&self, e: &Vector6<f64>, settings: &IkSettings) -> bool {
+        e.fixed_rows::<3>(0).norm() < settings.tolerance
+            && e.fixed_rows::<3>(3).norm() < settings.tolerance
+    }
+
+    /// At most `max_iterations` damped Newton steps with a Levenberg–Marquardt
+    /// schedule (λ² shrinks after a step that lowers |e|², grows and the step
+    /// is rejected otherwise; never below the settings' damping). Modes: free
+    /// (knee ≥ stretched), stretched (knee column = base height `z`), locked
+    /// (knee held, its column zero). Returns the final error and the
+    /// iterations executed.
+    fn iterate(
+        &self,
+        target: &Isometry3<f64>,
+        q: &mut [f64; 6],
+        z: &mut f64,
+        stretched_mode: bool,
+        locked: bool,
+        settings: &IkSettings,
+    ) -> (Vector6<f64>, usize) {
+        let lambda_min = settings.damping * settings.damping;
+        let mut lambda2 = lambda_min;
+        let zs = |z: f64| stretched_mode.then_some(z);
+        let (mut jac, mut e) = self.residual(target, q, zs(*z), locked);
         let mut iterations = 0;
-        loop {
-            let (pose, mut jac) = self.jacobian(q);
-            let mut local_target = *target;
-            if let Some(z) = base_z.as_deref() {
-                local_target.translation.vector.z -= *z;
-                // The knee column is replaced by the base height. The error is
-                // e = (target − z e_z) − FK(q); Newton solves J Δq + e_z Δz = e,
-                // so the column of Δz is +e_z.
-                jac.set_column(KNEE, &Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0));
-            }
-            let e = pose_error(&local_target, &pose);
-            let pos_err = e.fixed_rows::<3>(0).norm();
-            let rot_err = e.fixed_rows::<3>(3).norm();
-            let stretched = base_z.is_none() && q[KNEE] <= self.knee_stretched;
-            if pos_err < settings.tolerance && rot_err < settings.tolerance {
-                return Ok(IkReport {
-                    status: IkStatus::Converged,
-                    iterations,
-                    position_error: pos_err,
-                    orientation_error: rot_err,
-                });
-            }
-            if iterations >= settings.max_iterations {
-                let status = if stretched {
-                    IkStatus::ReachLimited
-                } else {
-                    IkStatus::MaxIterations
-                };
-                return Ok(IkReport {
-                    status,
-                    iterations,
-                    position_error: pos_err,
-                    orientation_error: rot_err,
-                });
-            }
+        while !self.converged(&e, settings) && iterations < settings.max_iterations {
             iterations += 1;
             let jjt = jac * jac.transpose() + Matrix6::identity() * lambda2;
-            let Some(chol) = jjt.cholesky() else {
-                // Only reachable with damping 0 at an exact singularity:
-                // report the best point found.
-                return Ok(IkReport {
-                    status: IkStatus::MaxIterations,
-                    iterations,
-                    position_error: pos_err,
-                    orientation_error: rot_err,
-                });
+            let dq = match jjt.cholesky() {
+                Some(chol) => jac.transpose() * chol.solve(&e),
+                None => Vector6::zeros(),
             };
-            let dq = jac.transpose() * chol.solve(&e);
             let largest = dq.amax();
+            if !largest.is_finite() {
+                break;
+            }
             let scale = if largest > settings.max_step {
                 settings.max_step / largest
             } else {
                 1.0
             };
-            if !scale.is_finite() || !largest.is_finite() {
-                return Ok(IkReport {
-                    status: IkStatus::MaxIterations,
-                    iterations,
-                    position_error: pos_err,
-                    orientation_error: rot_err,
-                });
-            }
-            for (qi, d) in q.iter_mut().zip(dq.iter()) {
+            let mut q_new = *q;
+            for (qi, d) in q_new.iter_mut().zip(dq.iter()) {
                 *qi += scale * d;
             }
-            match base_z.as_deref_mut() {
-                Some(z) => {
-                    *z += scale * dq[KNEE];
-                    q[KNEE] = self.knee_stretched;
-                }
-                None => {
-                    if q[KNEE] < self.knee_stretched {
-                        q[KNEE] = self.knee_stretched;
-                    }
-                }
+            let mut z_new = *z;
+            if stretched_mode {
+                z_new += scale * dq[KNEE];
+                q_new[KNEE] = self.knee_stretched;
+            } else if locked || q_new[KNEE] < self.knee_stretched {
+                q_new[KNEE] = if locked { q[KNEE] } else { self.knee_stretched };
             }
-            // Early exit when held at the stretched knee and no longer improving
-            // is left to the iteration bound: the step vanishes there.
-            if stretched && scale * largest < settings.tolerance {
-                let (pose, _) = self.jacobian(q);
-                let e = pose_error(target, &pose);
-                return Ok(IkReport {
-                    status: IkStatus::ReachLimited,
-                    iterations,
-                    position_error: e.fixed_rows::<3>(0).norm(),
-                    orientation_error: e.fixed_rows::<3>(3).norm(),
-                });
+            let (jac_new, e_new) = self.residual(target, &q_new, zs(z_new), locked);
+            if e_new.norm_squared() < e.norm_squared() {
+                *q = q_new;
+                *z = z_new;
+                jac = jac_new;
+                e = e_new;
+                lambda2 = (lambda2 * 0.01).max(lambda_min);
+            } else {
+                lambda2 = (lambda2 * 100.0).max(1e-12);
+                if lambda2 > 1e8 {
+                    // No step lowers the error: the best point is reached.
+                    break;
+                }
             }
         }
+        (e, iterations)
+    }
+
+    /// Jacobian and pose error at `q` (and base height `z` in stretched mode,
+    /// where the knee column is replaced by the base height's).
+    fn residual(
+        &self,
+        target: &Isometry3<f64>,
+        q: &[f64; 6],
+        z: Option<f64>,
+        locked: bool,
+    ) -> (Matrix6<f64>, Vector6<f64>) {
+        let (pose, mut jac) = self.jacobian(q);
+        if locked {
+            jac.set_column(KNEE, &Vector6::zeros());
+        }
+        let mut local_target = *target;
+        if let Some(z) = z {
+            local_target.translation.vector.z -= z;
+            // The error is e = (target − z e_z) − FK(q); Newton solves
+            // J Δq + e_z Δz = e, so the column of Δz is +e_z.
+            jac.set_column(KNEE, &Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0));
+        }
+        (jac, pose_error(&local_target, &pose))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const THIGH: f64 = 0.39;
+    const SHANK: f64 = 0.36;
+    const FOOT: f64 = 0.108;
+
+    fn joint(xyz: [f64; 3], axis: Vector3<f64>) -> LegJoint {
+        LegJoint {
+            origin: Isometry3::translation(xyz[0], xyz[1], xyz[2]),
+            axis: Unit::new_normalize(axis),
+        }
+    }
+
+    /// A yaw-roll-pitch / knee / pitch-roll leg with the built-in robot's lengths.
+    fn classic() -> Leg {
+        Leg::new(
+            [
+                joint([0.0, 0.095, 0.0], Vector3::z()),
+                joint([0.0; 3], Vector3::x()),
+                joint([0.0; 3], Vector3::y()),
+                joint([0.0, 0.0, -THIGH], Vector3::y()),
+                joint([0.0, 0.0, -SHANK], Vector3::y()),
+                joint([0.0; 3], Vector3::x()),
+            ],
+            Isometry3::translation(0.0, 0.0, -FOOT),
+            0.0,
+        )
+        .unwrap()
+    }
+
+    /// A deterministic generator on [0, 1).
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn range(&mut self, lo: f64, hi: f64) -> f64 {
+            lo + (hi - lo) * self.next()
+        }
+    }
+
+    #[test]
+    fn forward_matches_the_planar_closed_form() {
+        // Sagittal angles only: ankle at −l1 (sin a, cos a) − l2 (sin(a+b), cos(a+b)),
+        // sole 0.108 below the ankle along the foot, pitch a + b + c.
+        let leg = classic();
+        let (a, b, c) = (-0.4, 0.9, -0.3);
+        let t = leg.forward(&[0.0, 0.0, a, b, c, 0.0]);
+        let th = a + b + c;
+        let x = -THIGH * libm::sin(a) - SHANK * libm::sin(a + b) - FOOT * libm::sin(th);
+        let z = -THIGH * libm::cos(a) - SHANK * libm::cos(a + b) - FOOT * libm::cos(th);
+        let expected = Vector3::new(x, 0.095, z);
+        assert!((t.translation.vector - expected).norm() < 1e-15);
+        let (axis, angle) = t.rotation.axis_angle().unwrap();
+        assert!((axis.into_inner() * angle - Vector3::y() * th).norm() < 1e-15);
+    }
+
+    #[test]
+    fn jacobian_matches_finite_differences() {
+        let leg = classic();
+        let q = [0.1, -0.2, -0.5, 0.8, -0.3, 0.15];
+        let (pose, j) = leg.jacobian(&q);
+        let h = 1e-6;
+        for i in 0..6 {
+            let mut qp = q;
+            qp[i] += h;
+            let mut qm = q;
+            qm[i] -= h;
+            // Central difference of the pose error: O(h²) ≈ 1e-12 truncation.
+            let d = (pose_error(&leg.forward(&qp), &pose) - pose_error(&leg.forward(&qm), &pose))
+                / (2.0 * h);
+            assert!(
+                (d - j.column(i)).norm() < 1e-8,
+                "column {i}: {d} vs {}",
+                j.column(i)
+            );
+        }
+    }
+
+    #[test]
+    fn inverse_round_trips_forward_away_from_the_singularity() {
+        let leg = classic();
+        let mut rng = Lcg(7);
+        for _ in 0..500 {
+            let q_true = [
+                rng.range(-0.4, 0.4),
+                rng.range(-0.3, 0.3),
+                rng.range(-1.0, 0.4),
+                rng.range(0.2, 1.8),
+                rng.range(-0.6, 0.6),
+                rng.range(-0.3, 0.3),
+            ];
+            let target = leg.forward(&q_true);
+            let mut q = [0.0, 0.0, -0.3, 0.6, -0.3, 0.0];
+            let rep = leg
+                .inverse(&target, &mut q, &IkSettings::default())
+                .unwrap();
+            assert_eq!(rep.status, IkStatus::Converged, "{q_true:?}: {rep:?}");
+            let e = pose_error(&target, &leg.forward(&q));
+            assert!(e.norm() < 1e-9, "{q_true:?}: {e}");
+            // The knee-bent-backward branch is unique for these ranges.
+            for (a, b) in q.iter().zip(q_true.iter()) {
+                assert!((a - b).abs() < 1e-7, "{q:?} vs {q_true:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn beyond_reach_the_knee_is_exactly_stretched_and_finite() {
+        let leg = classic();
+        let full = THIGH + SHANK + FOOT;
+        for extra in [0.0, 1e-6, 0.05, 1.0] {
+            let target = Isometry3::translation(0.0, 0.095, -(full + extra));
+            let mut q = [0.0, 0.0, -0.2, 0.5, -0.3, 0.0];
+            let rep = leg
+                .inverse(&target, &mut q, &IkSettings::default())
+                .unwrap();
+            assert!(q.iter().all(|v| v.is_finite()));
+            assert!(q[KNEE] >= 0.0);
+            if extra > 0.0 {
+                assert_eq!(rep.status, IkStatus::ReachLimited, "{extra}: {rep:?}");
+                assert_eq!(q[KNEE], 0.0);
+                // Pointing at the target: the residual is the excess length.
+                assert!(
+                    (rep.position_error - extra).abs() < 1e-6,
+                    "{extra}: {rep:?}"
+                );
+            } else {
+                assert!(rep.position_error < 1e-6, "{rep:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn stretched_height_matches_the_closed_form() {
+        // Flat sole at horizontal offset s from the hip: z = FOOT + sqrt(L² − s²).
+        let leg = classic();
+        for s in [-0.3, -0.1, 0.0, 0.2, 0.35] {
+            let target = Isometry3::translation(s, 0.095, 0.0);
+            let mut q = [0.0; 6];
+            let mut z = 0.8;
+            let rep = leg
+                .inverse_stretched(&target, &mut q, &mut z, &IkSettings::default())
+                .unwrap();
+            assert_eq!(rep.status, IkStatus::Converged);
+            let l = THIGH + SHANK;
+            let expected = FOOT + libm::sqrt(l * l - s * s);
+            assert!((z - expected).abs() < 1e-12, "{s}: {z} vs {expected}");
+            assert_eq!(q[KNEE], 0.0);
+        }
+    }
+
+    #[test]
+    fn non_finite_input_is_an_error() {
+        let leg = classic();
+        let mut q = [0.0; 6];
+        let target = Isometry3::translation(f64::NAN, 0.0, -0.8);
+        assert!(leg
+            .inverse(&target, &mut q, &IkSettings::default())
+            .is_err());
     }
 }

@@ -184,6 +184,8 @@ pub struct PatternSummary {
     pub unreachable_nodes: usize,
     /// First such node, if any.
     pub first_unreachable: Option<usize>,
+    /// Newton iterations of all the IK solves.
+    pub ik_iterations: usize,
 }
 
 /// Cubic Hermite basis `(h00, h10, h01, h11)` at `s ∈ [0, 1]`.
@@ -521,33 +523,54 @@ pub fn generate(
         sole: biped.sole,
         n: plan.n_steps,
     };
-    // Initial guesses: zero pose, base at the stretched-leg height.
-    let mut q_prev = [[0.0; 6]; 2];
-    for (qp, leg) in q_prev.iter_mut().zip(biped.legs.iter()) {
+    // Initial guesses: zero pose, base at the stretched-leg height. Later guesses
+    // extrapolate linearly from the two previous nodes (error O(dx²), so Newton
+    // needs about one step).
+    let mut q0 = [[0.0; 6]; 2];
+    for (qp, leg) in q0.iter_mut().zip(biped.legs.iter()) {
         qp[KNEE] = leg.knee_stretched();
     }
-    let mut z_prev = -biped.legs[0].forward(&q_prev[0]).translation.vector.z;
+    let z0 = -biped.legs[0].forward(&q0[0]).translation.vector.z;
+    // History (previous, before previous) of the solution and of each leg's
+    // stretched solve; `None` before two nodes exist or where a leg was in the air.
+    let mut q_hist = [q0, q0];
+    let mut z_hist = [z0, z0];
+    let mut qs_hist = [q0, q0];
+    let mut zs_hist = [[Some(z0); 2]; 2];
+    let extrapolate = |a: f64, b: f64, k: usize| if k >= 2 { 2.0 * a - b } else { a };
     let mut com_sum = 0.0;
     let mut z_min = f64::INFINITY;
     let mut z_max = f64::NEG_INFINITY;
     let mut unreachable = 0;
     let mut first_unreachable = None;
+    let mut ik_iterations = 0;
     for (k, node) in nodes.iter_mut().enumerate() {
         let x = plan.dx * k as f64;
         let (feet, zmp_y) = geo.feet(x);
         // Stretched-leg height of every leg whose foot is on the ground.
         let mut z_leg = [f64::INFINITY; 2];
-        let mut q_str = q_prev;
+        let mut q_str = [[0.0; 6]; 2];
+        let mut zs_now = [None; 2];
         for i in 0..2 {
             if feet[i].contact == Contact::Swing {
                 continue;
             }
+            let (a, b) = (qs_hist[0][i], qs_hist[1][i]);
+            for j in 0..6 {
+                q_str[i][j] = extrapolate(a[j], b[j], k);
+            }
             let mut target = feet[i].isometry();
             target.translation.vector.x -= x;
-            let mut z = z_prev;
+            let mut z = match (zs_hist[0][i], zs_hist[1][i]) {
+                (Some(a), Some(b)) => extrapolate(a, b, k),
+                (Some(a), None) => a,
+                _ => z_hist[0],
+            };
             let rep = biped.legs[i].inverse_stretched(&target, &mut q_str[i], &mut z, ik)?;
+            ik_iterations += rep.iterations;
             if rep.status == IkStatus::Converged {
                 z_leg[i] = z;
+                zs_now[i] = Some(z);
             }
         }
         let (stretched, z) = if z_leg[0] <= z_leg[1] {
@@ -556,7 +579,12 @@ pub fn generate(
             (1, z_leg[1])
         };
         let mut status = [IkStatus::Converged; 2];
-        let mut q = q_prev;
+        let mut q = [[0.0; 6]; 2];
+        for i in 0..2 {
+            for j in 0..6 {
+                q[i][j] = extrapolate(q_hist[0][i][j], q_hist[1][i][j], k);
+            }
+        }
         let mut solved = [false; 2];
         let z = if z.is_finite() {
             // Both legs whose stretched height is this one (to 1 nm) stand stretched.
@@ -569,7 +597,7 @@ pub fn generate(
             z
         } else {
             status[stretched] = IkStatus::MaxIterations;
-            z_prev
+            z_hist[0]
         };
         let base = Isometry3::translation(x, 0.0, z);
         for i in 0..2 {
@@ -578,6 +606,7 @@ pub fn generate(
             }
             let target = base.inverse() * feet[i].isometry();
             let rep = biped.legs[i].inverse(&target, &mut q[i], ik)?;
+            ik_iterations += rep.iterations;
             status[i] = rep.status;
             let err_ok = rep.position_error < 1e-7 && rep.orientation_error < 1e-7;
             if !err_ok {
@@ -608,8 +637,19 @@ pub fn generate(
         com_sum += com.z;
         z_min = z_min.min(z);
         z_max = z_max.max(z);
-        q_prev = q;
-        z_prev = z;
+        q_hist = [q, q_hist[0]];
+        z_hist = [z, z_hist[0]];
+        for i in 0..2 {
+            if zs_now[i].is_some() {
+                qs_hist[1][i] = if zs_hist[0][i].is_some() {
+                    qs_hist[0][i]
+                } else {
+                    q_str[i]
+                };
+                qs_hist[0][i] = q_str[i];
+            }
+        }
+        zs_hist = [zs_now, zs_hist[0]];
     }
     Ok(PatternSummary {
         nodes: nodes.len(),
@@ -617,5 +657,6 @@ pub fn generate(
         base_z_range: (z_min, z_max),
         unreachable_nodes: unreachable,
         first_unreachable,
+        ik_iterations,
     })
 }

@@ -14,18 +14,48 @@ use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyValueError};
 use pyo3::prelude::*;
 
-create_exception!(_sqd, SqdError, PyException, "Base class of every error raised by sqd.");
+create_exception!(
+    _sqd,
+    SqdError,
+    PyException,
+    "Base class of every error raised by sqd."
+);
 create_exception!(
     _sqd,
     InvalidInputError,
     SqdError,
     "An argument is out of range, non-finite, or has the wrong shape. Also a ValueError."
 );
-create_exception!(_sqd, UrdfError, SqdError, "A URDF file is malformed or describes an unusable robot.");
-create_exception!(_sqd, RiccatiError, SqdError, "The discrete algebraic Riccati equation has no usable solution.");
-create_exception!(_sqd, PatternFileError, SqdError, "A spatial walking pattern file is wrong, truncated or mismatched.");
-create_exception!(_sqd, LogError, SqdError, "An MCAP log cannot be written or read.");
-create_exception!(_sqd, SimulationError, SqdError, "The simulation cannot continue.");
+create_exception!(
+    _sqd,
+    UrdfError,
+    SqdError,
+    "A URDF file is malformed or describes an unusable robot."
+);
+create_exception!(
+    _sqd,
+    RiccatiError,
+    SqdError,
+    "The discrete algebraic Riccati equation has no usable solution."
+);
+create_exception!(
+    _sqd,
+    PatternFileError,
+    SqdError,
+    "A spatial walking pattern file is wrong, truncated or mismatched."
+);
+create_exception!(
+    _sqd,
+    LogError,
+    SqdError,
+    "An MCAP log cannot be written or read."
+);
+create_exception!(
+    _sqd,
+    SimulationError,
+    SqdError,
+    "The simulation cannot continue."
+);
 
 /// Adds the exception classes to the module. `InvalidInputError` also derives
 /// from `ValueError`, so it is created as a subclass of both.
@@ -58,7 +88,10 @@ pub fn invalid_input(py: Python<'_>, message: String) -> PyErr {
         .import("sqd._sqd")
         .and_then(|m| m.getattr("InvalidInputError"))
     {
-        Ok(cls) => PyErr::from_type(cls.cast_into().expect("InvalidInputError is a type"), message),
+        Ok(cls) => PyErr::from_type(
+            cls.cast_into().expect("InvalidInputError is a type"),
+            message,
+        ),
         Err(e) => e,
     }
 }
@@ -66,4 +99,14 @@ pub fn invalid_input(py: Python<'_>, message: String) -> PyErr {
 /// Maps a core error onto `InvalidInputError`, keeping its message.
 pub fn core_error(py: Python<'_>, err: sqd_core::Error) -> PyErr {
     invalid_input(py, err.to_string())
+}
+
+/// Maps a URDF loading error onto `sqd.UrdfError`, keeping its message.
+pub fn urdf_error(err: &sqd_sim::urdf::UrdfError) -> PyErr {
+    UrdfError::new_err(err.to_string())
+}
+
+/// Maps a pattern-file error onto `sqd.PatternFileError`, keeping its message.
+pub fn pattern_file_error(err: &sqd_sim::spatial_pattern::PatternFileError) -> PyErr {
+    PatternFileError::new_err(err.to_string())
 }

@@ -11,4 +11,5 @@ pub use sqd_core;
 pub use urdf_rs;
 
 pub mod robot_model;
+pub mod spatial_pattern;
 pub mod urdf;

@@ -3,8 +3,9 @@
 //!
 //! The root link is the floating base. Legs are found automatically: the two
 //! lowest leaf links (at the zero pose) whose path from the root has exactly six
-//! movable joints, all revolute; left is the one with the larger y. Their names
-//! are the model's foot links. Joints outside the legs are held at 0 for the CoM.
+//! movable joints, all revolute, the lowest one with y > 0 (left) and with y < 0
+//! (right) at the zero pose; among links at the same height a name containing
+//! "sole", then "foot", then "ankle" wins. Their names are the model's foot links. Joints outside the legs are held at 0 for the CoM.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -433,27 +434,34 @@ impl RobotModel {
                             == 6
                     })
                     .collect();
+                // Lowest first; among links at the same height (1 mm) prefer a name
+                // with "sole", then "foot", then "ankle", then the first in name order.
+                let rank = |l: usize| {
+                    let n = links[l].name.to_lowercase();
+                    ["sole", "foot", "ankle"]
+                        .iter()
+                        .position(|w| n.contains(w))
+                        .unwrap_or(3)
+                };
+                let z = |l: usize| (links[l].zero_pose.translation.z * 1e3).round();
                 candidates.sort_by(|&a, &b| {
-                    links[a]
-                        .zero_pose
-                        .translation
-                        .z
-                        .total_cmp(&links[b].zero_pose.translation.z)
+                    z(a).total_cmp(&z(b))
+                        .then(rank(a).cmp(&rank(b)))
+                        .then(links[a].name.cmp(&links[b].name))
                 });
-                match candidates.as_slice() {
-                    [a, b, ..] => {
-                        if links[*a].zero_pose.translation.y >= links[*b].zero_pose.translation.y {
-                            [*a, *b]
-                        } else {
-                            [*b, *a]
-                        }
+                let y = |l: usize| links[l].zero_pose.translation.y;
+                let left = candidates.iter().copied().find(|&l| y(l) > 0.0);
+                let right = candidates.iter().copied().find(|&l| y(l) < 0.0);
+                match (left, right) {
+                    (Some(l), Some(r)) => [l, r],
+                    _ => {
+                        return Err(UrdfError::Legs {
+                            message: format!(
+                                "need a leaf link with six movable joints from the root on each side (y > 0 and y < 0); found {}",
+                                candidates.len()
+                            ),
+                        })
                     }
-                    _ => return Err(UrdfError::Legs {
-                        message: format!(
-                            "found {} leaf links with six movable joints from the root, need two",
-                            candidates.len()
-                        ),
-                    }),
                 }
             }
         };

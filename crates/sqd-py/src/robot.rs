@@ -1,0 +1,325 @@
+//! `sqd.Robot`, `sqd.plan_walk` and `sqd.SpatialPattern`: the robot model and the
+//! spatial walking pattern (Section II.A and eq 9) for Python.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+use sqd_core::walking_pattern::StepPlan;
+use sqd_sim::robot_model::{LoadOptions, RobotModel};
+use sqd_sim::spatial_pattern::{plan_walk as plan, PlanError, SpatialPattern, WalkOptions};
+
+use crate::errors;
+
+/// Marks a fresh numpy array read-only (`arr.flags.writeable = False`).
+fn readonly<'py, T>(arr: Bound<'py, T>) -> PyResult<Bound<'py, PyAny>> {
+    let any = arr.into_any();
+    any.getattr("flags")?.setattr("writeable", false)?;
+    Ok(any)
+}
+
+fn vec1<'py>(py: Python<'py>, v: &[f64]) -> PyResult<Bound<'py, PyAny>> {
+    readonly(PyArray1::from_slice(py, v))
+}
+
+fn mat<'py>(py: Python<'py>, v: &[f64], cols: usize) -> PyResult<Bound<'py, PyAny>> {
+    let rows = v.len().checked_div(cols).unwrap_or(0);
+    let a = PyArray1::from_slice(py, v).reshape([rows, cols])?;
+    readonly::<PyArray2<f64>>(a)
+}
+
+/// A humanoid robot model loaded from a URDF (root link = floating base).
+#[pyclass(name = "Robot", module = "sqd._sqd", frozen)]
+pub struct PyRobot {
+    pub(crate) model: Arc<RobotModel>,
+}
+
+#[pymethods]
+impl PyRobot {
+    /// The built-in HRP-2Kai/JVRC-1 class humanoid (62.4 kg, 1.711 m, 12 leg joints).
+    ///
+    /// Raises:
+    ///     UrdfError: never for the shipped model (kept for symmetry with from_urdf).
+    #[staticmethod]
+    fn default() -> PyResult<Self> {
+        let model = RobotModel::builtin().map_err(|e| errors::urdf_error(&e))?;
+        Ok(Self {
+            model: Arc::new(model),
+        })
+    }
+
+    /// Loads a URDF file.
+    ///
+    /// Args:
+    ///     path: the URDF file.
+    ///     package_dirs: roots for ``package://`` URIs (default: the folders above the file).
+    ///     foot_links: (left, right) sole link names instead of the automatic choice.
+    ///
+    /// Raises:
+    ///     UrdfError: the file is unreadable, malformed, or not a usable biped
+    ///         (the message names the element).
+    #[staticmethod]
+    #[pyo3(signature = (path, *, package_dirs=None, foot_links=None))]
+    fn from_urdf(
+        py: Python<'_>,
+        path: PathBuf,
+        package_dirs: Option<Vec<PathBuf>>,
+        foot_links: Option<(String, String)>,
+    ) -> PyResult<Self> {
+        let options = LoadOptions {
+            package_dirs: package_dirs.unwrap_or_default(),
+            foot_links: foot_links.map(|(l, r)| [l, r]),
+        };
+        let model = py
+            .detach(|| RobotModel::from_file(&path, &options))
+            .map_err(|e| errors::urdf_error(&e))?;
+        Ok(Self {
+            model: Arc::new(model),
+        })
+    }
+
+    /// Total mass, kg (sum of the URDF link masses).
+    #[getter]
+    fn mass(&self) -> f64 {
+        self.model.total_mass()
+    }
+
+    /// Robot name from the URDF.
+    #[getter]
+    fn name(&self) -> String {
+        self.model.name().to_owned()
+    }
+
+    /// Names of the movable joints (URDF order): the columns of joint vectors.
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.model.joint_names().to_vec()
+    }
+
+    /// (left, right) sole link names.
+    #[getter]
+    fn foot_links<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        PyTuple::new(py, self.model.foot_links().iter())
+    }
+
+    /// The URDF text.
+    #[getter]
+    fn urdf(&self) -> String {
+        self.model.urdf_text().to_owned()
+    }
+
+    /// CoM at the zero pose in the root-link frame, m, shape (3,).
+    #[getter]
+    fn com<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        vec1(py, self.model.com_zero_pose().as_slice())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Robot(name={:?}, mass={:.3} kg, joints={})",
+            self.model.name(),
+            self.model.total_mass(),
+            self.model.joint_names().len()
+        )
+    }
+}
+
+/// The spatial walking pattern {p*_x, p*_y, v*, q*} on the hip grid x_k = dx·k.
+#[pyclass(name = "SpatialPattern", module = "sqd._sqd", frozen)]
+pub struct PyPattern {
+    inner: SpatialPattern,
+}
+
+#[pymethods]
+impl PyPattern {
+    /// Grid size dx, m.
+    #[getter]
+    fn dx(&self) -> f64 {
+        self.inner.dx
+    }
+    /// Hip positions x_k, m, shape (N+1,).
+    #[getter]
+    fn x<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        vec1(py, &self.inner.x)
+    }
+    /// Speeds v*_k, m/s, shape (N+1,).
+    #[getter]
+    fn v<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        vec1(py, &self.inner.v)
+    }
+    /// Sagittal ZMP p*_x, m, shape (N+1,).
+    #[getter]
+    fn px<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        vec1(py, &self.inner.px)
+    }
+    /// Lateral ZMP pattern p*_y, m, shape (N+1,).
+    #[getter]
+    fn py<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        vec1(py, &self.inner.py)
+    }
+    /// Joint angles q*_k, rad, shape (N+1, n_joints), columns = joint_names.
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        mat(py, &self.inner.q, self.inner.joint_names.len())
+    }
+    /// Joint names (columns of q).
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.inner.joint_names.clone()
+    }
+    /// Root-link position in the world (z up, ground z = 0), m, shape (N+1, 3).
+    #[getter]
+    fn base_position<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        mat(py, &self.inner.base_position, 3)
+    }
+    /// Root-link orientation quaternion (x, y, z, w), shape (N+1, 4).
+    #[getter]
+    fn base_orientation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        mat(py, &self.inner.base_orientation, 4)
+    }
+    /// Whole-body CoM, m, shape (N+1, 3).
+    #[getter]
+    fn com<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        mat(py, &self.inner.com, 3)
+    }
+    /// Stick-figure points, m, shape (N+1, 2, 4, 3): legs (left, right) ×
+    /// (hip, knee, ankle, sole) × xyz, world frame.
+    #[getter]
+    fn leg_points<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.inner.x.len();
+        let a = PyArray1::from_slice(py, &self.inner.leg_points).reshape([n, 2, 4, 3])?;
+        readonly(a)
+    }
+    /// CoM height z of eq 3 used for v* and p*_x, m.
+    #[getter]
+    fn com_height(&self) -> f64 {
+        self.inner.com_height
+    }
+    /// Support footprints (x, y, z), m, shape (n_steps + 1, 3).
+    #[getter]
+    fn footsteps<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        mat(py, self.inner.footsteps.as_flattened(), 3)
+    }
+
+    /// Saves the pattern (versioned binary format, see sqd-sim `spatial_pattern`).
+    ///
+    /// Raises:
+    ///     PatternFileError: the file cannot be written.
+    fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        py.detach(|| self.inner.save(&path))
+            .map_err(|e| errors::pattern_file_error(&e))
+    }
+
+    /// Loads a pattern file; with ``robot``, checks it was planned for that robot.
+    ///
+    /// Raises:
+    ///     PatternFileError: wrong magic/version, truncated, bad checksum, or
+    ///         joint names that differ from ``robot``'s.
+    #[staticmethod]
+    #[pyo3(signature = (path, *, robot=None))]
+    fn load(py: Python<'_>, path: PathBuf, robot: Option<PyRef<'_, PyRobot>>) -> PyResult<Self> {
+        let model = robot.map(|r| Arc::clone(&r.model));
+        let inner = py
+            .detach(|| match &model {
+                Some(m) => SpatialPattern::load_for(&path, m),
+                None => SpatialPattern::load(&path),
+            })
+            .map_err(|e| errors::pattern_file_error(&e))?;
+        Ok(Self { inner })
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.x.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "SpatialPattern(nodes={}, dx={}, com_height={:.4})",
+            self.inner.x.len(),
+            self.inner.dx,
+            self.inner.com_height
+        )
+    }
+}
+
+/// Plans the spatial walking pattern of a straight walk (Section II.A, eq 9).
+///
+/// Args:
+///     robot: the robot.
+///     n_steps: steps; footprints at j·step_length, j = 0..n_steps, both feet
+///         side by side at the start and the end.
+///     step_length: m. step_width: distance between sole centres, m.
+///     swing_height: swing clearance bump, m.
+///     heel_strike_angle, toe_off_angle: foot angles, rad.
+///     double_support: double-support extent in hip travel, m (< step_length/2).
+///     dx: grid size, m. v_max: top commanded speed, m/s. eps: lowest speed, m/s.
+///     beta: ZMP weight. g: gravity, m/s². com_height: z of eq 3, m
+///         (default: the pattern's average CoM height).
+///
+/// Returns:
+///     SpatialPattern with x, v, px, py (N+1,), q (N+1, n_joints), base_position
+///     (N+1, 3), base_orientation (N+1, 4), com (N+1, 3), com_height, footsteps.
+///
+/// Raises:
+///     InvalidInputError: a parameter is out of range or the plan is out of reach.
+///     UrdfError: the robot's soles have no sole box.
+#[pyfunction]
+#[pyo3(signature = (robot, *, n_steps=3, step_length=0.5, step_width=0.19, swing_height=0.05,
+    heel_strike_angle=0.2, toe_off_angle=0.2, double_support=0.08, dx=0.001, v_max=0.5,
+    eps=0.005, beta=1.0, g=9.81, com_height=None))]
+#[allow(clippy::too_many_arguments)]
+fn plan_walk(
+    py: Python<'_>,
+    robot: PyRef<'_, PyRobot>,
+    n_steps: usize,
+    step_length: f64,
+    step_width: f64,
+    swing_height: f64,
+    heel_strike_angle: f64,
+    toe_off_angle: f64,
+    double_support: f64,
+    dx: f64,
+    v_max: f64,
+    eps: f64,
+    beta: f64,
+    g: f64,
+    com_height: Option<f64>,
+) -> PyResult<PyPattern> {
+    let options = WalkOptions {
+        plan: StepPlan {
+            n_steps,
+            step_length,
+            step_width,
+            swing_height,
+            heel_strike_angle,
+            toe_off_angle,
+            double_support,
+            dx,
+        },
+        v_max,
+        eps,
+        beta,
+        g,
+        com_height,
+    };
+    let model = Arc::clone(&robot.model);
+    let result = py.detach(|| plan(&model, &options));
+    match result {
+        Ok(inner) => Ok(PyPattern { inner }),
+        Err(PlanError::Core(e)) => Err(errors::core_error(py, e)),
+        Err(e @ PlanError::NoSoleBox { .. }) => {
+            Err(crate::errors::UrdfError::new_err(e.to_string()))
+        }
+        Err(e) => Err(errors::invalid_input(py, e.to_string())),
+    }
+}
+
+/// Adds Robot, SpatialPattern and plan_walk to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyRobot>()?;
+    m.add_class::<PyPattern>()?;
+    m.add_function(wrap_pyfunction!(plan_walk, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,173 @@
+//! The robot model against the URDF's own numbers, and the malformed-URDF corpus.
+
+mod common;
+
+use std::path::PathBuf;
+
+use sqd_core::nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use sqd_sim::robot_model::{LoadOptions, RobotModel};
+use sqd_sim::urdf::{UrdfError, MAX_URDF_BYTES};
+use sqd_sim::urdf_rs;
+
+/// Mass and zero-pose CoM summed straight from the parsed URDF (an independent
+/// walk of the joint tree from the root).
+fn urdf_sums(robot: &urdf_rs::Robot) -> (f64, Vector3<f64>) {
+    fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
+        Isometry3::from_parts(
+            Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]),
+            UnitQuaternion::from_euler_angles(p.rpy[0], p.rpy[1], p.rpy[2]),
+        )
+    }
+    let mut mass = 0.0;
+    let mut moment = Vector3::zeros();
+    for link in &robot.links {
+        // The link's zero pose: compose joint origins up to the root.
+        let mut t = Isometry3::identity();
+        let mut name = link.name.clone();
+        while let Some(j) = robot.joints.iter().find(|j| j.child.link == name) {
+            t = pose(&j.origin) * t;
+            name = j.parent.link.clone();
+        }
+        let m = link.inertial.mass.value;
+        mass += m;
+        moment += (t * Point3::from(Vector3::from(link.inertial.origin.xyz.0))).coords * m;
+    }
+    (mass, moment / mass)
+}
+
+#[test]
+fn builtin_mass_and_com_match_the_urdf_sums() {
+    let model = RobotModel::builtin().unwrap();
+    let (mass, com) = urdf_sums(&model.source().robot);
+    // Same sums in a different order: equal to rounding.
+    assert!((model.total_mass() - mass).abs() < 1e-12);
+    assert!((model.com_zero_pose() - com).norm() < 1e-12);
+    // The documented figures (robots/README.md).
+    assert!((mass - 62.4).abs() < 1e-9, "mass {mass}");
+    assert!(
+        (com.z + 0.858 - 0.914).abs() < 1e-3,
+        "CoM above the soles {}",
+        com.z + 0.858
+    );
+    assert_eq!(
+        model.foot_links(),
+        &["L_SOLE".to_owned(), "R_SOLE".to_owned()]
+    );
+    assert_eq!(model.joint_names().len(), 12);
+    assert_eq!(model.root_link(), "WAIST");
+    let sole = model.sole().unwrap();
+    assert!((sole.toe - 0.125).abs() < 1e-12 && (sole.heel - 0.125).abs() < 1e-12);
+}
+
+#[test]
+fn builtin_is_physical_and_stands_at_the_documented_dimensions() {
+    let model = RobotModel::builtin().unwrap();
+    for leg in 0..2 {
+        let sole = model.legs()[leg].forward(&[0.0; 6]);
+        let y = if leg == 0 { 0.095 } else { -0.095 };
+        assert!((sole.translation.vector - Vector3::new(0.0, y, -0.858)).norm() < 1e-12);
+        assert!(sole.rotation.angle() < 1e-12);
+        assert_eq!(model.legs()[leg].knee_stretched(), 0.0);
+    }
+    for j in model.movable_joints() {
+        assert!(j.limits.0 < j.limits.1, "{}", j.name);
+        assert!(
+            j.effort > 0.0 && j.velocity > 0.0 && j.damping > 0.0,
+            "{}",
+            j.name
+        );
+        if j.name.ends_with("KNEE") {
+            assert_eq!(j.limits.0, 0.0);
+        }
+    }
+    // Every collision shape is a primitive.
+    for link in &model.source().robot.links {
+        for c in &link.collision {
+            assert!(
+                !matches!(c.geometry, urdf_rs::Geometry::Mesh { .. }),
+                "{}",
+                link.name
+            );
+        }
+    }
+}
+
+#[test]
+fn jvrc1_mass_com_and_legs() {
+    let Some(path) = common::jvrc1() else { return };
+    let model = RobotModel::from_file(&path, &LoadOptions::default()).unwrap();
+    let (mass, com) = urdf_sums(&model.source().robot);
+    assert!((model.total_mass() - mass).abs() < 1e-9);
+    assert!((model.com_zero_pose() - com).norm() < 1e-12);
+    // Mesh URIs were resolved to files that exist.
+    for link in &model.source().robot.links {
+        for v in &link.visual {
+            if let urdf_rs::Geometry::Mesh { filename, .. } = &v.geometry {
+                assert!(PathBuf::from(filename).is_file(), "{filename}");
+            }
+        }
+    }
+    let [l, r] = model.foot_links();
+    assert_eq!((l.as_str(), r.as_str()), ("l_ankle", "r_ankle"));
+    // A wrong package root is an error, never a silent drop.
+    let options = LoadOptions {
+        package_dirs: vec![std::env::temp_dir()],
+        foot_links: None,
+    };
+    let err = RobotModel::from_file(&path, &options).unwrap_err();
+    assert!(matches!(err, UrdfError::PackageNotFound { .. }), "{err}");
+}
+
+#[test]
+fn malformed_corpus_gives_typed_errors_naming_the_element() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/urdf");
+    let mut cases = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "urdf") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        // First line: <!-- expect: Variant element-name -->
+        let expect = text
+            .lines()
+            .next()
+            .and_then(|l| l.strip_prefix("<!-- expect: "))
+            .and_then(|l| l.strip_suffix(" -->"))
+            .unwrap_or_else(|| panic!("{} has no expectation line", path.display()));
+        let (variant, element) = expect.split_once(' ').unwrap();
+        let err = RobotModel::from_file(&path, &LoadOptions::default())
+            .err()
+            .unwrap_or_else(|| panic!("{} loaded", path.display()));
+        let debug = format!("{err:?}");
+        assert!(
+            debug.starts_with(variant),
+            "{}: expected {variant}, got {debug}",
+            path.display()
+        );
+        assert!(
+            err.to_string().contains(element),
+            "{}: message `{err}` does not name `{element}`",
+            path.display()
+        );
+        cases += 1;
+    }
+    assert!(cases >= 15, "only {cases} corpus files");
+}
+
+#[test]
+fn oversized_text_is_rejected_before_parsing() {
+    let text = " ".repeat(MAX_URDF_BYTES as usize + 1);
+    let err = RobotModel::from_text(&text, &LoadOptions::default()).unwrap_err();
+    assert!(matches!(err, UrdfError::TooLarge { .. }), "{err}");
+}
+
+#[test]
+fn explicit_foot_links_are_checked() {
+    let options = LoadOptions {
+        package_dirs: Vec::new(),
+        foot_links: Some(["L_SOLE".into(), "NOPE".into()]),
+    };
+    let err = RobotModel::from_text(sqd_sim::robot_model::BUILTIN_URDF, &options).unwrap_err();
+    assert!(err.to_string().contains("NOPE"), "{err}");
+}

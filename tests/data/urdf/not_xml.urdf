@@ -1,0 +1,2 @@
+<!-- expect: Parse parse -->
+<robot name="bad"><link name="BASE">
