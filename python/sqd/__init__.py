@@ -13,6 +13,8 @@ from ._sqd import (
     PreviewController,
     PreviewGains,
     RiccatiError,
+    Robot,
+    SpatialPattern,
     SimulationError,
     SqdError,
     SqdTracker,
@@ -24,6 +26,9 @@ from ._sqd import (
 )
 from ._sqd import local_optimization, optimize_pattern, sagittal_commands
 from ._pattern import PatternSolution
+    plan_walk,
+)
+from . import plot
 
 __all__ = [
     "InvalidInputError",
@@ -32,6 +37,8 @@ __all__ = [
     "PreviewController",
     "PreviewGains",
     "RiccatiError",
+    "Robot",
+    "SpatialPattern",
     "SimulationError",
     "SqdError",
     "SqdTracker",
@@ -44,4 +51,16 @@ __all__ = [
     "sagittal_commands",
     "preview_gains",
     "previewed_zmp",
+    "load_pattern",
+    "plan_walk",
+    "plot",
 ]
+
+
+def load_pattern(path, *, robot=None):  # type: ignore[no-untyped-def]
+    """Loads a saved spatial walking pattern (same as ``SpatialPattern.load``).
+
+    Raises:
+        PatternFileError: wrong, truncated or mismatched file.
+    """
+    return SpatialPattern.load(path, robot=robot)

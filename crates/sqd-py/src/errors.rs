@@ -111,4 +111,12 @@ pub fn riccati_error(py: Python<'_>, err: sqd_core::Error) -> PyErr {
         }
         _ => core_error(py, err),
     }
+/// Maps a URDF loading error onto `sqd.UrdfError`, keeping its message.
+pub fn urdf_error(err: &sqd_sim::urdf::UrdfError) -> PyErr {
+    UrdfError::new_err(err.to_string())
+}
+
+/// Maps a pattern-file error onto `sqd.PatternFileError`, keeping its message.
+pub fn pattern_file_error(err: &sqd_sim::spatial_pattern::PatternFileError) -> PyErr {
+    PatternFileError::new_err(err.to_string())
 }

@@ -8,6 +8,7 @@ use pyo3::prelude::*;
 
 mod errors;
 mod preview;
+mod robot;
 mod sagittal;
 mod tracker;
 
@@ -19,5 +20,6 @@ fn _sqd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     tracker::register(m)?;
     sagittal::register(m)?;
     preview::register(m)?;
+    robot::register(m)?;
     Ok(())
 }
