@@ -67,10 +67,10 @@ pub struct SimConfig {
     pub substeps: usize,
     /// Gravity, m/s² along −Z (default 9.81).
     pub gravity: f64,
-    /// Default servo stiffness kp, N·m/rad (default 3000; the implicit spring is
-    /// stable far above that, see notes/rapier.md).
+    /// Default servo stiffness kp, N·m/rad (default 1e4: a stiff position servo as on
+    /// HRP-2; the implicit spring is stable from 1e3 to 1e6, see notes/rapier.md).
     pub kp: f64,
-    /// Default servo damping kd, N·m·s/rad (default 30).
+    /// Default servo damping kd, N·m·s/rad (default 100).
     pub kd: f64,
     /// Per-joint gain overrides: joint name → (kp, kd).
     pub joint_gains: BTreeMap<String, (f64, f64)>,
@@ -93,8 +93,8 @@ impl Default for SimConfig {
             physics_dt: 0.001,
             substeps: 1,
             gravity: 9.81,
-            kp: 3000.0,
-            kd: 30.0,
+            kp: 1.0e4,
+            kd: 100.0,
             joint_gains: BTreeMap::new(),
             friction: 1.0,
             contact_threshold: 10.0,

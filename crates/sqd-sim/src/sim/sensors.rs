@@ -14,7 +14,7 @@ pub struct Sensors {
     pub q: Vec<f64>,
     /// Joint velocities, rad/s.
     pub qd: Vec<f64>,
-    /// Servo torques `τ = kp (q* − q) − kd q̇`, N·m (0 for mimic joints), at the end of the cycle.
+    /// Servo torques `τ = kp (q* − q) + kd (q̇* − q̇)`, N·m (0 for mimic joints), at the end of the cycle.
     pub tau: Vec<f64>,
     /// Whether `|τ|` exceeded the URDF effort limit at some physics step of this cycle.
     pub saturated: Vec<bool>,
@@ -30,6 +30,8 @@ pub struct Sensors {
     pub com: [f64; 3],
     /// Whole-body centre-of-mass velocity, m/s.
     pub com_velocity: [f64; 3],
+    /// Centroidal angular momentum (about the whole-body CoM), N·m·s, world axes.
+    pub angular_momentum: [f64; 3],
     /// Total ZMP on the ground plane, m (x, y); NaN when no foot carries load.
     pub zmp: [f64; 2],
     /// Per-foot contact wrench and CoP (left, right).

@@ -16,9 +16,16 @@ use super::sensors::Sensors;
 /// A rapier multibody humanoid on flat ground with stiff PD joint servos.
 ///
 /// Every control cycle of `dt` (default 2 ms) runs `dt / physics_dt` physics steps
-/// (default 1 ms) with the joint targets held; each actuated DoF is an implicit
-/// spring-damper inside the multibody dynamics (`kp` on `q* − q`, `kd` on `q̇`), so
-/// the servo is stable at stiff gains (notes/rapier.md). Time is `cycle * dt`.
+/// (default 1 ms) with the joint targets held. Each actuated DoF is a PD servo
+///
+/// `τ = kp (q* − q) + kd (q̇* − q̇)`,
+///
+/// realised as the implicit spring-damper of the multibody dynamics (spring `kp` with
+/// rest `q* + (kd/kp) q̇*`, damping `kd`), so it is stable at stiff gains
+/// (notes/rapier.md). The target velocity q̇* is the backward difference of the
+/// targets over one cycle, `(q*_n − q*_{n−1}) / dt`, unless given with
+/// [`Self::set_targets_with_velocity`]. τ is reported and compared with the URDF
+/// effort limit (saturation is flagged, not enforced). Time is `cycle * dt`.
 /// Runs are deterministic: the same description, configuration, initial pose and
 /// targets give bit-identical sensors (and logs).
 ///
@@ -43,6 +50,8 @@ pub struct Simulator {
     kp: Vec<f64>,
     kd: Vec<f64>,
     targets: Vec<f64>,
+    target_velocity: Vec<f64>,
+    previous_targets: Vec<f64>,
     cycle: u64,
     physics_steps: u64,
     saturation_count: Vec<u64>,
@@ -88,6 +97,8 @@ impl Simulator {
             kp,
             kd,
             targets: vec![0.0; n],
+            target_velocity: vec![0.0; n],
+            previous_targets: vec![0.0; n],
             cycle: 0,
             physics_steps: 0,
             saturation_count: vec![0; n],
@@ -159,6 +170,8 @@ impl Simulator {
             self.pose_robot(&q, lowered);
         }
         self.targets.copy_from_slice(&q);
+        self.previous_targets.copy_from_slice(&q);
+        self.target_velocity.iter_mut().for_each(|v| *v = 0.0);
         self.cycle = 0;
         self.physics_steps = 0;
         self.saturation_count.iter_mut().for_each(|c| *c = 0);
@@ -181,6 +194,32 @@ impl Simulator {
     pub fn set_targets(&mut self, q_target: &[f64]) -> Result<(), SimError> {
         self.check_joint_vector("q_target", q_target)?;
         self.targets.copy_from_slice(q_target);
+        let dt = self.cfg.dt;
+        for ((v, q), p) in self
+            .target_velocity
+            .iter_mut()
+            .zip(q_target)
+            .zip(&self.previous_targets)
+        {
+            *v = (q - p) / dt;
+        }
+        self.apply_targets();
+        Ok(())
+    }
+
+    /// Sets the joint targets q* (rad) and target velocities q̇* (rad/s), both length `n_joints`.
+    ///
+    /// # Errors
+    /// [`SimError::LengthMismatch`] or [`SimError::InvalidInput`] (non-finite entry).
+    pub fn set_targets_with_velocity(
+        &mut self,
+        q_target: &[f64],
+        qd_target: &[f64],
+    ) -> Result<(), SimError> {
+        self.check_joint_vector("q_target", q_target)?;
+        self.check_joint_vector("qd_target", qd_target)?;
+        self.targets.copy_from_slice(q_target);
+        self.target_velocity.copy_from_slice(qd_target);
         self.apply_targets();
         Ok(())
     }
@@ -243,12 +282,13 @@ impl Simulator {
             let (q, qd) = self.joint_state();
             for (k, j) in self.lw.joints.iter().enumerate() {
                 if j.mimic.is_none() {
-                    let tau = self.kp[k] * (self.targets[k] - q[k]) - self.kd[k] * qd[k];
+                    let tau = self.servo_torque(k, q[k], qd[k]);
                     saturated[k] |= tau.abs() > j.effort;
                 }
             }
         }
         self.cycle += 1;
+        self.previous_targets.copy_from_slice(&self.targets);
         for (c, s) in self.saturation_count.iter_mut().zip(&saturated) {
             *c += u64::from(*s);
         }
@@ -551,9 +591,25 @@ impl Simulator {
         }
     }
 
+    /// `τ = kp (q* − q) + kd (q̇* − q̇)` of joint `k`, N·m.
+    fn servo_torque(&self, k: usize, q: f64, qd: f64) -> f64 {
+        self.kp[k] * (self.targets[k] - q) + self.kd[k] * (self.target_velocity[k] - qd)
+    }
+
     fn apply_targets(&mut self) {
         let joints = self.lw.joints.clone();
-        let (kp, targets) = (self.kp.clone(), self.targets.clone());
+        let kp = self.kp.clone();
+        // Spring rest q* + (kd/kp) q̇*: with damping kd this is kp(q* − q) + kd(q̇* − q̇).
+        let targets: Vec<f64> = (0..joints.len())
+            .map(|k| {
+                let lead = if self.kp[k] > 0.0 {
+                    self.kd[k] / self.kp[k]
+                } else {
+                    0.0
+                };
+                self.targets[k] + lead * self.target_velocity[k]
+            })
+            .collect();
         let mb = self.multibody_mut();
         for (k, j) in joints.iter().enumerate() {
             if j.mimic.is_some() {
@@ -578,7 +634,7 @@ impl Simulator {
                 if j.mimic.is_some() {
                     0.0
                 } else {
-                    self.kp[k] * (self.targets[k] - q[k]) - self.kd[k] * qd[k]
+                    self.servo_torque(k, q[k], qd[k])
                 }
             })
             .collect();
@@ -599,7 +655,7 @@ impl Simulator {
             }
             out
         };
-        let (mut m, mut c, mut v) = (0.0f64, [0.0f64; 3], [0.0f64; 3]);
+        let (mut m, mut c, mut v, mut l) = (0.0f64, [0.0f64; 3], [0.0f64; 3], [0.0f64; 3]);
         let mut root_vel = [0.0f64; 6];
         for link in mb.links() {
             let Some(rb) = w.bodies.get(link.rigid_body_handle()) else {
@@ -611,6 +667,18 @@ impl Simulator {
             if link.rigid_body_handle() == self.lw.root {
                 root_vel = vi;
             }
+            // Angular momentum about the world origin: c_i × m_i v_i + R I_i Rᵀ ω_i.
+            let rot = rb.position().rotation;
+            let w_local = rot.inverse() * Vector::new(vi[3] as Real, vi[4] as Real, vi[5] as Real);
+            let spin = v3(rot
+                * (rb
+                    .mass_properties()
+                    .local_mprops
+                    .reconstruct_inertia_matrix()
+                    * w_local));
+            l[0] += mi * (ci[1] * vi[2] - ci[2] * vi[1]) + spin[0];
+            l[1] += mi * (ci[2] * vi[0] - ci[0] * vi[2]) + spin[1];
+            l[2] += mi * (ci[0] * vi[1] - ci[1] * vi[0]) + spin[2];
             m += mi;
             for a in 0..3 {
                 c[a] += mi * ci[a];
@@ -621,6 +689,13 @@ impl Simulator {
         s.t = self.cycle as f64 * self.cfg.dt;
         s.com = c.map(|x| x / m);
         s.com_velocity = v.map(|x| x / m);
+        // About the CoM: L_G = L_O − c × (m v_G).
+        let (cg, p) = (s.com, v);
+        s.angular_momentum = [
+            l[0] - (cg[1] * p[2] - cg[2] * p[1]),
+            l[1] - (cg[2] * p[0] - cg[0] * p[2]),
+            l[2] - (cg[0] * p[1] - cg[1] * p[0]),
+        ];
         if let Some(root) = w.bodies.get(self.lw.root) {
             let p = root.position();
             s.base_position = v3(p.translation);
