@@ -110,6 +110,7 @@ pub fn read_log_bytes(bytes: &[u8]) -> Result<LogData, LogError> {
     let mut tf_t: Vec<f64> = Vec::new();
     let mut gait_rows: Vec<serde_json::Map<String, serde_json::Value>> = Vec::new();
     let mut target_rows = 0usize;
+    let mut finished = false;
     for rec in reader {
         let rec = match rec {
             Ok(r) => r,
@@ -125,6 +126,7 @@ pub fn read_log_bytes(bytes: &[u8]) -> Result<LogData, LogError> {
             Record::Metadata(m) => {
                 out.metadata.insert(m.name, m.metadata);
             }
+            Record::DataEnd(_) | Record::Footer(_) => finished = true,
             Record::Message { header, data } => {
                 let Some(topic) = topics_by_id.get(&header.channel_id) else {
                     continue;
@@ -183,6 +185,10 @@ pub fn read_log_bytes(bytes: &[u8]) -> Result<LogData, LogError> {
             }
             _ => {}
         }
+    }
+    if !finished && out.truncated.is_none() {
+        out.truncated =
+            Some("the file ends without a data-end record (its writer did not finish)".into());
     }
     // Field order from the metadata; else from the first row.
     out.gait_fields = out

@@ -146,8 +146,8 @@ fn combine(parent: &urdf_rs::Inertial, child: &urdf_rs::Inertial, t: &Frame) -> 
     let mut c = [0.0; 3];
     if m > 0.0 {
         for p in &parts {
-            for k in 0..3 {
-                c[k] += p.0 * p.1[k] / m;
+            for (ck, pk) in c.iter_mut().zip(p.1) {
+                *ck += p.0 * pk / m;
             }
         }
     }

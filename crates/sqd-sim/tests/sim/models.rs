@@ -1,1 +1,98 @@
+//! JVRC-1 from `../shared/models` (skipped with a message when absent).
 
+use sqd_sim::sim::{RobotDescription, SimConfig, Simulator};
+
+use super::common::{shared_models, G};
+
+#[test]
+fn jvrc1_loads_with_its_mass_couples_mimic_joints_and_stands_5_s() {
+    let Some(models) = shared_models() else {
+        println!(
+            "SKIPPED: ../shared/models not found (set SQD_SHARED_MODELS to run the JVRC-1 test)"
+        );
+        return;
+    };
+    let urdf = models.join("jvrc_description/urdf/jvrc1.urdf");
+    let desc = RobotDescription::from_urdf_file(&urdf, std::slice::from_ref(&models)).unwrap();
+    // 62.4 kg: the sum of the URDF link masses (JVRC-1's published mass).
+    let urdf_mass = desc.mass();
+    assert!((urdf_mass - 62.4).abs() < 1e-9, "URDF mass {urdf_mass}");
+    let mut sim = Simulator::new(desc, SimConfig::default()).unwrap();
+    // rapier's mass after insertion and recomputation (f32 inside).
+    assert!(
+        (sim.mass() - 62.4).abs() < 1e-4,
+        "simulated mass {}",
+        sim.mass()
+    );
+    for note in &sim.load_report().notes {
+        println!("JVRC-1 load report: {note}");
+    }
+    let names = sim.joint_names().to_vec();
+    let leaders = sim.mimic_leaders();
+    assert_eq!(
+        leaders.iter().filter(|l| l.is_some()).count(),
+        10,
+        "JVRC-1 has 10 mimic joints"
+    );
+    let n = names.len();
+    assert_eq!(n, 44);
+    // Close the hands: the leaders (the thumbs) get 0.3 rad, everything else holds 0.
+    let mut q = vec![0.0; n];
+    for lead in leaders.iter().flatten() {
+        q[*lead] = 0.3;
+    }
+    let mg = sim.mass() * G;
+    let z0 = sim.sensors().base_position[2];
+    let (mut sum_f, mut count) = (0.0, 0);
+    for i in 0..2500 {
+        let s = sim.step_with(&q).unwrap();
+        // After the landing transient (0.5 s) both feet stay loaded.
+        assert!(
+            i < 250 || s.foot_contact == [true, true],
+            "a foot lost contact at t = {}",
+            s.t
+        );
+        if i >= 2000 {
+            sum_f += s.total_normal_force();
+            count += 1;
+        }
+    }
+    let s = sim.sensors().clone();
+    // Mimic coupling q_m = multiplier · q_leader + offset, read from the URDF.
+    let mut worst = 0.0f64;
+    for (k, lead) in leaders.iter().enumerate() {
+        if let Some(l) = lead {
+            let j = sim
+                .description()
+                .urdf
+                .joints
+                .iter()
+                .find(|j| j.name == names[k])
+                .unwrap();
+            let m = j.mimic.as_ref().unwrap();
+            let expect = m.multiplier.unwrap_or(1.0) * s.q[*l] + m.offset.unwrap_or(0.0);
+            worst = worst.max((s.q[k] - expect).abs());
+        }
+    }
+    let mean_f = sum_f / count as f64;
+    println!(
+        "JVRC-1 5 s: mass {:.4} kg, mimic residual {:.2e} rad (leader q {:.4}), mean ΣFz/mg over the last 1 s {:.5}, base z {:.4} → {:.4} m",
+        sim.mass(),
+        worst,
+        s.q[leaders.iter().flatten().next().copied().unwrap()],
+        mean_f / mg,
+        z0,
+        s.base_position[2]
+    );
+    // Velocity-level coupling drifts only by integration error: 1e-3 rad over 5 s.
+    assert!(worst < 1e-3, "mimic joints not coupled: {worst}");
+    // The leaders moved (the servo drives the coupled chain).
+    assert!((s.q[leaders.iter().flatten().next().copied().unwrap()] - 0.3).abs() < 0.05);
+    // Standing: the pelvis holds its height (servo sag < 1 cm) and the feet carry the weight.
+    assert!((s.base_position[2] - z0).abs() < 0.01);
+    assert!(
+        (mean_f / mg - 1.0).abs() < 0.01,
+        "mean ΣFz / mg = {}",
+        mean_f / mg
+    );
+}

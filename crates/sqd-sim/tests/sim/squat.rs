@@ -40,8 +40,8 @@ fn squat_tracks_targets_and_zmp_follows_com_dynamics() {
             q[ankles[k]] = -0.5 * theta;
         }
         let s = sim.step_with(&q).unwrap();
-        for k in 0..n {
-            q_err = q_err.max((s.q[k] - q[k]).abs());
+        for (qs, qt) in s.q.iter().zip(&q) {
+            q_err = q_err.max((qs - qt).abs());
         }
         com.push(s.com);
         ang.push(s.angular_momentum);
