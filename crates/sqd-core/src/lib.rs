@@ -15,6 +15,7 @@
 
 pub mod cart_table;
 pub mod commands;
+pub mod controller;
 pub mod dare;
 pub mod ddp;
 pub mod error;

@@ -158,7 +158,8 @@ impl TrackerFlags {
 }
 
 /// What one cycle of Algorithm 1 did (returned by [`SqdTracker::step`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// `Default` is the all-zero status of no cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TrackerStatus {
     /// Cycle number `n` (0 on the first cycle).
     pub cycle: u64,

@@ -1,0 +1,1054 @@
+//! The per-cycle gait controller: everything the robot computes every control
+//! cycle `T`, from the sensors to the joint targets (DESIGN.md §1).
+//!
+//! ```text
+//! sensors ─► Algorithm 1 (tracker.rs; eqs 8, 6, 11, 12)  → k, h, p_k, v_k
+//!         ─► Algorithm 2 (previewed_zmp.rs)               → p_y^prev[0..=L]
+//!         ─► cart-table preview control (preview.rs)      → lateral CoM y, ẏ
+//!         ─► stabilizer (stabilizer.rs)                   → CoM offset δ, ankle offsets
+//!         ─► merge into the sagittal pose (leg IK)        → joint targets q
+//! ```
+//!
+//! # The merge of the lateral CoM into the sagittal pose
+//!
+//! The kinematic pattern (`walking_pattern.rs`) is sagittal: the hip (the root
+//! link) moves on `y = 0` and its poses `q*_k` put the soles where the step
+//! plan says. Line 24 of Algorithm 1 interpolates the pattern node (hip
+//! position, hip height, sole poses, CoM) at `(k, h)`. The pelvis is then
+//! shifted horizontally by
+//!
+//! ```text
+//! Δ = (δ_x,  y_com − y*_com + δ_y)
+//! ```
+//!
+//! (`y_com` from the preview controller, `y*_com` the pattern's own lateral CoM,
+//! `δ` the stabilizer's CoM offset), the soles are kept at the pattern's poses
+//! (rotated by the stabilizer's ankle offsets), and the legs are re-solved:
+//!
+//! - every loaded leg is solved by [`Leg::inverse_stretched`]: its five other
+//!   joints with the knee exactly stretched, and the pelvis height `z_i` at
+//!   which that leg is exactly stretched — the highest it can reach;
+//! - if a loaded leg's pattern knee is stretched (within
+//!   [`GaitSettings::stretched_knee_band`]), the pelvis height is
+//!   `min_i z_i`: the support knee stays **exactly stretched** (a horizontal
+//!   hip shift with a stretched leg changes the hip height by `≈ −Δ²/(2ℓ)`,
+//!   1.7 mm for 5 cm — a stretched knee cannot absorb it, and a 3 mm mismatch
+//!   would bend it by 10°), and in double support the other leg, which could
+//!   reach higher, bends slightly; otherwise the pattern's height, lowered to
+//!   `min_i z_i` if a loaded leg cannot reach it;
+//! - the legs not at that height (the swing leg, the bent leg of a double
+//!   support) are solved by [`Leg::inverse`].
+//!
+//! Both solves are warm-started from the previous cycle and capped at
+//! [`IkSettings::max_iterations`] Newton iterations.
+//!
+//! # Bound on the work per cycle
+//!
+//! - Algorithm 1: at most `min(N − k, tracker.max_iterations)` SQD steps
+//!   (default cap 32; a 0.5 m/s walk needs 1–3);
+//! - Algorithm 2: at most `min(N − k, nodes within T_prev)` SQD steps plus
+//!   `L + 1` samples;
+//! - preview control: one dot product of length `L`;
+//! - stabilizer: constant;
+//! - IK: at most `4 · ik.max_iterations` Newton iterations (two stretched
+//!   solves and up to two free solves), each a 6 × 6 Jacobian and solve.
+//!
+//! Nothing allocates; no sensor value can panic or produce a non-finite
+//! target (a non-finite reading disables the feedback that uses it for the
+//! cycle and is reported in [`GaitFlags`]).
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+
+use crate::kinematics::{IkSettings, IkStatus, Leg, KNEE};
+use crate::preview::PreviewController;
+use crate::preview_gains::{preview_gains, preview_len, PreviewParams};
+use crate::previewed_zmp::{PatternView, PreviewStart, PreviewedZmp};
+use crate::sqd::Sqd;
+use crate::stabilizer::{Stabilizer, StabilizerInput, StabilizerOutput, StabilizerSettings};
+use crate::tracker::{SqdTracker, TrackerSettings, TrackerStatus};
+use crate::walking_pattern::{Contact, PatternNode, SoleGeometry};
+use crate::Error;
+
+/// Settings of [`GaitController`]. [`GaitSettings::new`] gives the defaults
+/// documented on each field.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GaitSettings {
+    /// CoM height `z` of eq 3 and of the cart-table model (m), `> 0`; usually
+    /// the pattern's average CoM height. No default.
+    pub com_height: f64,
+    /// Gravity (m/s²). Default 9.81.
+    pub g: f64,
+    /// Grid size `dx` (m). Default 0.001.
+    pub dx: f64,
+    /// ZMP weight `beta` of eq 7. Default 1.
+    pub beta: f64,
+    /// Lowest speed `eps` (m/s). Default 0.005.
+    pub eps: f64,
+    /// Algorithm 1: control cycle `T` (`tracker.dt`, s, default 0.002), the
+    /// paper's gains `K_v = −0.03`, `K_zmp = −1.5`, and the iteration cap
+    /// (default 32 per cycle).
+    pub tracker: TrackerSettings,
+    /// Preview horizon `T_prev` (s), `>= 0`. Default 1.6 (the paper's).
+    pub preview_horizon: f64,
+    /// Preview servo ZMP-error weight `Qe`. Default 1.
+    pub preview_qe: f64,
+    /// Preview servo jerk-increment weight `R`. Default 1e-6.
+    pub preview_r: f64,
+    /// Stabilizer settings; its `com_height`, `g` and `dt` are overwritten by
+    /// the fields above.
+    pub stabilizer: StabilizerSettings,
+    /// `false` runs without the stabilizer (for ablations). Default `true`.
+    pub stabilizer_enabled: bool,
+    /// IK settings of the merge. Default: 12 iterations, tolerance 1e-9.
+    pub ik: IkSettings,
+    /// Sole position error (m) an IK solve may leave before the cycle is
+    /// reported as [`GaitFlags::ik_degraded`], `> 0`. Default 1e-4 (0.1 mm: a
+    /// solve that stopped at the iteration cap or at full reach this close to
+    /// its target is as good as converged for a position servo).
+    pub ik_accept_error: f64,
+    /// Half width of the sole (m), `> 0`, for the support polygon. Default 0.05.
+    pub sole_half_width: f64,
+    /// A loaded leg whose interpolated pattern knee is within this of
+    /// stretched (rad) is solved stretched (module docs), `>= 0`. Default 0.05
+    /// (3°): between two nodes of a double support the pattern's stretched
+    /// leg changes, so the interpolated knee is a little off stretched.
+    pub stretched_knee_band: f64,
+    /// CoM error (measured − reference, horizontal or vertical) beyond which a
+    /// fall is reported (m), `> 0`. Default 0.15.
+    pub fall_com_error: f64,
+}
+
+impl GaitSettings {
+    /// The defaults for a CoM at `com_height` (m).
+    pub fn new(com_height: f64) -> Self {
+        Self {
+            com_height,
+            g: crate::sqd::DEFAULT_GRAVITY,
+            dx: crate::sqd::DEFAULT_DX,
+            beta: crate::sqd::DEFAULT_BETA,
+            eps: crate::sqd::DEFAULT_EPS,
+            tracker: TrackerSettings {
+                kv: -0.03,
+                kzmp: -1.5,
+                max_iterations: 32,
+                ..TrackerSettings::default()
+            },
+            preview_horizon: 1.6,
+            preview_qe: 1.0,
+            preview_r: 1e-6,
+            stabilizer: StabilizerSettings {
+                com_height,
+                ..StabilizerSettings::default()
+            },
+            stabilizer_enabled: true,
+            ik: IkSettings {
+                max_iterations: 12,
+                tolerance: 1e-9,
+                ..IkSettings::default()
+            },
+            ik_accept_error: 1e-4,
+            sole_half_width: 0.05,
+            stretched_knee_band: 0.05,
+            fall_com_error: 0.15,
+        }
+    }
+}
+
+/// The robot as the controller needs it: the two legs (base frame), where
+/// their joints sit in the robot's joint vector, and the soles.
+#[derive(Debug, Clone, Copy)]
+pub struct GaitRobot {
+    /// Legs, 0 = left, 1 = right.
+    pub legs: [Leg; 2],
+    /// Index in the joint vector of each leg joint, in leg order.
+    pub leg_joints: [[usize; 6]; 2],
+    /// Length of the joint vector (joints outside the legs are held at 0).
+    pub n_joints: usize,
+    /// Sole geometry (toe and heel edges).
+    pub sole: SoleGeometry,
+}
+
+/// The spatial walking pattern (eq 10 plus Section III's `p_y*`), borrowed.
+#[derive(Debug, Clone, Copy)]
+pub struct GaitPattern<'a> {
+    /// Reference speed `v*_k` (m/s), `N + 1` nodes.
+    pub v_star: &'a [f64],
+    /// Reference sagittal ZMP `p*_x,k` (m), `N + 1` nodes.
+    pub px_star: &'a [f64],
+    /// Kinematic pattern nodes `k = 0..=N` (poses, soles, CoM, `p*_y`).
+    pub nodes: &'a [PatternNode],
+}
+
+/// Lengths of the caller-owned buffers of [`GaitWorkspace`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct WorkspaceSizes {
+    /// `preview_gains`: `L = floor(T_prev / T + 1e-9)`.
+    pub preview_gains: usize,
+    /// `previewed_zmp`: `L + 1`.
+    pub previewed_zmp: usize,
+    /// `py_star`: `N + 1`.
+    pub py_star: usize,
+}
+
+impl WorkspaceSizes {
+    /// Sizes for a pattern of `nodes = N + 1` nodes, control cycle `dt` (s)
+    /// and preview horizon `horizon` (s).
+    pub fn new(nodes: usize, dt: f64, horizon: f64) -> Result<Self, Error> {
+        let l = preview_len(dt, horizon)?;
+        Ok(Self {
+            preview_gains: l,
+            previewed_zmp: l + 1,
+            py_star: nodes,
+        })
+    }
+}
+
+/// Caller-owned buffers of [`GaitController`], sized by [`WorkspaceSizes`].
+#[derive(Debug)]
+pub struct GaitWorkspace<'a> {
+    /// Preview gains `G_p(1..=L)`, written by [`GaitController::new`].
+    pub preview_gains: &'a mut [f64],
+    /// Previewed lateral ZMP window (m), `L + 1`, written every cycle.
+    pub previewed_zmp: &'a mut [f64],
+    /// `p*_y,k` copied out of the pattern nodes (m), `N + 1`.
+    pub py_star: &'a mut [f64],
+}
+
+/// Sensor readings of one cycle (world frame, x forward, y left, z up). Any
+/// value is accepted: non-finite readings are handled and reported.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct GaitInput {
+    /// Measured whole-body CoM (m).
+    pub com: [f64; 3],
+    /// Measured CoM velocity (m/s); `x` is `v_sens` of eq 11.
+    pub com_velocity: [f64; 3],
+    /// Measured ZMP (m); `x` is `p_sens` of eq 12.
+    pub zmp: [f64; 2],
+    /// Measured vertical force on the left and right sole (N).
+    pub foot_force: [f64; 2],
+}
+
+/// Degraded modes of one cycle. All `false` in a nominal cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct GaitFlags {
+    /// A sensor reading was NaN or infinite (its feedback was skipped).
+    pub sensor_invalid: bool,
+    /// Algorithm 1 saturated a feedback error or hit its iteration cap.
+    pub tracker_saturated: bool,
+    /// The stabilizer clamped its ZMP modification, CoM or ankle offset.
+    pub stabilizer_saturated: bool,
+    /// The IK of a loaded leg left its sole farther than `ik_accept_error`
+    /// from the target (reach-limited or out of iterations).
+    pub ik_degraded: bool,
+    /// The measured CoM is farther than `fall_com_error` from the reference.
+    pub fall_detected: bool,
+    /// An internal computation failed (a pattern value became unusable): the
+    /// previous joint targets were held.
+    pub internal_error: bool,
+}
+
+/// Everything one cycle produced. `q` is the caller's joint-target buffer.
+#[derive(Debug)]
+pub struct GaitOutput<'b> {
+    /// Joint targets (rad), length `n_joints`.
+    pub q: &'b mut [f64],
+    /// Algorithm 1's status (k, h, iterations, v_k, p_k, ...).
+    pub tracker: TrackerStatus,
+    /// Nodes Algorithm 2 integrated this cycle.
+    pub preview_nodes: usize,
+    /// Previewed lateral ZMP now, `p_y^prev[0]` (m).
+    pub previewed_zmp_y: f64,
+    /// Lateral CoM state of the preview controller `[y, ẏ, ÿ]` (m, m/s, m/s²).
+    pub lateral_com: [f64; 3],
+    /// Reference CoM of this cycle `[x, y, z]` (m): the pattern's x and z,
+    /// the preview controller's y.
+    pub com_ref: [f64; 3],
+    /// Reference ZMP `[p_k, c·y]` (m).
+    pub zmp_ref: [f64; 2],
+    /// Commanded pelvis (root link) position (m).
+    pub base_position: [f64; 3],
+    /// Support polygon `[x_min, x_max, y_min, y_max]` of the pattern (m).
+    pub support: [f64; 4],
+    /// The stabilizer's corrections (zero when disabled).
+    pub stabilizer: StabilizerOutput,
+    /// IK status of the left and right leg.
+    pub ik_status: [IkStatus; 2],
+    /// Remaining sole position error of each leg's IK (m).
+    pub ik_error: [f64; 2],
+    /// Newton iterations of the IK this cycle (both legs).
+    pub ik_iterations: usize,
+    /// Degraded modes.
+    pub flags: GaitFlags,
+}
+
+impl<'b> GaitOutput<'b> {
+    /// An output writing its joint targets into `q` (length `n_joints`).
+    pub fn new(q: &'b mut [f64]) -> Self {
+        Self {
+            q,
+            tracker: TrackerStatus::default(),
+            preview_nodes: 0,
+            previewed_zmp_y: 0.0,
+            lateral_com: [0.0; 3],
+            com_ref: [0.0; 3],
+            zmp_ref: [0.0; 2],
+            base_position: [0.0; 3],
+            support: [0.0; 4],
+            stabilizer: StabilizerOutput::default(),
+            ik_status: [IkStatus::Converged; 2],
+            ik_error: [0.0; 2],
+            ik_iterations: 0,
+            flags: GaitFlags::default(),
+        }
+    }
+}
+
+/// The pattern node interpolated at `(k, h)` (line 24 applied to every
+/// per-node quantity).
+#[derive(Debug, Clone, Copy)]
+struct Reference {
+    base: Vector3<f64>,
+    com: Vector3<f64>,
+    q: [[f64; 6]; 2],
+    feet: [(Vector3<f64>, f64, Contact); 2],
+}
+
+/// What the IK part of the merge did.
+#[derive(Debug, Clone, Copy)]
+struct MergeReport {
+    status: [IkStatus; 2],
+    error: [f64; 2],
+    iterations: usize,
+}
+
+/// The per-cycle gait controller of the module docs.
+#[derive(Debug)]
+pub struct GaitController<'a> {
+    settings: GaitSettings,
+    robot: GaitRobot,
+    pattern: GaitPattern<'a>,
+    tracker: SqdTracker,
+    previewed: PreviewedZmp,
+    preview: PreviewController<&'a [f64]>,
+    window: &'a mut [f64],
+    py_star: &'a [f64],
+    stabilizer: Stabilizer,
+    q_legs: [[f64; 6]; 2],
+}
+
+fn lerp(a: f64, b: f64, h: f64) -> f64 {
+    (1.0 - h) * a + h * b
+}
+
+impl<'a> GaitController<'a> {
+    /// Validates everything and computes the preview gains (a DARE; not
+    /// real-time, call once before the loop).
+    ///
+    /// Errors: invalid settings, a pattern whose arrays disagree in length
+    /// (`v_star`, `px_star`, `nodes` must all have `N + 1 >= 2` entries) or
+    /// hold non-finite values, leg joint indices `>= n_joints`, workspace
+    /// buffers of the wrong length (see [`WorkspaceSizes`]), Riccati failures.
+    pub fn new(
+        settings: GaitSettings,
+        robot: GaitRobot,
+        pattern: GaitPattern<'a>,
+        workspace: GaitWorkspace<'a>,
+    ) -> Result<Self, Error> {
+        let s = settings;
+        let sqd = Sqd::new(s.dx, s.com_height, s.beta, s.eps, s.g)?;
+        let n_nodes = pattern.nodes.len();
+        let tracker = SqdTracker::new(sqd, s.tracker, pattern.v_star, pattern.px_star)?;
+        Error::check_len("nodes", pattern.v_star.len(), n_nodes)?;
+        for (k, node) in pattern.nodes.iter().enumerate() {
+            let finite = node.x.is_finite()
+                && node.base_z.is_finite()
+                && node.com.iter().all(|v| v.is_finite())
+                && node.zmp_y.is_finite()
+                && node.q.iter().flatten().all(|v| v.is_finite())
+                && node
+                    .feet
+                    .iter()
+                    .all(|f| f.pitch.is_finite() && f.position.iter().all(|v| v.is_finite()));
+            if !finite {
+                return Err(Error::NonFinite {
+                    name: "nodes",
+                    index: k,
+                });
+            }
+        }
+        for leg in robot.leg_joints.iter() {
+            for &j in leg {
+                if j >= robot.n_joints {
+                    return Err(Error::OutOfRange {
+                        name: "leg_joints",
+                        value: j as f64,
+                        min: 0.0,
+                        max: robot.n_joints as f64 - 1.0,
+                        strict: false,
+                    });
+                }
+            }
+        }
+        Error::check_positive("sole_half_width", s.sole_half_width)?;
+        Error::check_finite("stretched_knee_band", s.stretched_knee_band)?;
+        if s.stretched_knee_band < 0.0 {
+            return Err(Error::OutOfRange {
+                name: "stretched_knee_band",
+                value: s.stretched_knee_band,
+                min: 0.0,
+                max: f64::INFINITY,
+                strict: false,
+            });
+        }
+        Error::check_positive("fall_com_error", s.fall_com_error)?;
+        Error::check_positive("ik_accept_error", s.ik_accept_error)?;
+        Error::check_positive("sole.toe", robot.sole.toe)?;
+        Error::check_positive("sole.heel", robot.sole.heel)?;
+
+        let sizes = WorkspaceSizes::new(n_nodes, s.tracker.dt, s.preview_horizon)?;
+        Error::check_len(
+            "preview_gains",
+            sizes.preview_gains,
+            workspace.preview_gains.len(),
+        )?;
+        Error::check_len(
+            "previewed_zmp",
+            sizes.previewed_zmp,
+            workspace.previewed_zmp.len(),
+        )?;
+        Error::check_len("py_star", sizes.py_star, workspace.py_star.len())?;
+
+        let params = PreviewParams {
+            com_height: s.com_height,
+            dt: s.tracker.dt,
+            horizon: s.preview_horizon,
+            qe: s.preview_qe,
+            r: s.preview_r,
+            g: s.g,
+        };
+        let gains = preview_gains(&params, workspace.preview_gains)?;
+        let gp: &'a [f64] = workspace.preview_gains;
+        let mut preview = PreviewController::new(gains, gp)?;
+        let first = pattern.nodes.first().copied().unwrap_or_default();
+        preview.reset([first.com.y, 0.0, 0.0])?;
+        for (dst, node) in workspace.py_star.iter_mut().zip(pattern.nodes) {
+            *dst = node.zmp_y;
+        }
+        let py_star: &'a [f64] = workspace.py_star;
+        let previewed = PreviewedZmp::new(sqd, s.tracker.dt, s.preview_horizon)?;
+        let stabilizer = Stabilizer::new(StabilizerSettings {
+            com_height: s.com_height,
+            g: s.g,
+            dt: s.tracker.dt,
+            ..s.stabilizer
+        })?;
+        Ok(Self {
+            settings,
+            robot,
+            pattern,
+            tracker,
+            previewed,
+            preview,
+            window: workspace.previewed_zmp,
+            py_star,
+            stabilizer,
+            q_legs: first.q,
+        })
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &GaitSettings {
+        &self.settings
+    }
+
+    /// Algorithm 1's tracker (its state: k, t_k, v_k).
+    pub fn tracker(&self) -> &SqdTracker {
+        &self.tracker
+    }
+
+    /// The previewed lateral ZMP window of the last cycle (m), `L + 1`.
+    pub fn previewed_zmp(&self) -> &[f64] {
+        self.window
+    }
+
+    /// `true` once Algorithm 1 has reached the last node.
+    pub fn finished(&self) -> bool {
+        self.tracker.state().finished
+    }
+
+    /// The pattern node at `(k, h)`: `(1 − h) node_k + h node_{k+1}`.
+    fn reference(&self, k: usize, h: f64) -> Reference {
+        let nodes = self.pattern.nodes;
+        let a = nodes.get(k).or(nodes.last()).copied().unwrap_or_default();
+        let b = nodes.get(k + 1).copied().unwrap_or(a);
+        let v3 = |u: &Vector3<f64>, w: &Vector3<f64>| u * (1.0 - h) + w * h;
+        let foot = |i: usize| {
+            let (fa, fb) = (&a.feet[i], &b.feet[i]);
+            let contact = if h < 0.5 { fa.contact } else { fb.contact };
+            (
+                v3(&fa.position, &fb.position),
+                lerp(fa.pitch, fb.pitch, h),
+                contact,
+            )
+        };
+        let mut q = [[0.0; 6]; 2];
+        for (leg, out) in q.iter_mut().enumerate() {
+            for (j, o) in out.iter_mut().enumerate() {
+                *o = lerp(a.q[leg][j], b.q[leg][j], h);
+            }
+        }
+        Reference {
+            base: Vector3::new(lerp(a.x, b.x, h), 0.0, lerp(a.base_z, b.base_z, h)),
+            com: v3(&a.com, &b.com),
+            q,
+            feet: [foot(0), foot(1)],
+        }
+    }
+
+    /// Support polygon `[x_min, x_max, y_min, y_max]` of the loaded feet
+    /// (both feet when the pattern has neither loaded).
+    fn support(&self, r: &Reference) -> [f64; 4] {
+        let sole = self.robot.sole;
+        let w = self.settings.sole_half_width;
+        let mut b = [
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        let any = r.feet.iter().any(|f| f.2 != Contact::Swing);
+        for (p, _, contact) in r.feet.iter() {
+            if any && *contact == Contact::Swing {
+                continue;
+            }
+            b[0] = b[0].min(p.x - sole.heel);
+            b[1] = b[1].max(p.x + sole.toe);
+            b[2] = b[2].min(p.y - w);
+            b[3] = b[3].max(p.y + w);
+        }
+        b
+    }
+
+    /// One control cycle (module docs): reads `input`, writes the joint
+    /// targets and the status into `out`. Allocation-free, bounded, never
+    /// panics; `out.q` must have length `n_joints` (otherwise nothing is
+    /// written to it and `flags.internal_error` is set).
+    pub fn step(&mut self, input: &GaitInput, out: &mut GaitOutput<'_>) {
+        let mut flags = GaitFlags {
+            sensor_invalid: !(input.com.iter().all(|v| v.is_finite())
+                && input.com_velocity.iter().all(|v| v.is_finite())
+                && input.zmp.iter().all(|v| v.is_finite())
+                && input.foot_force.iter().all(|v| v.is_finite())),
+            ..GaitFlags::default()
+        };
+        if out.q.len() != self.robot.n_joints {
+            out.flags = GaitFlags {
+                internal_error: true,
+                ..flags
+            };
+            return;
+        }
+        // Algorithm 1.
+        let pattern = self.pattern;
+        let status = match self.tracker.step(
+            pattern.v_star,
+            pattern.px_star,
+            input.com_velocity[0],
+            input.zmp[0],
+        ) {
+            Ok(st) => st,
+            Err(_) => {
+                flags.internal_error = true;
+                self.hold(out, flags);
+                return;
+            }
+        };
+        let tf = status.flags;
+        flags.tracker_saturated =
+            tf.speed_error_saturated || tf.zmp_error_saturated || tf.iteration_limited;
+        let state = *self.tracker.state();
+        let reference = self.reference(state.k, state.h);
+
+        // Algorithm 2 and the cart-table preview controller.
+        let lateral = PatternView::new(pattern.v_star, pattern.px_star, self.py_star)
+            .and_then(|view| {
+                self.previewed.compute(
+                    &view,
+                    &PreviewStart {
+                        k: state.k,
+                        t_k: state.node_time,
+                        v_k: state.speed,
+                        t_now: status.t,
+                    },
+                    self.window,
+                )
+            })
+            .and_then(|info| self.preview.step(self.window).map(|st| (info, st)));
+        let (info, lateral) = match lateral {
+            Ok(v) => v,
+            Err(_) => {
+                flags.internal_error = true;
+                self.hold(out, flags);
+                return;
+            }
+        };
+
+        // Stabilizer.
+        let h = state.h;
+        let speed_ref = if status.finished {
+            0.0
+        } else {
+            lerp(status.speed, status.next_speed, h)
+        };
+        let com_ref = [reference.com.x, lateral.state[0], reference.com.z];
+        let zmp_ref = [status.zmp, lateral.zmp];
+        let support = self.support(&reference);
+        let stab_in = StabilizerInput {
+            com_ref: [com_ref[0], com_ref[1]],
+            com_velocity_ref: [speed_ref, lateral.state[1]],
+            zmp_ref,
+            com: [input.com[0], input.com[1]],
+            com_velocity: [input.com_velocity[0], input.com_velocity[1]],
+            zmp: input.zmp,
+            foot_force: input.foot_force,
+            support,
+        };
+        let mut stab = StabilizerOutput::default();
+        if self.settings.stabilizer_enabled {
+            self.stabilizer.step(&stab_in, &mut stab);
+            flags.stabilizer_saturated =
+                stab.zmp_saturated || stab.com_saturated || stab.ankle_saturated;
+        }
+        let err = [
+            input.com[0] - com_ref[0],
+            input.com[1] - com_ref[1],
+            input.com[2] - com_ref[2],
+        ];
+        flags.fall_detected = err
+            .iter()
+            .any(|e| e.is_finite() && e.abs() > self.settings.fall_com_error);
+
+        // Merge: shift the pelvis, keep the soles, re-solve the legs.
+        let shift = Vector3::new(
+            stab.com_offset[0],
+            lateral.state[0] - reference.com.y + stab.com_offset[1],
+            0.0,
+        );
+        let ankle = [stab.ankle_left, stab.ankle_right];
+        let (base, ik) = self.merge(&reference, shift, ankle);
+        // A swing sole a little off its target is harmless; a loaded one is not.
+        flags.ik_degraded = (0..2).any(|i| {
+            reference.feet[i].2 != Contact::Swing
+                && (ik.error[i].is_nan() || ik.error[i] > self.settings.ik_accept_error)
+        });
+
+        for v in out.q.iter_mut() {
+            *v = 0.0;
+        }
+        for (leg, idx) in self.robot.leg_joints.iter().enumerate() {
+            for (j, &i) in idx.iter().enumerate() {
+                if let Some(slot) = out.q.get_mut(i) {
+                    *slot = self.q_legs[leg][j];
+                }
+            }
+        }
+        out.tracker = status;
+        out.preview_nodes = info.nodes;
+        out.previewed_zmp_y = self.window.first().copied().unwrap_or(0.0);
+        out.lateral_com = lateral.state;
+        out.com_ref = com_ref;
+        out.zmp_ref = zmp_ref;
+        out.base_position = [base.x, base.y, base.z];
+        out.support = support;
+        out.stabilizer = stab;
+        out.ik_status = ik.status;
+        out.ik_error = ik.error;
+        out.ik_iterations = ik.iterations;
+        out.flags = flags;
+    }
+
+    /// Writes the previous targets and the flags (a failed cycle).
+    fn hold(&self, out: &mut GaitOutput<'_>, flags: GaitFlags) {
+        for (leg, idx) in self.robot.leg_joints.iter().enumerate() {
+            for (j, &i) in idx.iter().enumerate() {
+                if let Some(slot) = out.q.get_mut(i) {
+                    *slot = self.q_legs[leg][j];
+                }
+            }
+        }
+        out.flags = flags;
+    }
+
+    /// The IK part of the merge (module docs). Updates `self.q_legs` (kept
+    /// unchanged for a leg whose solve errs) and returns the pelvis position,
+    /// the IK status per leg and the Newton iterations used.
+    fn merge(
+        &mut self,
+        r: &Reference,
+        shift: Vector3<f64>,
+        ankle: [[f64; 2]; 2],
+    ) -> (Vector3<f64>, MergeReport) {
+        let ik = self.settings.ik;
+        let base_xy = Vector3::new(r.base.x + shift.x, r.base.y + shift.y, 0.0);
+        // Sole targets relative to the pelvis moved down to z = 0 (world axes;
+        // the pelvis is upright).
+        let sole = |i: usize| {
+            let (p, pitch, _) = r.feet[i];
+            let rot = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), pitch + ankle[i][0])
+                * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), ankle[i][1]);
+            Isometry3::from_parts(Translation3::from(p - base_xy), rot)
+        };
+        let targets = [sole(0), sole(1)];
+        let mut report = MergeReport {
+            status: [IkStatus::MaxIterations; 2],
+            error: [f64::INFINITY; 2],
+            iterations: 0,
+        };
+        let band = self.settings.stretched_knee_band;
+        let loaded = |i: usize| r.feet[i].2 != Contact::Swing;
+        let stretched =
+            |i: usize| loaded(i) && r.q[i][KNEE] <= self.robot.legs[i].knee_stretched() + band;
+        // Every loaded leg: the height at which it is exactly stretched, an
+        // upper bound of the pelvis height (higher, the leg cannot reach).
+        let mut z_reach = f64::INFINITY;
+        let mut solved = [None, None];
+        for i in 0..2 {
+            if !loaded(i) {
+                continue;
+            }
+            let mut q = self.q_legs[i];
+            let mut zi = r.base.z;
+            if let Ok(rep) = self.robot.legs[i].inverse_stretched(&targets[i], &mut q, &mut zi, &ik)
+            {
+                report.iterations += rep.iterations;
+                if zi.is_finite() && q.iter().all(|v| v.is_finite()) {
+                    solved[i] = Some((q, zi, rep));
+                    z_reach = z_reach.min(zi);
+                }
+            }
+        }
+        // A stretched support leg sets the height exactly (it may rise above
+        // the pattern's); otherwise the pattern's height, lowered if a loaded
+        // leg could not reach.
+        let mut z = if stretched(0) || stretched(1) {
+            z_reach
+        } else {
+            r.base.z.min(z_reach)
+        };
+        if !z.is_finite() {
+            z = r.base.z;
+        }
+        for i in 0..2 {
+            match solved[i] {
+                // The leg that sets the height keeps its stretched solution.
+                Some((q, zi, rep)) if zi == z => {
+                    self.q_legs[i] = q;
+                    report.status[i] = rep.status;
+                    report.error[i] = rep.position_error;
+                }
+                _ => {
+                    let mut target = targets[i];
+                    target.translation.vector.z -= z;
+                    let mut q = self.q_legs[i];
+                    match self.robot.legs[i].inverse(&target, &mut q, &ik) {
+                        Ok(rep) if q.iter().all(|v| v.is_finite()) => {
+                            report.iterations += rep.iterations;
+                            report.status[i] = rep.status;
+                            report.error[i] = rep.position_error;
+                            self.q_legs[i] = q;
+                        }
+                        // Keep the previous angles; the error stays infinite.
+                        _ => {}
+                    }
+                }
+            }
+        }
+        (Vector3::new(base_xy.x, base_xy.y, z), report)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use std::vec;
+    use std::vec::Vec;
+
+    use super::*;
+    use crate::commands::StepPlan as SagittalPlan;
+    use crate::ddp::{optimize_pattern, DdpSettings, DdpWorkspace};
+    use crate::kinematics::LegJoint;
+    use crate::mass_model::{MassFrame, MassModel, PointMass};
+    use crate::walking_pattern::{generate, Biped, StepPlan};
+
+    /// The built-in humanoid's legs (crates/sqd-sim/robots/README.md):
+    /// hip yaw-roll-pitch at (0, ±0.095, 0), thigh 0.39 m, shank 0.36 m,
+    /// ankle pitch-roll, sole 0.108 m below the ankle.
+    fn legs() -> [Leg; 2] {
+        let leg = |y: f64| {
+            let j = |x: f64, y: f64, z: f64, axis: Vector3<f64>| LegJoint {
+                origin: Isometry3::translation(x, y, z),
+                axis: nalgebra::Unit::new_normalize(axis),
+            };
+            Leg::new(
+                [
+                    j(0.0, y, 0.0, Vector3::z()),
+                    j(0.0, 0.0, 0.0, Vector3::x()),
+                    j(0.0, 0.0, 0.0, Vector3::y()),
+                    j(0.0, 0.0, -0.39, Vector3::y()),
+                    j(0.0, 0.0, -0.36, Vector3::y()),
+                    j(0.0, 0.0, 0.0, Vector3::x()),
+                ],
+                Isometry3::translation(0.0, 0.0, -0.108),
+                0.0,
+            )
+            .unwrap()
+        };
+        [leg(0.095), leg(-0.095)]
+    }
+
+    fn masses() -> Vec<PointMass> {
+        let base = |m: f64, x: f64, y: f64, z: f64| PointMass {
+            frame: MassFrame::Base,
+            mass: m,
+            com: Vector3::new(x, y, z),
+        };
+        let mut v = vec![
+            base(10.0, 0.0, 0.0, 0.05),
+            base(17.2, 0.0, 0.0, 0.38),
+            base(3.0, 0.0, 0.0, 0.733),
+            base(4.0, 0.0, 0.22, 0.28),
+            base(4.0, 0.0, -0.22, 0.28),
+        ];
+        for leg in 0..2 {
+            for (joint, m, z) in [
+                (0, 1.0, 0.0),
+                (1, 1.2, 0.0),
+                (2, 5.0, -0.17),
+                (3, 3.0, -0.15),
+                (4, 0.6, 0.0),
+                (5, 1.3, -0.07),
+            ] {
+                v.push(PointMass {
+                    frame: MassFrame::Leg { leg, joint },
+                    mass: m,
+                    com: Vector3::new(0.0, 0.0, z),
+                });
+            }
+        }
+        v
+    }
+
+    struct Walk {
+        nodes: Vec<PatternNode>,
+        v: Vec<f64>,
+        p: Vec<f64>,
+        com_height: f64,
+    }
+
+    /// The paper's walk: the kinematic pattern of three 0.5 m steps and its
+    /// DDP speed/ZMP (eq 9).
+    fn walk() -> Walk {
+        let masses = masses();
+        let biped = Biped {
+            legs: legs(),
+            sole: SoleGeometry {
+                toe: 0.125,
+                heel: 0.125,
+            },
+            masses: MassModel::new(&masses).unwrap(),
+        };
+        let plan = StepPlan::default();
+        let n = plan.validate().unwrap();
+        let mut nodes = vec![PatternNode::default(); n + 1];
+        let summary = generate(&biped, &plan, &IkSettings::default(), &mut nodes).unwrap();
+        assert_eq!(summary.unreachable_nodes, 0);
+        let sag = SagittalPlan::default();
+        let mut x = vec![0.0; n + 1];
+        let mut p_cmd = vec![0.0; n + 1];
+        let mut v_cmd = vec![0.0; n + 1];
+        sag.commands(&mut x, &mut p_cmd, &mut v_cmd).unwrap();
+        let sqd = Sqd::new(0.001, summary.com_height, 1.0, 0.005, 9.81).unwrap();
+        let mut buf = vec![0.0; DdpWorkspace::required_len(n)];
+        let mut ws = DdpWorkspace::new(&mut buf, n).unwrap();
+        optimize_pattern(&sqd, &p_cmd, &v_cmd, None, &DdpSettings::default(), &mut ws).unwrap();
+        let mut p = ws.p().to_vec();
+        p.push(p_cmd[n]);
+        Walk {
+            nodes,
+            v: ws.v().to_vec(),
+            p,
+            com_height: summary.com_height,
+        }
+    }
+
+    fn robot() -> GaitRobot {
+        GaitRobot {
+            legs: legs(),
+            leg_joints: [[0, 1, 2, 3, 4, 5], [6, 7, 8, 9, 10, 11]],
+            n_joints: 12,
+            sole: SoleGeometry {
+                toe: 0.125,
+                heel: 0.125,
+            },
+        }
+    }
+
+    /// With sensors that report exactly the reference, the controller walks
+    /// the pattern to its end: soles where the pattern puts them, stretched
+    /// support knees exactly stretched, the pelvis shifted by the lateral CoM.
+    #[test]
+    fn ideal_sensors_reproduce_the_pattern_with_the_lateral_sway() {
+        run_ideal(false);
+    }
+
+    /// The same with the stabilizer on, and the sensors of a stiff robot
+    /// (CoM moved by the commanded offset, ZMP lagging the desired one by
+    /// 10 ms): the merge still keeps the loaded soles in place and the single
+    /// support knee stretched, and the corrections stay within their limits.
+    #[test]
+    fn with_the_stabilizer_the_merge_keeps_the_soles_and_its_limits() {
+        run_ideal(true);
+    }
+
+    fn run_ideal(stabilizer: bool) {
+        let w = walk();
+        let mut settings = GaitSettings::new(w.com_height);
+        settings.stabilizer_enabled = stabilizer;
+        let sizes = WorkspaceSizes::new(w.nodes.len(), 0.002, 1.6).unwrap();
+        let mut gp = vec![0.0; sizes.preview_gains];
+        let mut window = vec![0.0; sizes.previewed_zmp];
+        let mut py = vec![0.0; sizes.py_star];
+        let pattern = GaitPattern {
+            v_star: &w.v,
+            px_star: &w.p,
+            nodes: &w.nodes,
+        };
+        let ws = GaitWorkspace {
+            preview_gains: &mut gp,
+            previewed_zmp: &mut window,
+            py_star: &mut py,
+        };
+        let mut ctl = GaitController::new(settings, robot(), pattern, ws).unwrap();
+        let mut q = [0.0; 12];
+        let mut input = GaitInput {
+            com: [w.nodes[0].com.x, w.nodes[0].com.y, w.nodes[0].com.z],
+            com_velocity: [0.0; 3],
+            zmp: [w.p[0], w.nodes[0].zmp_y],
+            foot_force: [300.0, 300.0],
+        };
+        let legs = legs();
+        let mut max_lateral: f64 = 0.0;
+        let (mut max_offset, mut max_ankle) = (0.0f64, 0.0f64);
+        let mut cycles = 0;
+        for _ in 0..20000 {
+            let mut out = GaitOutput::new(&mut q);
+            ctl.step(&input, &mut out);
+            cycles += 1;
+            assert!(!out.flags.internal_error && !out.flags.sensor_invalid);
+            if out.flags.ik_degraded {
+                let st = *ctl.tracker().state();
+                let r = ctl.reference(st.k, st.h);
+                panic!(
+                    "cycle {cycles}: {:?} {:?} k {} h {} feet {:?} knees {} {} base {:?} stab {:?}",
+                    out.ik_status,
+                    out.ik_error,
+                    st.k,
+                    st.h,
+                    r.feet,
+                    r.q[0][KNEE],
+                    r.q[1][KNEE],
+                    out.base_position,
+                    out.stabilizer
+                );
+            }
+            assert!(out.tracker.iterations <= 4);
+            let tol = if stabilizer {
+                for v in out.stabilizer.com_offset {
+                    max_offset = max_offset.max(v.abs());
+                }
+                for v in out
+                    .stabilizer
+                    .ankle_left
+                    .iter()
+                    .chain(&out.stabilizer.ankle_right)
+                {
+                    max_ankle = max_ankle.max(v.abs());
+                }
+                0.1
+            } else {
+                assert_eq!(out.stabilizer, StabilizerOutput::default());
+                1e-3
+            };
+            let st = *ctl.tracker().state();
+            let r = ctl.reference(st.k, st.h);
+            let base = Isometry3::translation(
+                out.base_position[0],
+                out.base_position[1],
+                out.base_position[2],
+            );
+            for (leg, leg_model) in legs.iter().enumerate() {
+                let ql: [f64; 6] = core::array::from_fn(|j| out.q[6 * leg + j]);
+                let sole = base * leg_model.forward(&ql);
+                let (p, pitch, contact) = r.feet[leg];
+                // Within the IK acceptance (0.1 mm) for a loaded sole.
+                if contact != Contact::Swing {
+                    assert!(
+                        (sole.translation.vector - p).norm() < 1e-4,
+                        "cycle {cycles} leg {leg}"
+                    );
+                }
+                let (_, pitch_out, _) = sole.rotation.euler_angles();
+                // Without the stabilizer the sole pitch is the pattern's (IK
+                // tolerance); with it, the ankle offsets tilt the sole.
+                assert!(contact == Contact::Swing || (pitch_out - pitch).abs() < tol);
+                let single = r.feet[1 - leg].2 == Contact::Swing;
+                if single && contact != Contact::Swing && r.q[leg][KNEE] <= 1e-6 {
+                    // In single support the stretched knee stays exactly
+                    // stretched whatever the lateral shift.
+                    assert_eq!(out.q[6 * leg + KNEE], 0.0, "cycle {cycles}");
+                }
+            }
+            // The pelvis follows the preview CoM laterally.
+            let dy = out.lateral_com[0] - r.com.y + out.stabilizer.com_offset[1];
+            assert!((out.base_position[1] - dy).abs() < 1e-12);
+            max_lateral = max_lateral.max(out.lateral_com[0].abs());
+            // Ideal sensors of a stiff position-controlled robot for the next
+            // cycle: the CoM is where the commanded pelvis puts it (reference
+            // plus the stabilizer's offset), the ZMP the desired one.
+            let d = out.stabilizer.com_offset;
+            input.com = [out.com_ref[0] + d[0], out.com_ref[1] + d[1], out.com_ref[2]];
+            let zmp_target = if stabilizer {
+                out.stabilizer.zmp_desired
+            } else {
+                out.zmp_ref
+            };
+            input.com_velocity = [
+                lerp(out.tracker.speed, out.tracker.next_speed, out.tracker.h),
+                out.lateral_com[1],
+                0.0,
+            ];
+            // The measured ZMP lags the commanded one (servo and structure,
+            // 10 ms): with an instantaneous ZMP, eq 12 with K_zmp = −1.5 would
+            // feed p_k straight back with gain −1.5 per cycle (p_k ≈ p_cmd at
+            // speed, since A = −(dx/v)ω² is small) and oscillate.
+            let a = 0.002 / 0.01;
+            for (z, r) in input.zmp.iter_mut().zip(zmp_target) {
+                *z += a * (r - *z);
+            }
+            if out.tracker.finished {
+                break;
+            }
+        }
+        assert!(ctl.finished(), "walk not finished after {cycles} cycles");
+        std::eprintln!(
+            "stabilizer {stabilizer}: {cycles} cycles, max CoM offset {max_offset} m, \
+             max ankle offset {max_ankle} rad, max lateral CoM {max_lateral} m"
+        );
+        // The corrections respect their limits.
+        let s = settings.stabilizer;
+        assert!(max_offset <= s.max_com_offset && max_ankle <= s.max_ankle_offset);
+        // The lateral sway reaches towards the feet at ±0.095 m (at this slow
+        // pace, over them).
+        assert!(max_lateral > 0.03 && max_lateral < 0.1, "{max_lateral}");
+    }
+}
