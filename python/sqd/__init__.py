@@ -23,11 +23,12 @@ from ._sqd import (
     __version__,
     preview_gains,
     previewed_zmp,
-)
-from ._sqd import local_optimization, optimize_pattern, sagittal_commands
-from ._pattern import PatternSolution
     plan_walk,
+    local_optimization,
+    optimize_pattern,
+    sagittal_commands,
 )
+from ._pattern import PatternSolution
 from . import plot
 
 __all__ = [

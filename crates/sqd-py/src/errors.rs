@@ -111,6 +111,8 @@ pub fn riccati_error(py: Python<'_>, err: sqd_core::Error) -> PyErr {
         }
         _ => core_error(py, err),
     }
+}
+
 /// Maps a URDF loading error onto `sqd.UrdfError`, keeping its message.
 pub fn urdf_error(err: &sqd_sim::urdf::UrdfError) -> PyErr {
     UrdfError::new_err(err.to_string())
