@@ -1,15 +1,15 @@
 """Type stubs of the extension module ``sqd._sqd`` (checked by mypy.stubtest)."""
 
-from typing import Optional, Sequence
 import os
+from typing import Optional, Sequence
 
 import numpy as np
 import numpy.typing as npt
 
 from ._pattern import PatternSolution
 
-__version__: str
 
+__version__: str
 class SqdError(Exception): ...
 class InvalidInputError(SqdError, ValueError): ...
 class UrdfError(SqdError): ...
@@ -85,197 +85,6 @@ class SqdTracker:
     def finished(self) -> bool: ...
     @property
     def cycles(self) -> int: ...
-def sagittal_commands(
-    *,
-    step_length: float = 0.5,
-    n_steps: int = 3,
-    v_max: float = 0.5,
-    dx: float = 0.001,
-    eps: float = 0.005,
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-    """``(x, p_cmd, v_cmd)``, each of shape ``(N + 1,)`` (m, m, m/s)."""
-
-def local_optimization(
-    p_cmd: npt.ArrayLike,
-    v_cmd: npt.ArrayLike,
-    *,
-# Lateral control (Section III): preview-servo gains, preview controller, Algorithm 2.
-
-class PreviewGains:
-    """Gains of the ZMP preview servo (Kajita 2003 signs)."""
-
-    @property
-    def gi(self) -> float: ...
-    @property
-    def gx(self) -> npt.NDArray[np.float64]: ...  # (3,)
-    @property
-    def gp(self) -> npt.NDArray[np.float64]: ...  # (L,)
-    @property
-    def p(self) -> npt.NDArray[np.float64]: ...  # (4, 4)
-    @property
-    def l(self) -> int: ...
-    @property
-    def horizon(self) -> float: ...
-    @property
-    def dt(self) -> float: ...
-    @property
-    def com_height(self) -> float: ...
-    @property
-    def qe(self) -> float: ...
-    @property
-    def r(self) -> float: ...
-    @property
-    def g(self) -> float: ...
-    @property
-    def dare_iterations(self) -> int: ...
-    @property
-    def dare_residual(self) -> float: ...
-
-def preview_gains(
-    *,
-    com_height: float,
-    dt: float = 0.002,
-    horizon: float = 1.6,
-    qe: float = 1.0,
-    r: float = 1e-6,
-    g: float = 9.81,
-) -> PreviewGains: ...
-
-class PreviewController:
-    """Cart-table ZMP preview controller (eqs 17-20)."""
-
-    def __init__(
-        self,
-        gains: PreviewGains | None = None,
-        *,
-        com_height: float | None = None,
-        dt: float = 0.002,
-        horizon: float = 1.6,
-        qe: float = 1.0,
-        r: float = 1e-6,
-        g: float = 9.81,
-    ) -> None: ...
-    def step(self, p_ref: npt.ArrayLike) -> npt.NDArray[np.float64]: ...  # (L+1,) -> (3,)
-    def reset(self, y: npt.ArrayLike | None = None) -> None: ...
-    @property
-    def y(self) -> npt.NDArray[np.float64]: ...  # (3,)
-    @property
-    def zmp(self) -> float: ...
-    @property
-    def error_sum(self) -> float: ...
-    @property
-    def window_len(self) -> int: ...
-    @property
-    def gains(self) -> PreviewGains: ...
-
-def previewed_zmp(
-    v_star: npt.ArrayLike,
-    px_star: npt.ArrayLike,
-    py_star: npt.ArrayLike,
-    *,
-    k: int,
-    t_k: float,
-    v_k: float,
-    t_now: float,
-    com_height: float,
-    dx: float = 0.001,
-    beta: float = 1.0,
-    eps: float = 0.005,
-    g: float = 9.81,
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-    """``(v, p)`` of shapes ``(N + 1,)`` (m/s) and ``(N,)`` (m)."""
-
-def optimize_pattern(
-    p_cmd: npt.ArrayLike,
-    v_cmd: npt.ArrayLike,
-    *,
-    com_height: float,
-    dx: float = 0.001,
-    beta: float = 1.0,
-    eps: float = 0.005,
-    g: float = 9.81,
-    p_init: npt.ArrayLike | None = None,
-    max_iter: int = 200,
-    tol: float = 1e-10,
-) -> PatternSolution:
-    """Eq 9 by control-limited DDP."""
-    dt: float = 0.002,
-    horizon: float = 1.6,
-) -> npt.NDArray[np.float64]: ...  # (L+1,)
-
-
-class Robot:
-    @staticmethod
-    def default() -> Robot: ...
-    @staticmethod
-    def from_urdf(
-        path: str | os.PathLike[str],
-        *,
-        package_dirs: Optional[Sequence[str | os.PathLike[str]]] = None,
-        foot_links: Optional[tuple[str, str]] = None,
-    ) -> Robot: ...
-    @property
-    def mass(self) -> float: ...
-    @property
-    def name(self) -> str: ...
-    @property
-    def joint_names(self) -> list[str]: ...
-    @property
-    def foot_links(self) -> tuple[str, str]: ...
-    @property
-    def urdf(self) -> str: ...
-    @property
-    def com(self) -> npt.NDArray[np.float64]: ...
-
-class SpatialPattern:
-    @property
-    def dx(self) -> float: ...
-    @property
-    def x(self) -> npt.NDArray[np.float64]: ...
-    @property
-    def v(self) -> npt.NDArray[np.float64]: ...
-    @property
-    def px(self) -> npt.NDArray[np.float64]: ...
-    @property
-    def py(self) -> npt.NDArray[np.float64]: ...
-    @property
-    def q(self) -> npt.NDArray[np.float64]: ...
-    @property
-    def joint_names(self) -> list[str]: ...
-    @property
-    def base_position(self) -> npt.NDArray[np.float64]: ...
-    @property
-    def base_orientation(self) -> npt.NDArray[np.float64]: ...
-    @property
-    def com(self) -> npt.NDArray[np.float64]: ...
-    @property
-    def leg_points(self) -> npt.NDArray[np.float64]: ...
-    @property
-    def com_height(self) -> float: ...
-    @property
-    def footsteps(self) -> npt.NDArray[np.float64]: ...
-    def save(self, path: str | os.PathLike[str]) -> None: ...
-    @staticmethod
-    def load(path: str | os.PathLike[str], *, robot: Optional[Robot] = None) -> SpatialPattern: ...
-    def __len__(self) -> int: ...
-
-def plan_walk(
-    robot: Robot,
-    *,
-    n_steps: int = 3,
-    step_length: float = 0.5,
-    step_width: float = 0.19,
-    swing_height: float = 0.05,
-    heel_strike_angle: float = 0.2,
-    toe_off_angle: float = 0.2,
-    double_support: float = 0.08,
-    dx: float = 0.001,
-    v_max: float = 0.5,
-    eps: float = 0.005,
-    beta: float = 1.0,
-    g: float = 9.81,
-    com_height: Optional[float] = None,
-) -> SpatialPattern: ...
 
 def sagittal_commands(
     *,
@@ -313,8 +122,6 @@ def optimize_pattern(
     tol: float = 1e-10,
 ) -> PatternSolution:
     """Eq 9 by control-limited DDP."""
-
-# Lateral control (Section III): preview-servo gains, preview controller, Algorithm 2.
 
 class PreviewGains:
     """Gains of the ZMP preview servo (Kajita 2003 signs)."""
