@@ -10,26 +10,58 @@ from ._sqd import (
     InvalidInputError,
     LogError,
     PatternFileError,
+    PreviewController,
+    PreviewGains,
     RiccatiError,
+    Robot,
+    SpatialPattern,
     SimulationError,
     SqdError,
+    SqdTracker,
+    TrackerStatus,
     UrdfError,
     __version__,
+    preview_gains,
+    previewed_zmp,
+    plan_walk,
+    local_optimization,
+    optimize_pattern,
+    sagittal_commands,
 )
-from ._sqd import local_optimization, optimize_pattern, sagittal_commands
 from ._pattern import PatternSolution
+from . import plot
 
 __all__ = [
     "InvalidInputError",
     "LogError",
     "PatternFileError",
+    "PreviewController",
+    "PreviewGains",
     "RiccatiError",
+    "Robot",
+    "SpatialPattern",
     "SimulationError",
     "SqdError",
+    "SqdTracker",
+    "TrackerStatus",
     "UrdfError",
     "__version__",
     "PatternSolution",
     "local_optimization",
     "optimize_pattern",
     "sagittal_commands",
+    "preview_gains",
+    "previewed_zmp",
+    "load_pattern",
+    "plan_walk",
+    "plot",
 ]
+
+
+def load_pattern(path, *, robot=None):  # type: ignore[no-untyped-def]
+    """Loads a saved spatial walking pattern (same as ``SpatialPattern.load``).
+
+    Raises:
+        PatternFileError: wrong, truncated or mismatched file.
+    """
+    return SpatialPattern.load(path, robot=robot)

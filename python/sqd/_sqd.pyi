@@ -1,12 +1,15 @@
 """Type stubs of the extension module ``sqd._sqd`` (checked by mypy.stubtest)."""
 
+import os
+from typing import Optional, Sequence
+
 import numpy as np
 import numpy.typing as npt
 
 from ._pattern import PatternSolution
 
-__version__: str
 
+__version__: str
 class SqdError(Exception): ...
 class InvalidInputError(SqdError, ValueError): ...
 class UrdfError(SqdError): ...
@@ -14,6 +17,74 @@ class RiccatiError(SqdError): ...
 class PatternFileError(SqdError): ...
 class LogError(SqdError): ...
 class SimulationError(SqdError): ...
+
+class TrackerStatus:
+    """What one control cycle of Algorithm 1 did."""
+
+    @property
+    def cycle(self) -> int: ...
+    @property
+    def t(self) -> float: ...
+    @property
+    def k(self) -> int: ...
+    @property
+    def x(self) -> float: ...
+    @property
+    def h(self) -> float: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def node_time(self) -> float: ...
+    @property
+    def speed(self) -> float: ...
+    @property
+    def zmp(self) -> float: ...
+    @property
+    def next_speed(self) -> float: ...
+    @property
+    def node_dt(self) -> float: ...
+    @property
+    def v_cmd(self) -> float: ...
+    @property
+    def p_cmd(self) -> float: ...
+    @property
+    def finished(self) -> bool: ...
+    @property
+    def q(self) -> npt.NDArray[np.float64] | None: ...
+    @property
+    def flags(self) -> dict[str, bool]: ...
+
+class SqdTracker:
+    """Algorithm 1 (SQD gait control) with the feedback of eqs 11-12, one cycle per step."""
+
+    def __init__(
+        self,
+        v_star: npt.ArrayLike,
+        p_star: npt.ArrayLike,
+        *,
+        com_height: float,
+        dx: float = 0.001,
+        beta: float = 1.0,
+        eps: float = 0.005,
+        g: float = 9.81,
+        dt: float = 0.002,
+        kv: float = 0.0,
+        kzmp: float = 0.0,
+        q_star: npt.ArrayLike | None = None,
+        max_speed_error: float = 1.0,
+        max_zmp_error: float = 0.5,
+        max_iterations: int | None = None,
+    ) -> None: ...
+    def step(self, v_sens: float, p_sens: float) -> TrackerStatus: ...
+    def reset(self) -> None: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def k(self) -> int: ...
+    @property
+    def finished(self) -> bool: ...
+    @property
+    def cycles(self) -> int: ...
 
 def sagittal_commands(
     *,
@@ -51,3 +122,161 @@ def optimize_pattern(
     tol: float = 1e-10,
 ) -> PatternSolution:
     """Eq 9 by control-limited DDP."""
+
+class PreviewGains:
+    """Gains of the ZMP preview servo (Kajita 2003 signs)."""
+
+    @property
+    def gi(self) -> float: ...
+    @property
+    def gx(self) -> npt.NDArray[np.float64]: ...  # (3,)
+    @property
+    def gp(self) -> npt.NDArray[np.float64]: ...  # (L,)
+    @property
+    def p(self) -> npt.NDArray[np.float64]: ...  # (4, 4)
+    @property
+    def l(self) -> int: ...
+    @property
+    def horizon(self) -> float: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def com_height(self) -> float: ...
+    @property
+    def qe(self) -> float: ...
+    @property
+    def r(self) -> float: ...
+    @property
+    def g(self) -> float: ...
+    @property
+    def dare_iterations(self) -> int: ...
+    @property
+    def dare_residual(self) -> float: ...
+
+def preview_gains(
+    *,
+    com_height: float,
+    dt: float = 0.002,
+    horizon: float = 1.6,
+    qe: float = 1.0,
+    r: float = 1e-6,
+    g: float = 9.81,
+) -> PreviewGains: ...
+
+class PreviewController:
+    """Cart-table ZMP preview controller (eqs 17-20)."""
+
+    def __init__(
+        self,
+        gains: PreviewGains | None = None,
+        *,
+        com_height: float | None = None,
+        dt: float = 0.002,
+        horizon: float = 1.6,
+        qe: float = 1.0,
+        r: float = 1e-6,
+        g: float = 9.81,
+    ) -> None: ...
+    def step(self, p_ref: npt.ArrayLike) -> npt.NDArray[np.float64]: ...  # (L+1,) -> (3,)
+    def reset(self, y: npt.ArrayLike | None = None) -> None: ...
+    @property
+    def y(self) -> npt.NDArray[np.float64]: ...  # (3,)
+    @property
+    def zmp(self) -> float: ...
+    @property
+    def error_sum(self) -> float: ...
+    @property
+    def window_len(self) -> int: ...
+    @property
+    def gains(self) -> PreviewGains: ...
+
+def previewed_zmp(
+    v_star: npt.ArrayLike,
+    px_star: npt.ArrayLike,
+    py_star: npt.ArrayLike,
+    *,
+    k: int,
+    t_k: float,
+    v_k: float,
+    t_now: float,
+    com_height: float,
+    dx: float = 0.001,
+    beta: float = 1.0,
+    eps: float = 0.005,
+    g: float = 9.81,
+    dt: float = 0.002,
+    horizon: float = 1.6,
+) -> npt.NDArray[np.float64]: ...  # (L+1,)
+
+class Robot:
+    @staticmethod
+    def default() -> Robot: ...
+    @staticmethod
+    def from_urdf(
+        path: str | os.PathLike[str],
+        *,
+        package_dirs: Optional[Sequence[str | os.PathLike[str]]] = None,
+        foot_links: Optional[tuple[str, str]] = None,
+    ) -> Robot: ...
+    @property
+    def mass(self) -> float: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def foot_links(self) -> tuple[str, str]: ...
+    @property
+    def urdf(self) -> str: ...
+    @property
+    def com(self) -> npt.NDArray[np.float64]: ...
+
+class SpatialPattern:
+    @property
+    def dx(self) -> float: ...
+    @property
+    def x(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def v(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def px(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def py(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def q(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def base_position(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def base_orientation(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def com(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def leg_points(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def com_height(self) -> float: ...
+    @property
+    def footsteps(self) -> npt.NDArray[np.float64]: ...
+    def save(self, path: str | os.PathLike[str]) -> None: ...
+    @staticmethod
+    def load(path: str | os.PathLike[str], *, robot: Optional[Robot] = None) -> SpatialPattern: ...
+    def __len__(self) -> int: ...
+
+def plan_walk(
+    robot: Robot,
+    *,
+    n_steps: int = 3,
+    step_length: float = 0.5,
+    step_width: float = 0.19,
+    swing_height: float = 0.05,
+    heel_strike_angle: float = 0.2,
+    toe_off_angle: float = 0.2,
+    double_support: float = 0.08,
+    dx: float = 0.001,
+    v_max: float = 0.5,
+    eps: float = 0.005,
+    beta: float = 1.0,
+    g: float = 9.81,
+    com_height: Optional[float] = None,
+) -> SpatialPattern: ...

@@ -62,6 +62,31 @@ pub enum Error {
         /// The lowest allowed speed (m/s).
         eps: f64,
     },
+    /// A matrix that must be symmetric is not (asymmetry above its tolerance).
+    NotSymmetric {
+        /// Name of the matrix.
+        name: &'static str,
+    },
+    /// A matrix that must be positive definite (`semidefinite = false`) or
+    /// positive semidefinite (`semidefinite = true`) is not.
+    NotPositiveDefinite {
+        /// Name of the matrix.
+        name: &'static str,
+        /// `true` when only positive semidefiniteness was required.
+        semidefinite: bool,
+    },
+    /// The discrete algebraic Riccati equation has no stabilising solution:
+    /// `(A, B)` is not stabilisable (a mode that `Q` penalises cannot be
+    /// controlled) or `(A, Q)` is not detectable (a mode with `|λ| >= 1` is not
+    /// seen by `Q`, so the optimal feedback leaves it unstable).
+    NoStabilizingSolution,
+    /// The Riccati iteration did not reach its tolerance.
+    RiccatiNoConvergence {
+        /// Iterations performed.
+        iterations: usize,
+        /// Relative residual of the last iterate.
+        residual: f64,
+    },
 }
 
 impl Error {
@@ -146,6 +171,28 @@ impl fmt::Display for Error {
                 f,
                 "`{name}` is an infeasible start: its eq 6 rollout gives v_{node} = {speed}, \
                  which is below eps = {eps} or not finite"
+            ),
+            Error::NotSymmetric { name } => write!(f, "`{name}` must be symmetric"),
+            Error::NotPositiveDefinite { name, semidefinite } => {
+                let what = if semidefinite {
+                    "semidefinite"
+                } else {
+                    "definite"
+                };
+                write!(f, "`{name}` must be positive {what}")
+            }
+            Error::NoStabilizingSolution => write!(
+                f,
+                "the Riccati equation has no stabilising solution: \
+                 (A, B) is not stabilisable or (A, Q) is not detectable"
+            ),
+            Error::RiccatiNoConvergence {
+                iterations,
+                residual,
+            } => write!(
+                f,
+                "the Riccati iteration did not converge in {iterations} iterations \
+                 (relative residual {residual:e})"
             ),
         }
     }

@@ -7,13 +7,19 @@
 use pyo3::prelude::*;
 
 mod errors;
+mod preview;
+mod robot;
 mod sagittal;
+mod tracker;
 
 /// The extension module `sqd._sqd`.
 #[pymodule]
 fn _sqd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
+    tracker::register(m)?;
     sagittal::register(m)?;
+    preview::register(m)?;
+    robot::register(m)?;
     Ok(())
 }
