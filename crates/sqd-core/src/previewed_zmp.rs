@@ -473,4 +473,29 @@ mod tests {
             Err(Error::TooFewNodes { .. })
         ));
     }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+        /// Wild but finite inputs: never a panic, at most N − k nodes, and a
+        /// finite output whenever the call succeeds.
+        #[test]
+        fn work_is_bounded_for_wild_inputs(
+            k in 0usize..=200,
+            v_k in 1e-6f64..1e3,
+            t_k in -1e3f64..1e3,
+            lead in -10.0f64..1e6,
+            seed in proptest::collection::vec(-1e3f64..1e3, 3 * 201),
+        ) {
+            let (vs, rest) = seed.split_at(201);
+            let (px, py) = rest.split_at(201);
+            let pattern = PatternView::new(vs, px, py).unwrap();
+            let alg = PreviewedZmp::new(sqd(), T, 1.6).unwrap();
+            let mut out = [0.0; L + 1];
+            let start = PreviewStart { k, t_k, v_k, t_now: t_k + lead };
+            if let Ok(info) = alg.compute(&pattern, &start, &mut out) {
+                proptest::prop_assert!(info.nodes <= 200 - k);
+                proptest::prop_assert!(out.iter().all(|p| p.is_finite()));
+            }
+        }
+    }
 }
