@@ -22,7 +22,7 @@
 //! `min(N − k, n_h)` times, where `n_h` is the number of nodes inside the
 //! horizon (`≈ T_prev v / dx`: 8 at the lowest speed `eps` = 5 mm/s, where a
 //! node lasts 0.2 s; 1120 at 0.7 m/s), each iteration a handful of flops and
-//! two divisions (`predicted_speed`, eq 4); the samples are emitted while
+//! two divisions (`SpeedMap`, eq 4); the samples are emitted while
 //! streaming through the nodes (each sample once, `L + 1` in total), so no
 //! node times are stored. Total: `O(min(N − k, n_h) + L)`.
 
@@ -158,6 +158,7 @@ impl PreviewedZmp {
         let limit = start.t_now + self.horizon;
         let eps = self.sqd.eps();
         let inv_dx = 1.0 / self.sqd.dx();
+        let map = SpeedMap::new(&self.sqd);
         let mut s = start.k;
         let mut t_s = start.t_k;
         let mut v_s = start.v_k;
@@ -177,8 +178,8 @@ impl PreviewedZmp {
             j += 1;
         }
         while t_s < limit && s < n {
-            // Lines 3–10: eq 8 then eq 6, floored at eps (see `predicted_speed`).
-            let raw = predicted_speed(&self.sqd, s, v_s, vs[s], px[s]);
+            // Lines 3–10: eq 8 then eq 6, floored at eps (see `SpeedMap`).
+            let raw = map.next_speed(self.sqd.position(s), v_s, vs[s], px[s]);
             let t_next = t_s + self.sqd.time_step(v_s);
             let p_next = py[s + 1];
             if !(raw.is_finite() && p_next.is_finite()) {
@@ -225,25 +226,55 @@ impl PreviewedZmp {
 }
 
 /// `v_{s+1}` of Algorithm 2 lines 3–9 before the `eps` floor: eq 6 applied
-/// to the ZMP of eq 8, `v + ω²(x_s − p_s) dx / v`, in the closed form
+/// to the ZMP of eq 8, `v + ω²(x_s − p_s) dx / v`, in closed form. With
+/// `κ = ω² dx` and `c = κ² / β`, substituting `p_s = (β p* − A(B − v*)) / (β + A²)`
+/// (eq 8) into `A p_s + B` (eq 6) and multiplying through by `v² / β` gives
 ///
 /// ```text
-/// v_{s+1} = v* + β v (κ (x_s − p*) + v (v − v*)) / (β v² + κ²),   κ = ω² dx,
+/// v_{s+1} = v + ((κ (x_s − p*) − c) v + c v*) / (v² + c)      (β > 0)
+/// v_{s+1} = v*                                                (β = 0)
 /// ```
 ///
-/// (substitute `p_s = (β p* − A(B − v*)) / (β + A²)` into `A p_s + B` and
-/// multiply through by `v²`). Mathematically identical to
-/// [`Sqd::local_step`]`(.., SpeedFloor::None).next_speed`, it has one division
-/// instead of two on the node-to-node dependency chain, which is what bounds
-/// the speed of this loop (1120 sequential nodes at 0.7 m/s): the prediction
-/// agrees with Algorithm 1's arithmetic to a few ulps, not bit for bit.
-fn predicted_speed(sqd: &Sqd, s: usize, v: f64, v_cmd: f64, p_cmd: f64) -> f64 {
-    let kappa = sqd.omega2() * sqd.dx();
-    let beta = sqd.beta();
-    let x = sqd.position(s);
-    let num = beta * v * (kappa * (x - p_cmd) + v * (v - v_cmd));
-    let den = beta * v * v + kappa * kappa;
-    v_cmd + num / den
+/// Mathematically identical to [`Sqd::local_step`]`(.., SpeedFloor::None)`'s
+/// `next_speed`, it puts one division and four flops on the node-to-node
+/// dependency chain instead of two divisions and eight (everything else depends
+/// on the node only), and that chain is what bounds this loop (1120 sequential
+/// nodes at 0.7 m/s). The prediction therefore agrees with Algorithm 1's
+/// arithmetic to a few ulps, not bit for bit.
+#[derive(Debug, Clone, Copy)]
+struct SpeedMap {
+    /// `κ = ω² dx` (m/s²·m).
+    kappa: f64,
+    /// `c = κ² / β` (m²/s²), unused when `β = 0`.
+    c: f64,
+    /// `β = 0`: eq 8 reaches `v*` exactly.
+    exact: bool,
+}
+
+impl SpeedMap {
+    fn new(sqd: &Sqd) -> Self {
+        let kappa = sqd.omega2() * sqd.dx();
+        let beta = sqd.beta();
+        Self {
+            kappa,
+            c: if beta > 0.0 {
+                kappa * kappa / beta
+            } else {
+                0.0
+            },
+            exact: beta == 0.0,
+        }
+    }
+
+    /// `v_{s+1}` from `v = v_s` at `x = x_s` with commands `v_cmd = v*_s`,
+    /// `p_cmd = p*_x,s`.
+    fn next_speed(&self, x: f64, v: f64, v_cmd: f64, p_cmd: f64) -> f64 {
+        if self.exact {
+            return v_cmd;
+        }
+        let slope = self.kappa * (x - p_cmd) - self.c;
+        (slope * v + self.c * v_cmd) / (v * v + self.c) + v
+    }
 }
 
 /// The error for a non-finite value met at node `s` (which input it came
@@ -351,7 +382,7 @@ mod tests {
                     for &(dv, dp) in &[(0.0, 0.0), (0.1, -0.05), (-0.3, 0.2), (0.002, 0.5)] {
                         let (v_cmd, p_cmd) = (v + dv, m.position(s) + dp);
                         let reference = m.local_step(s, v, v_cmd, p_cmd, SpeedFloor::None);
-                        let fast = predicted_speed(&m, s, v, v_cmd, p_cmd);
+                        let fast = SpeedMap::new(&m).next_speed(m.position(s), v, v_cmd, p_cmd);
                         // Both are O(1 m/s) sums of O(1) terms: a few ulps apart.
                         assert!(
                             libm::fabs(fast - reference.next_speed) < 1e-13,
