@@ -15,11 +15,15 @@ from ._sqd import (
     SpatialPattern,
     SimulationError,
     SqdError,
+    SqdTracker,
+    TrackerStatus,
     UrdfError,
     __version__,
     plan_walk,
 )
 from . import plot
+from ._sqd import local_optimization, optimize_pattern, sagittal_commands
+from ._pattern import PatternSolution
 
 __all__ = [
     "InvalidInputError",
@@ -30,11 +34,17 @@ __all__ = [
     "SpatialPattern",
     "SimulationError",
     "SqdError",
+    "SqdTracker",
+    "TrackerStatus",
     "UrdfError",
     "__version__",
     "load_pattern",
     "plan_walk",
     "plot",
+    "PatternSolution",
+    "local_optimization",
+    "optimize_pattern",
+    "sagittal_commands",
 ]
 
 

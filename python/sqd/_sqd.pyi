@@ -1,5 +1,13 @@
 """Type stubs of the extension module ``sqd._sqd`` (checked by mypy.stubtest)."""
 
+import os
+from typing import Optional, Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+from ._pattern import PatternSolution
+
 __version__: str
 
 class SqdError(Exception): ...
@@ -10,12 +18,109 @@ class PatternFileError(SqdError): ...
 class LogError(SqdError): ...
 class SimulationError(SqdError): ...
 
-import os
-from typing import Optional, Sequence
+class TrackerStatus:
+    """What one control cycle of Algorithm 1 did."""
 
-import numpy as np
-import numpy.typing as npt
+    @property
+    def cycle(self) -> int: ...
+    @property
+    def t(self) -> float: ...
+    @property
+    def k(self) -> int: ...
+    @property
+    def x(self) -> float: ...
+    @property
+    def h(self) -> float: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def node_time(self) -> float: ...
+    @property
+    def speed(self) -> float: ...
+    @property
+    def zmp(self) -> float: ...
+    @property
+    def next_speed(self) -> float: ...
+    @property
+    def node_dt(self) -> float: ...
+    @property
+    def v_cmd(self) -> float: ...
+    @property
+    def p_cmd(self) -> float: ...
+    @property
+    def finished(self) -> bool: ...
+    @property
+    def q(self) -> npt.NDArray[np.float64] | None: ...
+    @property
+    def flags(self) -> dict[str, bool]: ...
 
+class SqdTracker:
+    """Algorithm 1 (SQD gait control) with the feedback of eqs 11-12, one cycle per step."""
+
+    def __init__(
+        self,
+        v_star: npt.ArrayLike,
+        p_star: npt.ArrayLike,
+        *,
+        com_height: float,
+        dx: float = 0.001,
+        beta: float = 1.0,
+        eps: float = 0.005,
+        g: float = 9.81,
+        dt: float = 0.002,
+        kv: float = 0.0,
+        kzmp: float = 0.0,
+        q_star: npt.ArrayLike | None = None,
+        max_speed_error: float = 1.0,
+        max_zmp_error: float = 0.5,
+        max_iterations: int | None = None,
+    ) -> None: ...
+    def step(self, v_sens: float, p_sens: float) -> TrackerStatus: ...
+    def reset(self) -> None: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def k(self) -> int: ...
+    @property
+    def finished(self) -> bool: ...
+    @property
+    def cycles(self) -> int: ...
+def sagittal_commands(
+    *,
+    step_length: float = 0.5,
+    n_steps: int = 3,
+    v_max: float = 0.5,
+    dx: float = 0.001,
+    eps: float = 0.005,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """``(x, p_cmd, v_cmd)``, each of shape ``(N + 1,)`` (m, m, m/s)."""
+
+def local_optimization(
+    p_cmd: npt.ArrayLike,
+    v_cmd: npt.ArrayLike,
+    *,
+    com_height: float,
+    dx: float = 0.001,
+    beta: float = 1.0,
+    eps: float = 0.005,
+    g: float = 9.81,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """``(v, p)`` of shapes ``(N + 1,)`` (m/s) and ``(N,)`` (m)."""
+
+def optimize_pattern(
+    p_cmd: npt.ArrayLike,
+    v_cmd: npt.ArrayLike,
+    *,
+    com_height: float,
+    dx: float = 0.001,
+    beta: float = 1.0,
+    eps: float = 0.005,
+    g: float = 9.81,
+    p_init: npt.ArrayLike | None = None,
+    max_iter: int = 200,
+    tol: float = 1e-10,
+) -> PatternSolution:
+    """Eq 9 by control-limited DDP."""
 class Robot:
     @staticmethod
     def default() -> Robot: ...
@@ -42,6 +147,14 @@ class Robot:
 class SpatialPattern:
     @property
     def dx(self) -> float: ...
+    @property
+    def t(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def converged(self) -> Optional[bool]: ...
+    @property
+    def iterations(self) -> Optional[int]: ...
+    @property
+    def cost(self) -> Optional[float]: ...
     @property
     def x(self) -> npt.NDArray[np.float64]: ...
     @property
@@ -87,4 +200,6 @@ def plan_walk(
     beta: float = 1.0,
     g: float = 9.81,
     com_height: Optional[float] = None,
+    max_iter: int = 200,
+    tol: float = 1e-10,
 ) -> SpatialPattern: ...

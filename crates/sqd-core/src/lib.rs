@@ -13,10 +13,20 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod cart_table;
+pub mod commands;
+pub mod dare;
+pub mod ddp;
 pub mod error;
 pub mod kinematics;
+pub mod local_optimization;
 pub mod mass_model;
+pub mod preview;
+pub mod preview_gains;
+pub mod previewed_zmp;
 pub mod sqd;
+pub mod stabilizer;
+pub mod tracker;
 pub mod walking_pattern;
 
 pub use error::Error;

@@ -8,6 +8,8 @@ use pyo3::prelude::*;
 
 mod errors;
 mod robot;
+mod sagittal;
+mod tracker;
 
 /// The extension module `sqd._sqd`.
 #[pymodule]
@@ -15,5 +17,7 @@ fn _sqd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
     robot::register(m)?;
+    tracker::register(m)?;
+    sagittal::register(m)?;
     Ok(())
 }

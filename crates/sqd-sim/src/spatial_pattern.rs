@@ -12,7 +12,7 @@
 //! dx         f64      m
 //! com_height f64      m
 //! names      n_joints × (u32 byte length, UTF-8 bytes)
-//! arrays     f64: x (N+1), v (N+1), px (N+1), py (N+1), q ((N+1)·n_joints, row-major),
+//! arrays     f64: x (N+1), v (N+1), t (N+1), px (N+1), py (N+1), q ((N+1)·n_joints, row-major),
 //!            base_position ((N+1)·3), base_orientation ((N+1)·4, x y z w), com ((N+1)·3),
 //!            leg_points ((N+1)·2·4·3), footsteps (n_footsteps·3)
 //! checksum   u64      FNV-1a 64 of every preceding byte
@@ -20,13 +20,16 @@
 
 use std::path::Path;
 
+use sqd_core::commands;
+use sqd_core::ddp::{DdpResult, DdpSettings};
 use sqd_core::kinematics::IkSettings;
 use sqd_core::mass_model::MassModel;
 use sqd_core::nalgebra::{Isometry3, Point3};
-use sqd_core::sqd::{SpeedFloor, Sqd, DEFAULT_BETA, DEFAULT_EPS, DEFAULT_GRAVITY};
+use sqd_core::sqd::{Sqd, DEFAULT_BETA, DEFAULT_EPS, DEFAULT_GRAVITY};
 use sqd_core::walking_pattern::{generate, Biped, PatternNode, StepPlan};
 use thiserror::Error;
 
+use crate::offline::{sagittal_commands, OfflineError, PatternOptimizer};
 use crate::robot_model::RobotModel;
 
 /// Magic bytes of a pattern file.
@@ -41,6 +44,9 @@ pub enum PlanError {
     /// A parameter is invalid.
     #[error(transparent)]
     Core(#[from] sqd_core::Error),
+    /// The sagittal optimisation could not run (bad input or out of memory).
+    #[error(transparent)]
+    Offline(#[from] OfflineError),
     /// The robot's soles have no box to take the heel and toe edges from.
     #[error(
         "foot link `{foot}` has no sole collision box (a box whose bottom face is the sole plane)"
@@ -118,6 +124,8 @@ pub struct WalkOptions {
     pub g: f64,
     /// CoM height of eq 3, m; `None` = the pattern's average CoM height.
     pub com_height: Option<f64>,
+    /// Settings of the DDP of eq 9.
+    pub ddp: DdpSettings,
 }
 
 impl Default for WalkOptions {
@@ -129,6 +137,7 @@ impl Default for WalkOptions {
             beta: DEFAULT_BETA,
             g: DEFAULT_GRAVITY,
             com_height: None,
+            ddp: DdpSettings::default(),
         }
     }
 }
@@ -140,8 +149,10 @@ pub struct SpatialPattern {
     pub dx: f64,
     /// Hip positions x_k, m, (N+1).
     pub x: Vec<f64>,
-    /// Speeds v*_k, m/s, (N+1).
+    /// Speeds v*_k, m/s, (N+1): the DDP solution of eq 9.
     pub v: Vec<f64>,
+    /// Node times t_k of eq 4, s, (N+1).
+    pub t: Vec<f64>,
     /// Sagittal ZMP p*_x,k, m, (N+1) (`p_N` = the command, DESIGN.md §3 item 5).
     pub px: Vec<f64>,
     /// Lateral ZMP pattern p*_y,k, m, (N+1).
@@ -164,6 +175,8 @@ pub struct SpatialPattern {
     pub com_height: f64,
     /// Support footprints (x, y, z), m, n_steps + 1 rows.
     pub footsteps: Vec<[f64; 3]>,
+    /// How the DDP ended (status, cost J_G, iterations); `None` for a loaded file.
+    pub ddp: Option<DdpResult>,
 }
 
 impl SpatialPattern {
@@ -173,42 +186,10 @@ impl SpatialPattern {
     }
 }
 
-/// Sagittal commands of DESIGN.md §3 items 2 and 3 for the footprints of `plan`:
-/// the ZMP staircase (switching at the midpoints, the node at a switch taking the
-/// new value) and the trapezoidal speed. Writes `p_cmd`, `v_cmd` (length N+1).
-fn sagittal_commands(plan: &StepPlan, v_max: f64, eps: f64, p_cmd: &mut [f64], v_cmd: &mut [f64]) {
-    let n = p_cmd.len().saturating_sub(1);
-    let l = plan.step_length;
-    let ramp = (0.5 * l / plan.dx).round().max(1.0);
-    for (k, (p, v)) in p_cmd.iter_mut().zip(v_cmd.iter_mut()).enumerate() {
-        let steps = ((k as f64 * plan.dx + 0.5 * l) / l + 1e-9).floor();
-        *p = l * steps.min(plan.n_steps as f64);
-        let r = (k as f64 / ramp).min((n - k) as f64 / ramp).min(1.0);
-        *v = eps + (v_max - eps) * r;
-    }
-}
-
-/// The one source of `v*` and `p*_x`: the SQD local optimisation (eq 8) run
-/// forward from `v_0 = eps` with the floor of Algorithm 1 (`p_N = p_cmd_N`).
-/// When the DDP of eq 9 (sqd-core `ddp.rs`) lands, it replaces this call.
-fn sagittal_pattern(sqd: &Sqd, p_cmd: &[f64], v_cmd: &[f64], v: &mut [f64], p: &mut [f64]) {
-    let n = p_cmd.len().saturating_sub(1);
-    let mut speed = sqd.eps();
-    for k in 0..=n {
-        v[k] = speed;
-        if k == n {
-            p[k] = p_cmd[k];
-            break;
-        }
-        let step = sqd.local_step(k, speed, v_cmd[k], p_cmd[k], SpeedFloor::Eps);
-        p[k] = step.zmp;
-        speed = step.next_speed;
-    }
-}
-
-/// Plans the walk on `model`: kinematic pattern (q*, base pose, CoM, p*_y), its
-/// average CoM height, and v*, p*_x (allocating convenience over
-/// [`sqd_core::walking_pattern::generate`]).
+/// Plans the walk on `model`: the kinematic pattern (q*, base pose, CoM, p*_y)
+/// of [`sqd_core::walking_pattern::generate`], its average CoM height (eq 3's
+/// z, unless given), the sagittal commands of [`sqd_core::commands`] on the same
+/// footprints, and v*, p*_x from the DDP of eq 9 ([`sqd_core::ddp`]).
 pub fn plan_walk(model: &RobotModel, options: &WalkOptions) -> Result<SpatialPattern, PlanError> {
     let plan = &options.plan;
     let n = plan.validate()?;
@@ -234,22 +215,19 @@ pub fn plan_walk(model: &RobotModel, options: &WalkOptions) -> Result<SpatialPat
         None => summary.com_height,
     };
     let sqd = Sqd::new(plan.dx, com_height, options.beta, options.eps, options.g)?;
-    if !(options.v_max.is_finite() && options.v_max >= options.eps) {
-        return Err(PlanError::Core(sqd_core::Error::OutOfRange {
-            name: "v_max",
-            value: options.v_max,
-            min: options.eps,
-            max: f64::INFINITY,
-            strict: false,
-        }));
-    }
-    let mut p_cmd = vec![0.0; n + 1];
-    let mut v_cmd = vec![0.0; n + 1];
-    sagittal_commands(plan, options.v_max, options.eps, &mut p_cmd, &mut v_cmd);
-    let mut v = vec![0.0; n + 1];
-    let mut px = vec![0.0; n + 1];
-    sagittal_pattern(&sqd, &p_cmd, &v_cmd, &mut v, &mut px);
-
+    let commands = sagittal_commands(&commands::StepPlan {
+        n_steps: plan.n_steps,
+        step_length: plan.step_length,
+        v_max: options.v_max,
+        dx: plan.dx,
+        eps: options.eps,
+    })?;
+    let mut optimizer = PatternOptimizer::new(n)?;
+    let solution =
+        optimizer.optimize(&sqd, &commands.p_cmd, &commands.v_cmd, None, &options.ddp)?;
+    // p*_N is not produced by eq 9: it is the command (DESIGN.md §3 item 5).
+    let mut px = solution.p;
+    px.push(commands.p_cmd[n]);
     let nj = model.joint_names().len();
     let idx = model.leg_joint_indices();
     let mut q = vec![0.0; (n + 1) * nj];
@@ -281,7 +259,8 @@ pub fn plan_walk(model: &RobotModel, options: &WalkOptions) -> Result<SpatialPat
     Ok(SpatialPattern {
         dx: plan.dx,
         x: nodes.iter().map(|n| n.x).collect(),
-        v,
+        v: solution.v,
+        t: solution.t,
         px,
         py: nodes.iter().map(|n| n.zmp_y).collect(),
         joint_names: model.joint_names().to_vec(),
@@ -292,6 +271,7 @@ pub fn plan_walk(model: &RobotModel, options: &WalkOptions) -> Result<SpatialPat
         leg_points,
         com_height,
         footsteps,
+        ddp: Some(solution.result),
     })
 }
 
@@ -320,9 +300,10 @@ impl SpatialPattern {
             u32le(&mut out, name.len());
             out.extend_from_slice(name.as_bytes());
         }
-        let arrays: [&[f64]; 10] = [
+        let arrays: [&[f64]; 11] = [
             &self.x,
             &self.v,
+            &self.t,
             &self.px,
             &self.py,
             &self.q,
@@ -372,6 +353,7 @@ impl SpatialPattern {
             Some(nodes),
             Some(nodes),
             Some(nodes),
+            Some(nodes),
             nodes.checked_mul(nj),
             nodes.checked_mul(3),
             nodes.checked_mul(4),
@@ -403,7 +385,7 @@ impl SpatialPattern {
         if stored != computed {
             return Err(PatternFileError::Checksum { stored, computed });
         }
-        let mut arrays: Vec<Vec<f64>> = Vec::with_capacity(10);
+        let mut arrays: Vec<Vec<f64>> = Vec::with_capacity(11);
         for c in counts {
             let c = c.unwrap_or(0);
             let mut a = Vec::with_capacity(c);
@@ -418,7 +400,7 @@ impl SpatialPattern {
         }
         let mut it = arrays.into_iter();
         let mut next = || it.next().unwrap_or_default();
-        let (x, v, px, py, q) = (next(), next(), next(), next(), next());
+        let (x, v, t, px, py, q) = (next(), next(), next(), next(), next(), next());
         let (base_position, base_orientation, com) = (next(), next(), next());
         let (leg_points, feet) = (next(), next());
         if !(dx.is_finite() && dx > 0.0 && com_height.is_finite() && com_height > 0.0) {
@@ -430,6 +412,7 @@ impl SpatialPattern {
             dx,
             x,
             v,
+            t,
             px,
             py,
             joint_names,
@@ -440,6 +423,7 @@ impl SpatialPattern {
             leg_points,
             com_height,
             footsteps: feet.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+            ddp: None,
         })
     }
 

@@ -1,0 +1,139 @@
+//! plan_walk on the built-in robot and the pattern file format.
+
+use sqd_sim::robot_model::{LoadOptions, RobotModel, BUILTIN_URDF};
+use sqd_sim::spatial_pattern::{
+    plan_walk, PatternFileError, PlanError, SpatialPattern, WalkOptions,
+};
+
+fn planned() -> (RobotModel, SpatialPattern) {
+    let model = RobotModel::builtin().unwrap();
+    let p = plan_walk(&model, &WalkOptions::default()).unwrap();
+    (model, p)
+}
+
+#[test]
+fn plan_has_the_documented_shapes_and_commands() {
+    let (model, p) = planned();
+    let n = p.nodes();
+    assert_eq!(n, 1501);
+    assert_eq!(p.q.len(), n * model.joint_names().len());
+    assert_eq!(p.base_position.len(), n * 3);
+    assert_eq!(p.base_orientation.len(), n * 4);
+    assert_eq!(p.com.len(), n * 3);
+    assert_eq!(p.leg_points.len(), n * 24);
+    assert_eq!(p.footsteps.len(), 4);
+    // com_height is the mean CoM height (eq 3's z).
+    let mean = p.com.chunks_exact(3).map(|c| c[2]).sum::<f64>() / n as f64;
+    assert!((p.com_height - mean).abs() < 1e-12);
+    // The DDP of eq 9 converged; v* starts at eps and keeps v >= eps (a true
+    // constraint, to the solver's tolerance); p_N is the command.
+    let ddp = p.ddp.unwrap();
+    assert_eq!(ddp.status, sqd_core::ddp::DdpStatus::Converged, "{ddp:?}");
+    assert_eq!(p.v[0], 0.005);
+    assert!(p.v.iter().all(|&v| v >= 0.005 - 1e-9));
+    assert_eq!(p.px[n - 1], 1.5);
+    // Eq 6 holds between consecutive nodes (no floor inside the dynamics).
+    let w2 = 9.81 / p.com_height;
+    for k in 0..n - 1 {
+        let next = p.v[k] + w2 * (p.x[k] - p.px[k]) * p.dx / p.v[k];
+        assert!((p.v[k + 1] - next).abs() < 1e-12, "node {k}");
+    }
+    // Node times of eq 4.
+    for k in 0..n - 1 {
+        assert!((p.t[k + 1] - p.t[k] - p.dx / p.v[k]).abs() < 1e-9 * p.t[k + 1]);
+    }
+    // Footsteps are the support-foot staircase of DESIGN.md §3 item 2.
+    let xs: Vec<f64> = p.footsteps.iter().map(|f| f[0]).collect();
+    assert_eq!(xs, vec![0.0, 0.5, 1.0, 1.5]);
+}
+
+#[test]
+fn save_load_round_trip_is_exact() {
+    let (model, p) = planned();
+    let path = std::env::temp_dir().join(format!("sqd-robot-test-{}.sqdpat", std::process::id()));
+    p.save(&path).unwrap();
+    let back = SpatialPattern::load_for(&path, &model).unwrap();
+    std::fs::remove_file(&path).ok();
+    // Bit-exact arrays; the DDP outcome is not part of the file.
+    assert!(back.ddp.is_none());
+    assert_eq!(SpatialPattern { ddp: p.ddp, ..back }, p);
+}
+
+#[test]
+fn wrong_truncated_and_mismatched_files_give_typed_errors() {
+    let (_, p) = planned();
+    let bytes = p.to_bytes();
+    let mut bad = bytes.clone();
+    bad[0] = b'X';
+    assert!(matches!(
+        SpatialPattern::from_bytes(&bad),
+        Err(PatternFileError::BadMagic)
+    ));
+    let mut bad = bytes.clone();
+    bad[8] = 2;
+    assert!(matches!(
+        SpatialPattern::from_bytes(&bad),
+        Err(PatternFileError::UnsupportedVersion {
+            found: 2,
+            supported: 1
+        })
+    ));
+    for cut in [0, 5, 20, bytes.len() / 2, bytes.len() - 1] {
+        let e = SpatialPattern::from_bytes(&bytes[..cut]).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                PatternFileError::Truncated { .. } | PatternFileError::BadMagic
+            ),
+            "{cut}: {e}"
+        );
+    }
+    let mut bad = bytes.clone();
+    let mid = bytes.len() / 2;
+    bad[mid] ^= 0x40;
+    assert!(matches!(
+        SpatialPattern::from_bytes(&bad),
+        Err(PatternFileError::Checksum { .. })
+    ));
+    let mut long = bytes.clone();
+    long.push(0);
+    assert!(matches!(
+        SpatialPattern::from_bytes(&long),
+        Err(PatternFileError::Malformed(_))
+    ));
+    // A robot with other joint names.
+    let other = RobotModel::from_text(
+        &BUILTIN_URDF.replace("L_KNEE", "L_KNEE_PITCH"),
+        &LoadOptions::default(),
+    )
+    .unwrap();
+    let path = std::env::temp_dir().join(format!(
+        "sqd-robot-test-mismatch-{}.sqdpat",
+        std::process::id()
+    ));
+    p.save(&path).unwrap();
+    let e = SpatialPattern::load_for(&path, &other).unwrap_err();
+    std::fs::remove_file(&path).ok();
+    assert!(matches!(e, PatternFileError::Mismatch(_)), "{e}");
+    assert!(e.to_string().contains("L_KNEE_PITCH"));
+}
+
+#[test]
+fn bad_options_are_errors() {
+    let model = RobotModel::builtin().unwrap();
+    let mut o = WalkOptions::default();
+    o.plan.double_support = 0.3;
+    assert!(matches!(plan_walk(&model, &o), Err(PlanError::Core(_))));
+    let mut o = WalkOptions::default();
+    o.plan.step_length = 0.9;
+    o.plan.n_steps = 2;
+    assert!(matches!(
+        plan_walk(&model, &o),
+        Err(PlanError::Unreachable { .. })
+    ));
+    let o = WalkOptions {
+        v_max: f64::NAN,
+        ..WalkOptions::default()
+    };
+    assert!(plan_walk(&model, &o).is_err());
+}
