@@ -7,6 +7,7 @@ use std::sync::Arc;
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
+use sqd_core::ddp::DdpSettings;
 use sqd_core::walking_pattern::StepPlan;
 use sqd_sim::robot_model::{LoadOptions, RobotModel};
 use sqd_sim::spatial_pattern::{plan_walk as plan, PlanError, SpatialPattern, WalkOptions};
@@ -149,6 +150,28 @@ impl PyPattern {
     fn v<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         vec1(py, &self.inner.v)
     }
+    /// Node times t_k of eq 4, s, shape (N+1,).
+    #[getter]
+    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        vec1(py, &self.inner.t)
+    }
+    /// Whether the DDP of eq 9 converged (None for a loaded pattern).
+    #[getter]
+    fn converged(&self) -> Option<bool> {
+        self.inner
+            .ddp
+            .map(|d| d.status == sqd_core::ddp::DdpStatus::Converged)
+    }
+    /// DDP iterations (None for a loaded pattern).
+    #[getter]
+    fn iterations(&self) -> Option<usize> {
+        self.inner.ddp.map(|d| d.iterations)
+    }
+    /// Global cost J_G of eq 9 at the solution (None for a loaded pattern).
+    #[getter]
+    fn cost(&self) -> Option<f64> {
+        self.inner.ddp.map(|d| d.cost)
+    }
     /// Sagittal ZMP p*_x, m, shape (N+1,).
     #[getter]
     fn px<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
@@ -257,10 +280,12 @@ impl PyPattern {
 ///     dx: grid size, m. v_max: top commanded speed, m/s. eps: lowest speed, m/s.
 ///     beta: ZMP weight. g: gravity, m/s². com_height: z of eq 3, m
 ///         (default: the pattern's average CoM height).
+///     max_iter, tol: DDP iteration limit and convergence tolerance (eq 9).
 ///
 /// Returns:
-///     SpatialPattern with x, v, px, py (N+1,), q (N+1, n_joints), base_position
-///     (N+1, 3), base_orientation (N+1, 4), com (N+1, 3), com_height, footsteps.
+///     SpatialPattern with x, v (DDP of eq 9), t, px, py (N+1,), q (N+1, n_joints),
+///     base_position (N+1, 3), base_orientation (N+1, 4), com (N+1, 3),
+///     com_height, footsteps, and the DDP outcome (converged, iterations, cost).
 ///
 /// Raises:
 ///     InvalidInputError: a parameter is out of range or the plan is out of reach.
@@ -268,7 +293,7 @@ impl PyPattern {
 #[pyfunction]
 #[pyo3(signature = (robot, *, n_steps=3, step_length=0.5, step_width=0.19, swing_height=0.05,
     heel_strike_angle=0.2, toe_off_angle=0.2, double_support=0.08, dx=0.001, v_max=0.5,
-    eps=0.005, beta=1.0, g=9.81, com_height=None))]
+    eps=0.005, beta=1.0, g=9.81, com_height=None, max_iter=200, tol=1e-10))]
 #[allow(clippy::too_many_arguments)]
 fn plan_walk(
     py: Python<'_>,
@@ -286,6 +311,8 @@ fn plan_walk(
     beta: f64,
     g: f64,
     com_height: Option<f64>,
+    max_iter: usize,
+    tol: f64,
 ) -> PyResult<PyPattern> {
     let options = WalkOptions {
         plan: StepPlan {
@@ -303,12 +330,20 @@ fn plan_walk(
         beta,
         g,
         com_height,
+        ddp: DdpSettings {
+            max_iter,
+            tol,
+            ..DdpSettings::default()
+        },
     };
     let model = Arc::clone(&robot.model);
     let result = py.detach(|| plan(&model, &options));
     match result {
         Ok(inner) => Ok(PyPattern { inner }),
         Err(PlanError::Core(e)) => Err(errors::core_error(py, e)),
+        Err(PlanError::Offline(sqd_sim::offline::OfflineError::Core(e))) => {
+            Err(errors::core_error(py, e))
+        }
         Err(e @ PlanError::NoSoleBox { .. }) => {
             Err(crate::errors::UrdfError::new_err(e.to_string()))
         }
