@@ -8,13 +8,19 @@ given in each docstring. Every error raised by sqd derives from
 
 from ._sqd import (
     InvalidInputError,
+    Log,
     LogError,
+    LogTruncatedWarning,
     PatternFileError,
     RiccatiError,
+    Sensors,
+    SimRun,
     SimulationError,
+    Simulator,
     SqdError,
     UrdfError,
     __version__,
+    load_log,
 )
 
 __all__ = [
@@ -26,4 +32,11 @@ __all__ = [
     "SqdError",
     "UrdfError",
     "__version__",
+    # simulator (sqd-sim)
+    "Log",
+    "LogTruncatedWarning",
+    "Sensors",
+    "SimRun",
+    "Simulator",
+    "load_log",
 ]

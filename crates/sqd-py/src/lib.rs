@@ -7,11 +7,13 @@
 use pyo3::prelude::*;
 
 mod errors;
+mod sim;
 
 /// The extension module `sqd._sqd`.
 #[pymodule]
 fn _sqd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
+    sim::register(m)?;
     Ok(())
 }

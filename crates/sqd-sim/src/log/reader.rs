@@ -1,10 +1,12 @@
 //! Reading an sqd simulation log back into arrays, including logs cut short by a crash.
 //!
 //! Records are read front to back ([`mcap::read::ChunkFlattener`]), so no summary
-//! section is needed. A file whose writer was killed ends inside a chunk (or a
-//! record): everything before it is returned, and [`LogData::truncated`] says why
-//! reading stopped. Only whole chunks hold messages, so the data ends at the last
-//! complete chunk; the per-cycle series are cut to their common length.
+//! section is needed. A file whose writer was killed ends inside a chunk (whose
+//! length field the writer has not patched yet): everything before that chunk is
+//! returned, i.e. the data up to the last complete chunk, and [`LogData::truncated`]
+//! says why reading stopped. (A finished file cut short elsewhere may also yield the
+//! complete messages of the cut chunk's readable prefix.) The per-cycle series are
+//! cut to their common length, so every sample index has all of its series.
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;

@@ -1,0 +1,1050 @@
+//! `sqd.Simulator`, `sqd.Sensors`, `sqd.SimRun`, `sqd.Log` and `sqd.load_log`: the
+//! rapier humanoid simulator of sqd-sim and its MCAP logs.
+//!
+//! Integration point with `sqd.Robot` (robot-model work): `Simulator(robot, ...)`
+//! accepts any object with a `urdf` attribute (URDF text) and optional
+//! `package_dirs` and `foot_links` attributes — which `sqd.Robot` has — or a path
+//! to a URDF file, or URDF text, or `None` for the built-in robot. See
+//! [`description_from_py`].
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::PyUserWarning;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use pyo3::{create_exception, IntoPyObjectExt};
+use sqd_sim::log::{read_log, LogData, LogSetup, SimLog};
+use sqd_sim::sim::{
+    Disturbance, LoadError, RobotDescription, SensorNoise, Sensors, SimConfig, SimError, Simulator,
+};
+
+use crate::errors;
+
+create_exception!(
+    _sqd,
+    LogTruncatedWarning,
+    PyUserWarning,
+    "An MCAP log ended early (its writer was killed or crashed); the data up to the last complete chunk was returned."
+);
+
+/// Maps a simulator error onto the exception tree.
+fn sim_error(py: Python<'_>, e: SimError) -> PyErr {
+    match e {
+        SimError::Load(LoadError::Io { .. }) => {
+            pyo3::exceptions::PyFileNotFoundError::new_err(e.to_string())
+        }
+        SimError::Load(_) => errors::UrdfError::new_err(e.to_string()),
+        SimError::InvalidInput { .. } | SimError::LengthMismatch { .. } => {
+            errors::invalid_input(py, e.to_string())
+        }
+        SimError::Diverged { .. } => errors::SimulationError::new_err(e.to_string()),
+        SimError::Log(_) => errors::LogError::new_err(e.to_string()),
+        _ => errors::SimulationError::new_err(e.to_string()),
+    }
+}
+
+fn log_error(e: sqd_sim::log::LogError) -> PyErr {
+    errors::LogError::new_err(e.to_string())
+}
+
+/// A read-only float64 array of shape `(n,)`.
+fn ro1<'py>(py: Python<'py>, v: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
+    let a = v.into_pyarray(py).into_any();
+    set_readonly(&a)?;
+    Ok(a)
+}
+
+/// A read-only float64 array of shape `(rows, cols)` from row-major data.
+fn ro2<'py>(py: Python<'py>, rows: usize, cols: usize, v: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
+    let arr = Array2::from_shape_vec((rows, cols), v)
+        .map_err(|e| errors::invalid_input(py, format!("array shape: {e}")))?;
+    let a = arr.into_pyarray(py).into_any();
+    set_readonly(&a)?;
+    Ok(a)
+}
+
+fn ro_bool<'py>(py: Python<'py>, v: Vec<bool>) -> PyResult<Bound<'py, PyAny>> {
+    let a = v.into_pyarray(py).into_any();
+    set_readonly(&a)?;
+    Ok(a)
+}
+
+fn set_readonly(a: &Bound<'_, PyAny>) -> PyResult<()> {
+    let kw = PyDict::new(a.py());
+    kw.set_item("write", false)?;
+    a.call_method("setflags", (), Some(&kw))?;
+    Ok(())
+}
+
+/// Builds the robot description from the `robot` argument (see the module doc).
+fn description_from_py(
+    py: Python<'_>,
+    robot: Option<&Bound<'_, PyAny>>,
+    package_dirs: Option<Vec<PathBuf>>,
+) -> PyResult<RobotDescription> {
+    let map = |e: LoadError| sim_error(py, SimError::Load(e));
+    let Some(robot) = robot.filter(|r| !r.is_none()) else {
+        return Ok(RobotDescription::builtin());
+    };
+    if let Ok(urdf) = robot.getattr("urdf") {
+        // An `sqd.Robot` (or anything shaped like it).
+        let text: String = urdf.extract()?;
+        let mut dirs: Vec<PathBuf> = match robot.getattr("package_dirs") {
+            Ok(d) if !d.is_none() => d.extract()?,
+            _ => Vec::new(),
+        };
+        dirs.extend(package_dirs.unwrap_or_default());
+        let base: Option<PathBuf> = match robot.getattr("urdf_path") {
+            Ok(p) if !p.is_none() => p.extract::<PathBuf>()?.parent().map(Path::to_path_buf),
+            _ => None,
+        };
+        let mut desc =
+            RobotDescription::from_urdf_str(&text, base.as_deref(), &dirs).map_err(map)?;
+        if let Ok(f) = robot.getattr("foot_links") {
+            if !f.is_none() {
+                let (l, r): (String, String) = f.extract()?;
+                desc = desc.with_foot_links(&l, &r);
+            }
+        }
+        if text == RobotDescription::builtin().urdf_text {
+            desc.foot_links = desc.foot_links.or(RobotDescription::builtin().foot_links);
+        }
+        return Ok(desc);
+    }
+    let dirs = package_dirs.unwrap_or_default();
+    if let Ok(s) = robot.extract::<String>() {
+        if s.trim_start().starts_with('<') {
+            return RobotDescription::from_urdf_str(&s, None, &dirs).map_err(map);
+        }
+    }
+    let path: PathBuf = robot.extract().map_err(|_| {
+        errors::invalid_input(
+            py,
+            "robot must be an sqd.Robot, a URDF path, URDF text, or None (built-in)".into(),
+        )
+    })?;
+    RobotDescription::from_urdf_file(&path, &dirs).map_err(map)
+}
+
+fn noise_from_dict(py: Python<'_>, d: Option<&Bound<'_, PyDict>>) -> PyResult<SensorNoise> {
+    let mut n = SensorNoise::default();
+    let Some(d) = d else { return Ok(n) };
+    for (k, v) in d.iter() {
+        let key: String = k.extract()?;
+        match key.as_str() {
+            "q_std" => n.q_std = v.extract()?,
+            "qd_std" => n.qd_std = v.extract()?,
+            "force_std" => n.force_std = v.extract()?,
+            "gyro_std" => n.gyro_std = v.extract()?,
+            "delay_cycles" => n.delay_cycles = v.extract()?,
+            _ => {
+                return Err(errors::invalid_input(
+                    py,
+                    format!("unknown noise key '{key}'"),
+                ))
+            }
+        }
+    }
+    Ok(n)
+}
+
+fn disturbances_from_list(
+    py: Python<'_>,
+    l: Option<&Bound<'_, PyList>>,
+) -> PyResult<Vec<Disturbance>> {
+    let mut out = Vec::new();
+    let Some(l) = l else { return Ok(out) };
+    for item in l.iter() {
+        let d = item.cast::<PyDict>().map_err(|_| {
+            errors::invalid_input(py, "each disturbance is a dict (see the docstring)".into())
+        })?;
+        let get = |k: &str| d.get_item(k);
+        if let Some(j) = get("impulse")? {
+            let time: f64 = get("time")?
+                .ok_or_else(|| errors::invalid_input(py, "impulse needs 'time'".into()))?
+                .extract()?;
+            out.push(Disturbance::Impulse {
+                time,
+                impulse: j.extract()?,
+            });
+        } else if let Some(f) = get("force")? {
+            let start: f64 = get("start")?
+                .ok_or_else(|| errors::invalid_input(py, "force needs 'start'".into()))?
+                .extract()?;
+            let duration: f64 = get("duration")?
+                .ok_or_else(|| errors::invalid_input(py, "force needs 'duration'".into()))?
+                .extract()?;
+            out.push(Disturbance::Force {
+                start,
+                duration,
+                force: f.extract()?,
+            });
+        } else {
+            return Err(errors::invalid_input(
+                py,
+                "a disturbance has an 'impulse' or a 'force' key".into(),
+            ));
+        }
+    }
+    Ok(out)
+}
+
+/// The sensor readings of one control cycle. Every attribute is a read-only float64
+/// numpy array (a new copy on each access), SI units, world frame z up, ground z = 0.
+#[pyclass(module = "sqd._sqd", name = "Sensors", frozen)]
+pub struct PySensors {
+    s: Sensors,
+}
+
+#[pymethods]
+impl PySensors {
+    /// Simulation time at the end of the cycle, s.
+    #[getter]
+    fn t(&self) -> f64 {
+        self.s.t
+    }
+    /// Joint positions, rad, shape (n_joints,).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro1(py, self.s.q.clone())
+    }
+    /// Joint velocities, rad/s, shape (n_joints,).
+    #[getter]
+    fn qd<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro1(py, self.s.qd.clone())
+    }
+    /// Servo torques τ = kp (q* − q) + kd (q̇* − q̇), N·m, shape (n_joints,).
+    #[getter]
+    fn tau<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro1(py, self.s.tau.clone())
+    }
+    /// Whether |τ| exceeded the URDF effort limit during the cycle, bool (n_joints,).
+    #[getter]
+    fn saturated<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro_bool(py, self.s.saturated.clone())
+    }
+    /// Root link origin, m, shape (3,).
+    #[getter]
+    fn base_position<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro1(py, self.s.base_position.to_vec())
+    }
+    /// Root link orientation, quaternion (x, y, z, w), shape (4,).
+    #[getter]
+    fn base_orientation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro1(py, self.s.base_orientation.to_vec())
+    }
+    /// Root link CoM velocity, m/s, shape (3,).
+    #[getter]
+    fn base_linear_velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro1(py, self.s.base_linear_velocity.to_vec())
+    }
+    /// Root link angular velocity (IMU gyro), rad/s, world frame, shape (3,).
+    #[getter]
+    fn base_angular_velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro1(py, self.s.base_angular_velocity.to_vec())
+    }
+    /// Whole-body centre of mass, m, shape (3,).
+    #[getter]
+    fn com<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro1(py, self.s.com.to_vec())
+    }
+    /// Whole-body CoM velocity, m/s, shape (3,).
+    #[getter]
+    fn com_velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro1(py, self.s.com_velocity.to_vec())
+    }
+    /// Centroidal angular momentum, N·m·s, shape (3,).
+    #[getter]
+    fn angular_momentum<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro1(py, self.s.angular_momentum.to_vec())
+    }
+    /// Total ZMP on the ground, m, shape (2,); NaN without load.
+    #[getter]
+    fn zmp<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro1(py, self.s.zmp.to_vec())
+    }
+    /// (left, right) foot wrenches [fx, fy, fz, tx, ty, tz] (N, N·m about the foot link
+    /// origin, world axes), cycle averages, shape (2, 6).
+    #[getter]
+    fn foot_wrenches<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let w = self.s.foot_wrenches();
+        ro2(py, 2, 6, w.iter().flatten().copied().collect())
+    }
+    /// (left, right) centres of pressure, m, shape (2, 3); NaN rows without load.
+    #[getter]
+    fn foot_cop<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro2(py, 2, 3, self.s.feet.iter().flat_map(|f| f.cop).collect())
+    }
+    /// (left, right) contact state (normal force above the threshold), bool (2,).
+    #[getter]
+    fn foot_contact<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro_bool(py, self.s.foot_contact.to_vec())
+    }
+    /// Support polygon (convex hull of the loaded contact points), m, shape (k, 2).
+    #[getter]
+    fn support_polygon<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let p = &self.s.support_polygon;
+        ro2(py, p.len(), 2, p.iter().flatten().copied().collect())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Sensors(t={:.4}, com=[{:.4}, {:.4}, {:.4}], zmp=[{:.4}, {:.4}], contact={:?})",
+            self.s.t,
+            self.s.com[0],
+            self.s.com[1],
+            self.s.com[2],
+            self.s.zmp[0],
+            self.s.zmp[1],
+            self.s.foot_contact
+        )
+    }
+}
+
+/// A rapier multibody humanoid on flat ground with stiff PD joint servos.
+#[pyclass(module = "sqd._sqd", name = "Simulator", frozen)]
+pub struct PySimulator {
+    inner: Mutex<Simulator>,
+}
+
+impl PySimulator {
+    fn with<T>(
+        &self,
+        py: Python<'_>,
+        f: impl FnOnce(&mut Simulator) -> Result<T, SimError>,
+    ) -> PyResult<T> {
+        let mut g = self.inner.lock().map_err(|_| {
+            errors::SimulationError::new_err("the simulator was poisoned by an earlier panic")
+        })?;
+        f(&mut g).map_err(|e| sim_error(py, e))
+    }
+
+    fn vector(
+        py: Python<'_>,
+        a: PyReadonlyArray1<'_, f64>,
+        n: usize,
+        name: &str,
+    ) -> PyResult<Vec<f64>> {
+        let v = a.as_array().to_vec();
+        if v.len() != n {
+            return Err(errors::invalid_input(
+                py,
+                format!("{name} has length {}, expected {n}", v.len()),
+            ));
+        }
+        Ok(v)
+    }
+}
+
+#[pymethods]
+impl PySimulator {
+    /// Creates the simulator and places the robot standing at q = 0 on the ground.
+    ///
+    /// Args:
+    ///     robot: ``sqd.Robot``, a URDF file path, URDF text, or ``None`` for the built-in robot.
+    ///     dt: control cycle T, s (targets held, sensors read once per cycle).
+    ///     physics_dt: physics step, s; ``dt`` must be an integer multiple of it.
+    ///     seed: seed of the sensor noise.
+    ///     kp, kd: default servo gains, N·m/rad and N·m·s/rad.
+    ///     joint_gains: {joint name: (kp, kd)} overrides.
+    ///     friction: Coulomb friction coefficient.
+    ///     contact_threshold: normal force above which a foot is in contact, N.
+    ///     noise: {"q_std", "qd_std", "force_std", "gyro_std", "delay_cycles"} (all default 0).
+    ///     disturbances: list of {"time": s, "impulse": (3,) N·s} or
+    ///         {"start": s, "duration": s, "force": (3,) N} pushes on the root link.
+    ///     package_dirs: roots for ``package://`` mesh URIs.
+    ///     log: path of an MCAP log to write (opens in Foxglove), or None.
+    ///     gait_fields: extra scalar fields of the log's ``/sqd/gait`` channel (set with ``set_gait``).
+    ///     log_metadata: {record name: {key: value}} extra metadata for the log.
+    ///
+    /// Raises:
+    ///     sqd.UrdfError: the robot cannot be loaded (malformed URDF, missing mesh, ...).
+    ///     sqd.InvalidInputError: a parameter is out of range.
+    ///     sqd.LogError: the log cannot be created.
+    #[new]
+    #[pyo3(signature = (robot=None, *, dt=0.002, physics_dt=0.001, seed=0, kp=1.0e4, kd=100.0,
+        joint_gains=None, friction=1.0, contact_threshold=10.0, noise=None, disturbances=None,
+        package_dirs=None, log=None, gait_fields=Vec::new(), log_metadata=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        robot: Option<&Bound<'_, PyAny>>,
+        dt: f64,
+        physics_dt: f64,
+        seed: u64,
+        kp: f64,
+        kd: f64,
+        joint_gains: Option<BTreeMap<String, (f64, f64)>>,
+        friction: f64,
+        contact_threshold: f64,
+        noise: Option<&Bound<'_, PyDict>>,
+        disturbances: Option<&Bound<'_, PyList>>,
+        package_dirs: Option<Vec<PathBuf>>,
+        log: Option<PathBuf>,
+        gait_fields: Vec<String>,
+        log_metadata: Option<BTreeMap<String, BTreeMap<String, String>>>,
+    ) -> PyResult<Self> {
+        let desc = description_from_py(py, robot, package_dirs)?;
+        let cfg = SimConfig {
+            dt,
+            physics_dt,
+            seed,
+            kp,
+            kd,
+            joint_gains: joint_gains.unwrap_or_default(),
+            friction,
+            contact_threshold,
+            noise: noise_from_dict(py, noise)?,
+            disturbances: disturbances_from_list(py, disturbances)?,
+            ..SimConfig::default()
+        };
+        let mut sim = py
+            .detach(|| Simulator::new(desc, cfg))
+            .map_err(|e| sim_error(py, e))?;
+        if let Some(path) = log {
+            let setup = LogSetup {
+                gait_fields,
+                metadata: log_metadata.unwrap_or_default(),
+                ..LogSetup::default()
+            };
+            let l = SimLog::create(&path, &sim, setup).map_err(log_error)?;
+            sim.attach_log(l).map_err(|e| sim_error(py, e))?;
+        }
+        Ok(Self {
+            inner: Mutex::new(sim),
+        })
+    }
+
+    /// Movable joint names (URDF order): the layout of every joint array.
+    #[getter]
+    fn joint_names(&self, py: Python<'_>) -> PyResult<Vec<String>> {
+        self.with(py, |s| Ok(s.joint_names().to_vec()))
+    }
+    /// Total simulated mass, kg.
+    #[getter]
+    fn mass(&self, py: Python<'_>) -> PyResult<f64> {
+        self.with(py, |s| Ok(s.mass()))
+    }
+    /// (left, right) foot link names.
+    #[getter]
+    fn foot_links(&self, py: Python<'_>) -> PyResult<(String, String)> {
+        self.with(py, |s| {
+            let [l, r] = s.foot_links();
+            Ok((l.to_owned(), r.to_owned()))
+        })
+    }
+    /// What the loader substituted or decided (list of sentences).
+    #[getter]
+    fn load_report(&self, py: Python<'_>) -> PyResult<Vec<String>> {
+        self.with(py, |s| Ok(s.load_report().notes.clone()))
+    }
+    /// Control cycle, s.
+    #[getter]
+    fn dt(&self, py: Python<'_>) -> PyResult<f64> {
+        self.with(py, |s| Ok(s.config().dt))
+    }
+    /// Physics step, s.
+    #[getter]
+    fn physics_dt(&self, py: Python<'_>) -> PyResult<f64> {
+        self.with(py, |s| Ok(s.config().physics_dt))
+    }
+    /// Simulation time, s.
+    #[getter]
+    fn t(&self, py: Python<'_>) -> PyResult<f64> {
+        self.with(py, |s| Ok(s.time()))
+    }
+    /// URDF effort limits, N·m (inf where none), shape (n_joints,).
+    #[getter]
+    fn effort_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let v = self.with(py, |s| Ok(s.effort_limits()))?;
+        ro1(py, v)
+    }
+    /// Cycles each joint spent saturated since the last reset, shape (n_joints,).
+    #[getter]
+    fn saturation_count<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let v = self.with(py, |s| {
+            Ok(s.saturation_count()
+                .iter()
+                .map(|&c| c as f64)
+                .collect::<Vec<_>>())
+        })?;
+        ro1(py, v)
+    }
+
+    /// Restarts at joint angles ``q0`` (rad, (n_joints,), default zeros), velocities zero,
+    /// time 0. Without ``base_position`` the robot stands at x = y = 0 with its lowest
+    /// point on the ground; ``base_orientation`` is a quaternion (x, y, z, w).
+    ///
+    /// Raises:
+    ///     sqd.InvalidInputError: wrong shape or non-finite values.
+    #[pyo3(signature = (q0=None, *, base_position=None, base_orientation=None))]
+    fn reset(
+        &self,
+        py: Python<'_>,
+        q0: Option<PyReadonlyArray1<'_, f64>>,
+        base_position: Option<[f64; 3]>,
+        base_orientation: Option<[f64; 4]>,
+    ) -> PyResult<PySensors> {
+        let n = self.with(py, |s| Ok(s.joint_names().len()))?;
+        let q = match q0 {
+            Some(a) => Self::vector(py, a, n, "q0")?,
+            None => vec![0.0; n],
+        };
+        let rot = base_orientation.unwrap_or([0.0, 0.0, 0.0, 1.0]);
+        let s = py
+            .detach(|| {
+                let mut g = self
+                    .inner
+                    .lock()
+                    .map_err(|_| SimError::Diverged { t: f64::NAN })?;
+                g.reset_with_base(&q, base_position, rot).cloned()
+            })
+            .map_err(|e| sim_error(py, e))?;
+        Ok(PySensors { s })
+    }
+
+    /// Sets the joint targets q* (rad, (n_joints,)) and optionally their velocities
+    /// (rad/s, (n_joints,); default: backward difference over one cycle).
+    ///
+    /// Raises:
+    ///     sqd.InvalidInputError: wrong shape or non-finite values.
+    #[pyo3(signature = (q_target, qd_target=None))]
+    fn set_targets(
+        &self,
+        py: Python<'_>,
+        q_target: PyReadonlyArray1<'_, f64>,
+        qd_target: Option<PyReadonlyArray1<'_, f64>>,
+    ) -> PyResult<()> {
+        let n = self.with(py, |s| Ok(s.joint_names().len()))?;
+        let q = Self::vector(py, q_target, n, "q_target")?;
+        match qd_target {
+            Some(v) => {
+                let qd = Self::vector(py, v, n, "qd_target")?;
+                self.with(py, |s| s.set_targets_with_velocity(&q, &qd))
+            }
+            None => self.with(py, |s| s.set_targets(&q)),
+        }
+    }
+
+    /// One control cycle (``dt``); with ``q_target`` (rad, (n_joints,)) sets the targets
+    /// first. Returns the sensors (noise and delay applied). The GIL is released.
+    ///
+    /// Raises:
+    ///     sqd.InvalidInputError: wrong shape or non-finite target.
+    ///     sqd.SimulationError: the simulation diverged.
+    ///     sqd.LogError: writing the log failed.
+    #[pyo3(signature = (q_target=None))]
+    fn step(
+        &self,
+        py: Python<'_>,
+        q_target: Option<PyReadonlyArray1<'_, f64>>,
+    ) -> PyResult<PySensors> {
+        if let Some(q) = q_target {
+            self.set_targets(py, q, None)?;
+        }
+        let s = py
+            .detach(|| {
+                let mut g = self
+                    .inner
+                    .lock()
+                    .map_err(|_| SimError::Diverged { t: f64::NAN })?;
+                g.step().cloned()
+            })
+            .map_err(|e| sim_error(py, e))?;
+        Ok(PySensors { s })
+    }
+
+    /// The sensors of the last cycle as the controller sees them (noise, delay).
+    fn sensors(&self, py: Python<'_>) -> PyResult<PySensors> {
+        let s = self.with(py, |s| Ok(s.sensors().clone()))?;
+        Ok(PySensors { s })
+    }
+
+    /// The noise-free, undelayed state of the last cycle (what the log records).
+    fn true_sensors(&self, py: Python<'_>) -> PyResult<PySensors> {
+        let s = self.with(py, |s| Ok(s.true_sensors().clone()))?;
+        Ok(PySensors { s })
+    }
+
+    /// World pose of URDF link ``name``: (position (3,), quaternion x y z w (4,)).
+    ///
+    /// Raises:
+    ///     sqd.InvalidInputError: unknown link.
+    fn link_pose<'py>(
+        &self,
+        py: Python<'py>,
+        name: &str,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let p = self.with(py, |s| Ok(s.link_pose(name)))?;
+        let (t, q) =
+            p.ok_or_else(|| errors::invalid_input(py, format!("unknown link '{name}'")))?;
+        Ok((ro1(py, t.to_vec())?, ro1(py, q.to_vec())?))
+    }
+
+    /// Runs ``n_cycles`` control cycles and returns the true states as a ``SimRun``.
+    ///
+    /// Args:
+    ///     n_cycles: number of cycles.
+    ///     targets: ``None`` (hold the current targets), an array (n_cycles, n_joints)
+    ///         of q* in rad, or a callable ``f(i, sensors) -> q*`` called every cycle
+    ///         with the sensors the controller sees.
+    ///     progress: show a tqdm progress bar on stderr (quiet when not a TTY).
+    ///
+    /// Raises:
+    ///     sqd.InvalidInputError: wrong target shape.
+    ///     sqd.SimulationError: the simulation diverged.
+    #[pyo3(signature = (n_cycles, targets=None, *, progress=true))]
+    fn run(
+        &self,
+        py: Python<'_>,
+        n_cycles: usize,
+        targets: Option<&Bound<'_, PyAny>>,
+        progress: bool,
+    ) -> PyResult<PySimRun> {
+        let n = self.with(py, |s| Ok(s.joint_names().len()))?;
+        let bar = if progress && n_cycles > 0 {
+            match py.import("tqdm") {
+                Ok(m) => {
+                    let kw = PyDict::new(py);
+                    kw.set_item("total", n_cycles)?;
+                    kw.set_item("unit", "cycle")?;
+                    kw.set_item("disable", py.None())?;
+                    kw.set_item("desc", "sqd.Simulator.run")?;
+                    Some(m.getattr("tqdm")?.call((), Some(&kw))?)
+                }
+                Err(_) => None,
+            }
+        } else {
+            None
+        };
+        enum Targets {
+            Hold,
+            Table(Vec<f64>),
+            Call(Py<PyAny>),
+        }
+        let tg = match targets {
+            None => Targets::Hold,
+            Some(t) if t.is_none() => Targets::Hold,
+            Some(t) if t.is_callable() => Targets::Call(t.clone().unbind()),
+            Some(t) => {
+                let a: PyReadonlyArray2<'_, f64> = t.extract().map_err(|_| {
+                    errors::invalid_input(
+                        py,
+                        "targets must be None, a (n_cycles, n_joints) array or a callable".into(),
+                    )
+                })?;
+                let shape = a.as_array().shape().to_vec();
+                if shape != [n_cycles, n] {
+                    return Err(errors::invalid_input(
+                        py,
+                        format!("targets has shape {shape:?}, expected [{n_cycles}, {n}]"),
+                    ));
+                }
+                Targets::Table(a.as_array().iter().copied().collect())
+            }
+        };
+        let mut rec = Vec::with_capacity(n_cycles);
+        let chunk = 250usize;
+        let mut i = 0;
+        while i < n_cycles {
+            let end = (i + chunk).min(n_cycles);
+            match &tg {
+                Targets::Call(f) => {
+                    for k in i..end {
+                        let s = self.with(py, |s| Ok(s.sensors().clone()))?;
+                        let q: PyReadonlyArray1<'_, f64> =
+                            f.call1(py, (k, PySensors { s }))?.extract(py)?;
+                        let q = Self::vector(py, q, n, "targets(i, sensors)")?;
+                        let truth = py
+                            .detach(|| {
+                                let mut g = self
+                                    .inner
+                                    .lock()
+                                    .map_err(|_| SimError::Diverged { t: f64::NAN })?;
+                                g.step_with(&q)?;
+                                Ok::<_, SimError>(g.true_sensors().clone())
+                            })
+                            .map_err(|e| sim_error(py, e))?;
+                        rec.push(truth);
+                    }
+                }
+                _ => {
+                    let table = match &tg {
+                        Targets::Table(t) => Some(t),
+                        _ => None,
+                    };
+                    let got = py
+                        .detach(|| {
+                            let mut g = self
+                                .inner
+                                .lock()
+                                .map_err(|_| SimError::Diverged { t: f64::NAN })?;
+                            let mut out = Vec::with_capacity(end - i);
+                            for k in i..end {
+                                if let Some(t) = table {
+                                    g.set_targets(&t[k * n..(k + 1) * n])?;
+                                }
+                                g.step()?;
+                                out.push(g.true_sensors().clone());
+                            }
+                            Ok::<_, SimError>(out)
+                        })
+                        .map_err(|e| sim_error(py, e))?;
+                    rec.extend(got);
+                }
+            }
+            if let Some(b) = &bar {
+                b.call_method1("update", (end - i,))?;
+            }
+            py.check_signals()?;
+            i = end;
+        }
+        if let Some(b) = &bar {
+            b.call_method0("close")?;
+        }
+        Ok(PySimRun::from_records(&rec, n))
+    }
+
+    /// Sets field ``name`` of the log's ``/sqd/gait`` channel for the following cycles.
+    ///
+    /// Raises:
+    ///     sqd.LogError: no log is attached, or the field was not declared in ``gait_fields``.
+    fn set_gait(&self, py: Python<'_>, name: &str, value: f64) -> PyResult<()> {
+        let r = self.with(py, |s| Ok(s.log_mut().map(|l| l.set_gait(name, value))))?;
+        match r {
+            None => Err(errors::LogError::new_err(
+                "no log is attached (pass log=... to Simulator)",
+            )),
+            Some(r) => r.map_err(log_error),
+        }
+    }
+
+    /// Sets the footsteps drawn in the log's scene: array (k, 3) of (x m, y m, yaw rad).
+    ///
+    /// Raises:
+    ///     sqd.LogError: no log is attached.
+    ///     sqd.InvalidInputError: wrong shape.
+    fn set_footsteps(&self, py: Python<'_>, footsteps: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
+        let a = footsteps.as_array();
+        if a.ncols() != 3 {
+            return Err(errors::invalid_input(
+                py,
+                "footsteps must have shape (k, 3)".into(),
+            ));
+        }
+        let steps: Vec<[f64; 3]> = a.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
+        let ok = self.with(py, |s| {
+            Ok(s.log_mut().map(|l| l.set_footsteps(&steps)).is_some())
+        })?;
+        if ok {
+            Ok(())
+        } else {
+            Err(errors::LogError::new_err(
+                "no log is attached (pass log=... to Simulator)",
+            ))
+        }
+    }
+
+    /// Finishes and closes the log (summary, index, footer). No-op without a log.
+    ///
+    /// Raises:
+    ///     sqd.LogError: finishing the file failed.
+    fn close_log(&self, py: Python<'_>) -> PyResult<()> {
+        self.with(py, |s| s.finish_log())
+    }
+}
+
+/// Arrays of a simulated run (one row per control cycle), read-only float64.
+#[pyclass(module = "sqd._sqd", name = "SimRun", frozen)]
+pub struct PySimRun {
+    n: usize,
+    nj: usize,
+    t: Vec<f64>,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    tau: Vec<f64>,
+    com: Vec<f64>,
+    com_velocity: Vec<f64>,
+    zmp: Vec<f64>,
+    base_position: Vec<f64>,
+    base_orientation: Vec<f64>,
+    foot_wrenches: Vec<f64>,
+    foot_contact: Vec<bool>,
+}
+
+impl PySimRun {
+    fn from_records(rec: &[Sensors], nj: usize) -> Self {
+        Self {
+            n: rec.len(),
+            nj,
+            t: rec.iter().map(|s| s.t).collect(),
+            q: rec.iter().flat_map(|s| s.q.iter().copied()).collect(),
+            qd: rec.iter().flat_map(|s| s.qd.iter().copied()).collect(),
+            tau: rec.iter().flat_map(|s| s.tau.iter().copied()).collect(),
+            com: rec.iter().flat_map(|s| s.com).collect(),
+            com_velocity: rec.iter().flat_map(|s| s.com_velocity).collect(),
+            zmp: rec.iter().flat_map(|s| s.zmp).collect(),
+            base_position: rec.iter().flat_map(|s| s.base_position).collect(),
+            base_orientation: rec.iter().flat_map(|s| s.base_orientation).collect(),
+            foot_wrenches: rec
+                .iter()
+                .flat_map(|s| s.foot_wrenches().into_iter().flatten())
+                .collect(),
+            foot_contact: rec.iter().flat_map(|s| s.foot_contact).collect(),
+        }
+    }
+}
+
+#[pymethods]
+impl PySimRun {
+    /// Times, s, (n,).
+    #[getter]
+    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro1(py, self.t.clone())
+    }
+    /// Joint positions, rad, (n, n_joints).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro2(py, self.n, self.nj, self.q.clone())
+    }
+    /// Joint velocities, rad/s, (n, n_joints).
+    #[getter]
+    fn qd<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro2(py, self.n, self.nj, self.qd.clone())
+    }
+    /// Servo torques, N·m, (n, n_joints).
+    #[getter]
+    fn tau<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro2(py, self.n, self.nj, self.tau.clone())
+    }
+    /// CoM, m, (n, 3).
+    #[getter]
+    fn com<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro2(py, self.n, 3, self.com.clone())
+    }
+    /// CoM velocity, m/s, (n, 3).
+    #[getter]
+    fn com_velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro2(py, self.n, 3, self.com_velocity.clone())
+    }
+    /// ZMP, m, (n, 2).
+    #[getter]
+    fn zmp<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro2(py, self.n, 2, self.zmp.clone())
+    }
+    /// Root link position, m, (n, 3).
+    #[getter]
+    fn base_position<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro2(py, self.n, 3, self.base_position.clone())
+    }
+    /// Root link orientation (x, y, z, w), (n, 4).
+    #[getter]
+    fn base_orientation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro2(py, self.n, 4, self.base_orientation.clone())
+    }
+    /// Foot wrenches, (n, 2, 6): [fx, fy, fz, tx, ty, tz] per foot.
+    #[getter]
+    fn foot_wrenches<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let a = ro2(py, self.n, 12, self.foot_wrenches.clone())?;
+        a.call_method1("reshape", (self.n, 2, 6))
+    }
+    /// Foot contact states, bool (n, 2).
+    #[getter]
+    fn foot_contact<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let a = ro_bool(py, self.foot_contact.clone())?;
+        a.call_method1("reshape", (self.n, 2))
+    }
+    fn __len__(&self) -> usize {
+        self.n
+    }
+}
+
+/// An sqd simulation log read back from MCAP (see ``sqd.load_log``). Arrays are
+/// read-only float64 with one row per logged cycle.
+#[pyclass(module = "sqd._sqd", name = "Log", frozen)]
+pub struct PyLog {
+    d: LogData,
+}
+
+#[pymethods]
+impl PyLog {
+    /// Sample times (simulation time), s, (n,).
+    #[getter]
+    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro1(py, self.d.t.clone())
+    }
+    /// Movable joint names: the columns of q, qd, tau, q_target.
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.d.joint_names.clone()
+    }
+    /// Joint positions, rad, (n, n_joints).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro2(py, self.d.len(), self.d.joint_names.len(), self.d.q.clone())
+    }
+    /// Joint velocities, rad/s, (n, n_joints).
+    #[getter]
+    fn qd<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro2(
+            py,
+            self.d.len(),
+            self.d.joint_names.len(),
+            self.d.qd.clone(),
+        )
+    }
+    /// Servo torques, N·m, (n, n_joints).
+    #[getter]
+    fn tau<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro2(
+            py,
+            self.d.len(),
+            self.d.joint_names.len(),
+            self.d.tau.clone(),
+        )
+    }
+    /// Joint targets, rad, (n, n_joints).
+    #[getter]
+    fn q_target<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro2(
+            py,
+            self.d.len(),
+            self.d.joint_names.len(),
+            self.d.q_target.clone(),
+        )
+    }
+    /// Root link position, m, (n, 3).
+    #[getter]
+    fn base_position<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro2(
+            py,
+            self.d.len(),
+            3,
+            self.d.base_position.iter().flatten().copied().collect(),
+        )
+    }
+    /// Root link orientation (x, y, z, w), (n, 4).
+    #[getter]
+    fn base_orientation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ro2(
+            py,
+            self.d.len(),
+            4,
+            self.d.base_orientation.iter().flatten().copied().collect(),
+        )
+    }
+    /// ``/sqd/gait`` scalars: {field: array (n,)} (NaN where unset).
+    #[getter]
+    fn gait<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (k, v) in &self.d.gait {
+            d.set_item(k, ro1(py, v.clone())?)?;
+        }
+        Ok(d)
+    }
+    /// Gait field names in column order.
+    #[getter]
+    fn gait_fields(&self) -> Vec<String> {
+        self.d.gait_fields.clone()
+    }
+    /// Metadata records: {name: {key: value}} (``"sqd.sim"`` holds every simulator parameter).
+    #[getter]
+    fn metadata(&self) -> BTreeMap<String, BTreeMap<String, String>> {
+        self.d.metadata.clone()
+    }
+    /// The URDF text from ``/robot_description`` (None if absent).
+    #[getter]
+    fn robot_description(&self) -> Option<String> {
+        self.d.robot_description.clone()
+    }
+    /// True when the file ended early (e.g. its writer was killed).
+    #[getter]
+    fn truncated(&self) -> bool {
+        self.d.truncated.is_some()
+    }
+    /// Why reading stopped early (None for a complete file).
+    #[getter]
+    fn error(&self) -> Option<String> {
+        self.d.truncated.clone()
+    }
+    fn __len__(&self) -> usize {
+        self.d.len()
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Log(n={}, joints={}, t_end={:.3}, truncated={})",
+            self.d.len(),
+            self.d.joint_names.len(),
+            self.d.t.last().copied().unwrap_or(0.0),
+            self.d.truncated.is_some()
+        )
+    }
+}
+
+/// Reads an sqd simulation log (MCAP) into arrays.
+///
+/// A file cut short (its writer killed or crashed) is read up to its last complete
+/// chunk: the data is returned with ``log.truncated = True`` and ``log.error`` set,
+/// and a ``sqd.LogTruncatedWarning`` is issued. With ``strict=True`` a truncated file
+/// raises ``sqd.LogError`` instead, whose ``partial`` attribute holds the recovered ``Log``.
+///
+/// Args:
+///     path: the ``.mcap`` file.
+///     strict: raise instead of warn on a truncated file.
+///
+/// Returns:
+///     sqd.Log
+///
+/// Raises:
+///     FileNotFoundError: the file does not exist.
+///     sqd.LogError: the file is not an sqd log, a message does not decode, or
+///         (``strict=True``) the file is truncated.
+#[pyfunction]
+#[pyo3(signature = (path, *, strict=false))]
+fn load_log(py: Python<'_>, path: PathBuf, strict: bool) -> PyResult<Py<PyAny>> {
+    if !path.exists() {
+        return Err(pyo3::exceptions::PyFileNotFoundError::new_err(
+            path.display().to_string(),
+        ));
+    }
+    let d = py.detach(|| read_log(&path)).map_err(log_error)?;
+    let reason = d.truncated.clone();
+    let log = Bound::new(py, PyLog { d })?.into_any();
+    if let Some(reason) = reason {
+        let msg = format!(
+            "{} is truncated ({reason}); returning the {} samples up to its last complete chunk",
+            path.display(),
+            log.len()?
+        );
+        if strict {
+            let err = errors::LogError::new_err(msg);
+            err.value(py).setattr("partial", &log)?;
+            return Err(err);
+        }
+        PyErr::warn(
+            py,
+            &py.get_type::<LogTruncatedWarning>(),
+            &std::ffi::CString::new(msg)?,
+            1,
+        )?;
+    }
+    log.into_py_any(py)
+}
+
+/// Adds the simulator classes and `load_log` to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PySimulator>()?;
+    m.add_class::<PySensors>()?;
+    m.add_class::<PySimRun>()?;
+    m.add_class::<PyLog>()?;
+    m.add_function(wrap_pyfunction!(load_log, m)?)?;
+    m.add(
+        "LogTruncatedWarning",
+        m.py().get_type::<LogTruncatedWarning>(),
+    )?;
+    Ok(())
+}
