@@ -8,14 +8,19 @@ given in each docstring. Every error raised by sqd derives from
 
 from ._sqd import (
     InvalidInputError,
+    Log,
     LogError,
+    LogTruncatedWarning,
     PatternFileError,
     PreviewController,
     PreviewGains,
     RiccatiError,
     Robot,
     SpatialPattern,
+    Sensors,
+    SimRun,
     SimulationError,
+    Simulator,
     SqdError,
     SqdTracker,
     TrackerStatus,
@@ -27,6 +32,7 @@ from ._sqd import (
     local_optimization,
     optimize_pattern,
     sagittal_commands,
+    load_log,
 )
 from ._pattern import PatternSolution
 from . import plot
@@ -55,6 +61,13 @@ __all__ = [
     "load_pattern",
     "plan_walk",
     "plot",
+    # simulator (sqd-sim)
+    "Log",
+    "LogTruncatedWarning",
+    "Sensors",
+    "SimRun",
+    "Simulator",
+    "load_log",
 ]
 
 

@@ -10,6 +10,7 @@ mod errors;
 mod preview;
 mod robot;
 mod sagittal;
+mod sim;
 mod tracker;
 
 /// The extension module `sqd._sqd`.
@@ -21,5 +22,6 @@ fn _sqd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sagittal::register(m)?;
     preview::register(m)?;
     robot::register(m)?;
+    sim::register(m)?;
     Ok(())
 }
