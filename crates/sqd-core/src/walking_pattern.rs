@@ -660,3 +660,75 @@ pub fn generate(
         ik_iterations,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plan_validation_and_footprints() {
+        let plan = StepPlan::default();
+        assert_eq!(plan.validate(), Ok(1500));
+        let mut f = [[0.0; 3]; 4];
+        plan.footprints(&mut f).unwrap();
+        assert_eq!(
+            f,
+            [
+                [0.0, 0.095, 0.0],
+                [0.5, -0.095, 0.0],
+                [1.0, 0.095, 0.0],
+                [1.5, -0.095, 0.0]
+            ]
+        );
+        assert!(plan.footprints(&mut [[0.0; 3]; 3]).is_err());
+        let bad = |p: StepPlan| p.validate().is_err();
+        assert!(bad(StepPlan { n_steps: 0, ..plan }));
+        assert!(bad(StepPlan {
+            double_support: 0.25,
+            ..plan
+        }));
+        assert!(bad(StepPlan {
+            step_length: f64::NAN,
+            ..plan
+        }));
+        assert!(bad(StepPlan {
+            toe_off_angle: -0.1,
+            ..plan
+        }));
+    }
+
+    #[test]
+    fn phases_partition_the_walk() {
+        // Single support on j spans [m_{j-1} + d/2, m_j - d/2] (ends: d/2, D - d/2);
+        // the double supports are d long around the midpoints.
+        let plan = StepPlan::default();
+        let geo = Geometry {
+            plan: &plan,
+            sole: SoleGeometry {
+                toe: 0.125,
+                heel: 0.125,
+            },
+            n: plan.n_steps,
+        };
+        let (mut single, mut double, mut standing) = (0, 0, 0);
+        for k in 0..=1500 {
+            match geo.phase(0.001 * k as f64) {
+                Phase::Single { s, .. } => {
+                    assert!((0.0..=1.0).contains(&s));
+                    single += 1;
+                }
+                Phase::Double { s, .. } => {
+                    assert!((0.0..=1.0).contains(&s));
+                    double += 1;
+                }
+                Phase::Standing { .. } => standing += 1,
+            }
+        }
+        // Standing 2 × 40 mm, double support 3 × 80 mm (open intervals), the rest single.
+        assert_eq!(standing, 41 + 41);
+        assert_eq!(double, 3 * 79);
+        assert_eq!(single, 1501 - standing - double);
+        assert!((geo.single_span(0) - 0.17).abs() < 1e-12);
+        assert!((geo.single_span(1) - 0.42).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,161 @@
+"""sqd.Robot, sqd.plan_walk and the plotting helpers (issue 4), checked with
+numpy re-implementations: URDF mass sums, stretched-leg hip height, eq 6."""
+
+from __future__ import annotations
+
+import os
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import sqd
+
+REPO = Path(__file__).resolve().parents[2]
+CORPUS = REPO / "tests" / "data" / "urdf"
+
+
+def shared_models() -> Path | None:
+    env = os.environ.get("SQD_SHARED_MODELS")
+    for p in ([Path(env)] if env else []) + [REPO.parent / "shared" / "models"]:
+        if p.is_dir():
+            return p
+    return None
+
+
+@pytest.fixture(scope="module")
+def robot() -> sqd.Robot:
+    return sqd.Robot.default()
+
+
+@pytest.fixture(scope="module")
+def plan(robot: sqd.Robot) -> sqd.SpatialPattern:
+    return sqd.plan_walk(robot)
+
+
+def test_default_robot_matches_its_urdf(robot: sqd.Robot) -> None:
+    root = ET.fromstring(robot.urdf)
+    masses = [float(m.get("value")) for m in root.iter("mass")]
+    assert robot.mass == pytest.approx(sum(masses), abs=1e-12)
+    assert robot.mass == pytest.approx(62.4, abs=1e-9)
+    assert robot.foot_links == ("L_SOLE", "R_SOLE")
+    movable = [j.get("name") for j in root.iter("joint") if j.get("type") != "fixed"]
+    assert robot.joint_names == movable
+    assert len(robot.joint_names) == 12
+
+
+def test_plan_shapes_and_read_only_arrays(plan: sqd.SpatialPattern, robot: sqd.Robot) -> None:
+    n = 1501
+    assert plan.x.shape == plan.v.shape == plan.px.shape == plan.py.shape == plan.t.shape == (n,)
+    assert plan.q.shape == (n, len(robot.joint_names))
+    assert plan.joint_names == robot.joint_names
+    assert plan.base_position.shape == (n, 3)
+    assert plan.base_orientation.shape == (n, 4)
+    assert plan.com.shape == (n, 3)
+    assert plan.leg_points.shape == (n, 2, 4, 3)
+    np.testing.assert_array_equal(plan.footsteps[:, 0], [0.0, 0.5, 1.0, 1.5])
+    np.testing.assert_array_equal(plan.base_orientation, np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)))
+    for a in (plan.x, plan.q, plan.com):
+        assert a.dtype == np.float64
+        with pytest.raises(ValueError):
+            a[0] = 1.0
+    assert plan.converged
+    assert plan.com_height == pytest.approx(plan.com[:, 2].mean(), abs=1e-12)
+
+
+def test_eq6_and_hip_height_independently(plan: sqd.SpatialPattern) -> None:
+    # Eq 6 rollout in numpy from the returned ZMP.
+    w2 = 9.81 / plan.com_height
+    v = plan.v
+    pred = v[:-1] + w2 * (plan.x[:-1] - plan.px[:-1]) * plan.dx / v[:-1]
+    np.testing.assert_allclose(v[1:], pred, atol=1e-12)
+    # Single support (one sole flat at a footprint, the other high): the hip is
+    # at the stretched-leg height 0.108 + sqrt(0.75^2 - (x - f)^2) over the sole.
+    sole = plan.leg_points[:, :, 3, :]  # (N+1, 2, 3)
+    hip = plan.base_position
+    checked = 0
+    for k in range(len(hip)):
+        z = sole[k, :, 2]
+        for leg in (0, 1):
+            if abs(z[leg]) < 1e-9 and z[1 - leg] > 0.01:
+                d = hip[k, 0] - sole[k, leg, 0]
+                assert hip[k, 2] == pytest.approx(0.108 + np.sqrt(0.75**2 - d * d), abs=1e-9)
+                checked += 1
+    assert checked > 1000
+    swing = hip[:, 2].max() - hip[:, 2].min()
+    assert 0.01 < swing < 0.08  # a few centimetres (Fig. 3)
+
+
+def test_save_load_and_file_errors(plan: sqd.SpatialPattern, robot: sqd.Robot, tmp_path: Path) -> None:
+    path = tmp_path / "walk.sqdpat"
+    plan.save(path)
+    back = sqd.SpatialPattern.load(path, robot=robot)
+    np.testing.assert_array_equal(back.q, plan.q)
+    np.testing.assert_array_equal(back.v, plan.v)
+    assert back.joint_names == plan.joint_names
+    data = path.read_bytes()
+    (tmp_path / "short.sqdpat").write_bytes(data[: len(data) // 2])
+    with pytest.raises(sqd.PatternFileError, match="truncated"):
+        sqd.load_pattern(tmp_path / "short.sqdpat")
+    (tmp_path / "magic.sqdpat").write_bytes(b"NOTAPAT!" + data[8:])
+    with pytest.raises(sqd.PatternFileError, match="magic"):
+        sqd.load_pattern(tmp_path / "magic.sqdpat")
+    flipped = bytearray(data)
+    flipped[len(data) // 2] ^= 1
+    (tmp_path / "flip.sqdpat").write_bytes(bytes(flipped))
+    with pytest.raises(sqd.PatternFileError, match="checksum"):
+        sqd.load_pattern(tmp_path / "flip.sqdpat")
+    other = tmp_path / "other.urdf"
+    other.write_text(robot.urdf.replace("R_KNEE", "R_KNEE_P"))
+    with pytest.raises(sqd.PatternFileError, match="R_KNEE_P"):
+        sqd.SpatialPattern.load(path, robot=sqd.Robot.from_urdf(other))
+
+
+@pytest.mark.parametrize("path", sorted(CORPUS.glob("*.urdf")), ids=lambda p: p.stem)
+def test_malformed_urdf_corpus(path: Path) -> None:
+    first = path.read_text().splitlines()[0]
+    element = first.removeprefix("<!-- expect: ").removesuffix(" -->").split(" ", 1)[1]
+    with pytest.raises(sqd.UrdfError, match=None) as info:
+        sqd.Robot.from_urdf(path)
+    assert element in str(info.value)
+
+
+def test_invalid_inputs(robot: sqd.Robot) -> None:
+    with pytest.raises(sqd.InvalidInputError):
+        sqd.plan_walk(robot, step_length=-0.5)
+    with pytest.raises(ValueError):
+        sqd.plan_walk(robot, double_support=0.3)
+    with pytest.raises(sqd.InvalidInputError, match="reach"):
+        sqd.plan_walk(robot, n_steps=2, step_length=0.9)
+    with pytest.raises(sqd.UrdfError):
+        sqd.Robot.from_urdf("/nonexistent/robot.urdf")
+
+
+def test_jvrc1_loads_with_package_dirs() -> None:
+    models = shared_models()
+    if models is None:
+        pytest.skip("shared models not found (set SQD_SHARED_MODELS)")
+    path = models / "jvrc_description" / "urdf" / "jvrc1.urdf"
+    r = sqd.Robot.from_urdf(path, package_dirs=[models])
+    root = ET.parse(path).getroot()
+    total = sum(float(m.get("value")) for m in root.iter("mass"))
+    assert r.mass == pytest.approx(total, abs=1e-9)
+    assert r.foot_links == ("l_ankle", "r_ankle")
+    with pytest.raises(sqd.UrdfError, match="package"):
+        sqd.Robot.from_urdf(path, package_dirs=[REPO])
+
+
+def test_plot_helpers_return_artists(plan: sqd.SpatialPattern) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a, b) = plt.subplots(1, 2)
+    lines = sqd.plot.fig2_poses(plan, ax=a)
+    assert len(lines) == 3 * 16  # poses every 0.1 m over 1.5 m: 16, three lines each
+    hip, com = sqd.plot.fig3_heights(plan, ax=b)
+    np.testing.assert_array_equal(hip.get_ydata(), plan.base_position[:, 2])
+    np.testing.assert_array_equal(com.get_ydata(), plan.com[:, 2])
+    plt.close(fig)
