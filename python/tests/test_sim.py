@@ -175,3 +175,22 @@ def test_jvrc1_loads_with_its_mass_and_mimic_joints():
     assert sim.mass == pytest.approx(62.4, abs=1e-4)
     assert len(sim.joint_names) == 44
     assert any("convex hulls" in n for n in sim.load_report)
+
+
+def test_foxglove_layout_refers_to_logged_topics_and_fields(tmp_path):
+    import json
+    layout = json.loads((Path(__file__).resolve().parents[2] / "foxglove" / "sqd_layout.json").read_text())
+    path = tmp_path / "l.mcap"
+    write_log(path, cycles=5)
+    fields = set(sqd.load_log(path).gait_fields)
+    panels = layout["configById"]
+    plots = [p for k, p in panels.items() if k.startswith("Plot!")]
+    assert plots
+    for p in plots:
+        for s in p["paths"]:
+            topic, field = s["value"].split(".", 1)
+            assert topic == "/sqd/gait" and field in fields, s["value"]
+    three_d = next(p for k, p in panels.items() if k.startswith("3D!"))
+    urdf = [layer for layer in three_d["layers"].values() if layer["layerId"] == "foxglove.Urdf"]
+    assert urdf and urdf[0]["topic"] == "/robot_description"
+    assert "/sqd/scene" in three_d["topics"]
