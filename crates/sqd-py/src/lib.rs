@@ -8,6 +8,10 @@ use pyo3::prelude::*;
 
 mod errors;
 mod sim;
+mod preview;
+mod robot;
+mod sagittal;
+mod tracker;
 
 /// The extension module `sqd._sqd`.
 #[pymodule]
@@ -15,5 +19,9 @@ fn _sqd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
     sim::register(m)?;
+    tracker::register(m)?;
+    sagittal::register(m)?;
+    preview::register(m)?;
+    robot::register(m)?;
     Ok(())
 }
