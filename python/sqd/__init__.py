@@ -15,17 +15,10 @@ from ._sqd import (
     PreviewController,
     PreviewGains,
     RiccatiError,
-<<<<<<< HEAD
-    Robot,
-    SpatialPattern,
-    Sensors,
-    SimRun,
-=======
     Sensors,
     SimRun,
     Robot,
     SpatialPattern,
->>>>>>> sim
     SimulationError,
     Simulator,
     SqdError,
@@ -33,20 +26,13 @@ from ._sqd import (
     TrackerStatus,
     UrdfError,
     __version__,
-<<<<<<< HEAD
-=======
     load_log,
->>>>>>> sim
     preview_gains,
     previewed_zmp,
     plan_walk,
     local_optimization,
     optimize_pattern,
     sagittal_commands,
-<<<<<<< HEAD
-    load_log,
-=======
->>>>>>> sim
 )
 from ._pattern import PatternSolution
 from . import plot
@@ -66,8 +52,6 @@ __all__ = [
     "TrackerStatus",
     "UrdfError",
     "__version__",
-<<<<<<< HEAD
-=======
     # simulator (sqd-sim)
     "Log",
     "LogTruncatedWarning",
@@ -75,7 +59,6 @@ __all__ = [
     "SimRun",
     "Simulator",
     "load_log",
->>>>>>> sim
     "PatternSolution",
     "local_optimization",
     "optimize_pattern",
@@ -85,16 +68,6 @@ __all__ = [
     "load_pattern",
     "plan_walk",
     "plot",
-<<<<<<< HEAD
-    # simulator (sqd-sim)
-    "Log",
-    "LogTruncatedWarning",
-    "Sensors",
-    "SimRun",
-    "Simulator",
-    "load_log",
-=======
->>>>>>> sim
 ]
 
 

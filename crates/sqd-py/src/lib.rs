@@ -7,14 +7,10 @@
 use pyo3::prelude::*;
 
 mod errors;
-<<<<<<< HEAD
-=======
 mod sim;
->>>>>>> sim
 mod preview;
 mod robot;
 mod sagittal;
-mod sim;
 mod tracker;
 
 /// The extension module `sqd._sqd`.
@@ -22,17 +18,10 @@ mod tracker;
 fn _sqd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
-<<<<<<< HEAD
-=======
     sim::register(m)?;
->>>>>>> sim
     tracker::register(m)?;
     sagittal::register(m)?;
     preview::register(m)?;
     robot::register(m)?;
-<<<<<<< HEAD
-    sim::register(m)?;
-=======
->>>>>>> sim
     Ok(())
 }
