@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # sqd-core must build without std and without alloc. No extra rustup targets can
 # be installed here, so this checks on the host:
-#  1. no `extern crate std/alloc` in the sources, and `#![no_std]` present;
+#  1. `#![no_std]` present, and no `extern crate std/alloc` outside the
+#     `#[cfg(test)]` module at the end of a file (unit tests may use std);
 #  2. the dependency graph of sqd-core enables no `std`/`alloc` feature;
 #  3. scripts/no-alloc-check: a `#![no_std]`, `#![no_main]` static binary with
 #     no global allocator and no libc links against it, and running it solves a
@@ -10,7 +11,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 grep -q '^#!\[no_std\]' crates/sqd-core/src/lib.rs || { echo "sqd-core lost #![no_std]"; exit 1; }
-if grep -rnE 'extern crate (std|alloc)' crates/sqd-core/src; then echo "sqd-core uses std/alloc"; exit 1; fi
+for f in crates/sqd-core/src/*.rs; do
+    # Lines before the file's first `#[cfg(test)]` are library code.
+    if awk '/^#\[cfg\(test\)\]/ { exit } /extern crate (std|alloc)/ { print FILENAME ":" FNR ": " $0; found = 1 } END { exit !found }' "$f"; then
+        echo "sqd-core library code uses std/alloc"; exit 1
+    fi
+done
 features=$(cargo tree -p sqd-core -e features --prefix none --edges normal 2>/dev/null | grep -E 'feature "(std|alloc)"' || true)
 if [ -n "$features" ]; then echo "sqd-core dependencies enable std/alloc:"; echo "$features"; exit 1; fi
 CARGO_TARGET_DIR="$PWD/target/no-alloc-check" cargo build --quiet --release --offline \
