@@ -11,8 +11,11 @@ use sqd_sim::log::{LogSetup, SimLog};
 use sqd_sim::sim::{RobotDescription, SimConfig, Simulator};
 
 fn standing(log: bool) -> Simulator {
-    let mut sim =
-        Simulator::new(RobotDescription::builtin(), SimConfig::default()).expect("built-in robot");
+    let mut sim = Simulator::new(
+        RobotDescription::builtin().expect("built-in URDF"),
+        SimConfig::default(),
+    )
+    .expect("built-in robot");
     if log {
         let path = std::env::temp_dir().join(format!("sqd-bench-sim-{}.mcap", std::process::id()));
         let l = SimLog::create(&path, &sim, LogSetup::default()).expect("log file");

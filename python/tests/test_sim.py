@@ -58,6 +58,16 @@ def test_standing_balances_weight_and_zmp_under_com(sim):
     assert run.foot_contact[late].all()
 
 
+def test_accepts_sqd_robot_and_urdf_path():
+    robot = sqd.Robot.default()
+    sim = sqd.Simulator(robot)
+    assert sim.joint_names == robot.joint_names
+    assert sim.mass == pytest.approx(robot.mass, rel=1e-6)
+    assert sim.foot_links == tuple(robot.foot_links)
+    urdf = Path(__file__).resolve().parents[2] / "crates/sqd-sim/robots/sqd_humanoid.urdf"
+    assert sqd.Simulator(str(urdf)).joint_names == robot.joint_names
+
+
 def test_targets_array_and_callable_agree(sim):
     n = len(sim.joint_names)
     names = sim.joint_names
@@ -92,7 +102,7 @@ def test_invalid_inputs_raise_typed_errors(sim, tmp_path):
     bad.write_text('<robot name="r"><link name="a">' + inertial + '<collision><geometry><mesh filename="package://nope/m.stl"/>'
                    '</geometry></collision></link><link name="b">' + inertial + '</link><joint name="j" type="revolute"><parent link="a"/>'
                    '<child link="b"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>')
-    with pytest.raises(sqd.UrdfError, match="package 'nope'"):
+    with pytest.raises(sqd.UrdfError, match="package://nope/m.stl"):
         sqd.Simulator(str(bad))
     with pytest.raises(FileNotFoundError):
         sqd.Simulator(str(tmp_path / "missing.urdf"))

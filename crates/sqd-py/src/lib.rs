@@ -7,10 +7,10 @@
 use pyo3::prelude::*;
 
 mod errors;
-mod sim;
 mod preview;
 mod robot;
 mod sagittal;
+mod sim;
 mod tracker;
 
 /// The extension module `sqd._sqd`.

@@ -1,14 +1,12 @@
 //! `sqd.Simulator`, `sqd.Sensors`, `sqd.SimRun`, `sqd.Log` and `sqd.load_log`: the
 //! rapier humanoid simulator of sqd-sim and its MCAP logs.
 //!
-//! Integration point with `sqd.Robot` (robot-model work): `Simulator(robot, ...)`
-//! accepts any object with a `urdf` attribute (URDF text) and optional
-//! `package_dirs` and `foot_links` attributes — which `sqd.Robot` has — or a path
-//! to a URDF file, or URDF text, or `None` for the built-in robot. See
-//! [`description_from_py`].
+//! `Simulator(robot, ...)` takes an `sqd.Robot` (the validated robot model of the
+//! robot-model work: one loader), a path to a URDF file, URDF text, or `None` for
+//! the built-in robot. See [`description_from_py`].
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Mutex;
 
 use numpy::ndarray::Array2;
@@ -23,6 +21,7 @@ use sqd_sim::sim::{
 };
 
 use crate::errors;
+use crate::robot::PyRobot;
 
 create_exception!(
     _sqd,
@@ -34,7 +33,7 @@ create_exception!(
 /// Maps a simulator error onto the exception tree.
 fn sim_error(py: Python<'_>, e: SimError) -> PyErr {
     match e {
-        SimError::Load(LoadError::Io { .. }) => {
+        SimError::Load(LoadError::Urdf(sqd_sim::urdf::UrdfError::Io { .. })) => {
             pyo3::exceptions::PyFileNotFoundError::new_err(e.to_string())
         }
         SimError::Load(_) => errors::UrdfError::new_err(e.to_string()),
@@ -88,37 +87,16 @@ fn description_from_py(
 ) -> PyResult<RobotDescription> {
     let map = |e: LoadError| sim_error(py, SimError::Load(e));
     let Some(robot) = robot.filter(|r| !r.is_none()) else {
-        return Ok(RobotDescription::builtin());
+        return RobotDescription::builtin().map_err(map);
     };
-    if let Ok(urdf) = robot.getattr("urdf") {
-        // An `sqd.Robot` (or anything shaped like it).
-        let text: String = urdf.extract()?;
-        let mut dirs: Vec<PathBuf> = match robot.getattr("package_dirs") {
-            Ok(d) if !d.is_none() => d.extract()?,
-            _ => Vec::new(),
-        };
-        dirs.extend(package_dirs.unwrap_or_default());
-        let base: Option<PathBuf> = match robot.getattr("urdf_path") {
-            Ok(p) if !p.is_none() => p.extract::<PathBuf>()?.parent().map(Path::to_path_buf),
-            _ => None,
-        };
-        let mut desc =
-            RobotDescription::from_urdf_str(&text, base.as_deref(), &dirs).map_err(map)?;
-        if let Ok(f) = robot.getattr("foot_links") {
-            if !f.is_none() {
-                let (l, r): (String, String) = f.extract()?;
-                desc = desc.with_foot_links(&l, &r);
-            }
-        }
-        if text == RobotDescription::builtin().urdf_text {
-            desc.foot_links = desc.foot_links.or(RobotDescription::builtin().foot_links);
-        }
-        return Ok(desc);
+    if let Ok(r) = robot.cast::<PyRobot>() {
+        // sqd.Robot: the validated robot model (one loader).
+        return Ok(RobotDescription::from_model(&r.get().model));
     }
     let dirs = package_dirs.unwrap_or_default();
     if let Ok(s) = robot.extract::<String>() {
         if s.trim_start().starts_with('<') {
-            return RobotDescription::from_urdf_str(&s, None, &dirs).map_err(map);
+            return RobotDescription::from_urdf_str(&s, &dirs).map_err(map);
         }
     }
     let path: PathBuf = robot.extract().map_err(|_| {

@@ -16,7 +16,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .collect();
     let desc = match args.get(1) {
         Some(urdf) => RobotDescription::from_urdf_file(urdf.as_ref(), &pkgs)?,
-        None => RobotDescription::builtin(),
+        None => RobotDescription::builtin()?,
     };
     let secs: f64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(2.0);
     let mut sim = Simulator::new(desc, SimConfig::default())?;

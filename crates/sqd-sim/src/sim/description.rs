@@ -1,85 +1,98 @@
-//! The robot handed to the simulator: a parsed URDF plus where its meshes live.
+//! The robot handed to the simulator: a parsed URDF with its meshes resolved.
 //!
-//! Integration point with the robot-model work (`crate::robot*`, one loader, not
-//! two): that model parses and validates the URDF with urdf-rs 0.9.1; it converts
-//! into a [`RobotDescription`] (the parsed `urdf_rs::Robot`, its text, the
-//! package roots, the foot links) and the simulator never parses twice. Until it
-//! lands, [`RobotDescription::from_urdf_file`] / [`RobotDescription::from_urdf_str`]
-//! parse here, and [`validate`] checks what the simulator needs (tree structure,
-//! inertias, mimic targets, joint types).
+//! One loader, not two: parsing, `package://` resolution (a missing mesh or
+//! package is an error, never dropped) and the validation of the kinematic tree
+//! and inertias are those of [`crate::urdf::UrdfSource`] and
+//! [`crate::robot_model::RobotModel`]. A [`RobotDescription`] is made from a
+//! validated [`RobotModel`] ([`RobotDescription::from_model`], what `sqd.Robot`
+//! gives), or from a URDF file / text, which goes through the same `RobotModel`
+//! validation ([`RobotDescription::from_urdf_file`]). Only what the simulator
+//! adds is checked here ([`validate`]: mimic joints, joint types it simulates).
 
-use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 use rapier3d_urdf::urdf_rs;
 
 use super::error::LoadError;
+use crate::robot_model::RobotModel;
+use crate::urdf::{UrdfError, UrdfSource};
 
-/// A robot ready to be simulated: the parsed URDF, its text, and mesh roots.
+/// A robot ready to be simulated: the parsed URDF (mesh paths absolute), its text, feet.
 #[derive(Clone, Debug)]
 pub struct RobotDescription {
-    /// The parsed URDF (urdf-rs 0.9, re-exported by rapier3d-urdf).
+    /// The parsed URDF (urdf-rs 0.9), every mesh URI resolved to an existing absolute path.
     pub urdf: urdf_rs::Robot,
-    /// The URDF text, logged as `/robot_description`.
+    /// The URDF text as given, logged as `/robot_description`.
     pub urdf_text: String,
-    /// Folder of the URDF file: relative mesh paths are resolved against it.
-    pub base_dir: Option<PathBuf>,
-    /// Roots searched for `package://NAME/...` URIs (each root holds a folder NAME).
-    pub package_dirs: Vec<PathBuf>,
     /// Names of the left and right foot links (the links whose contacts with the
-    /// ground are the foot wrenches; their descendants count too). `None`:
-    /// detected as the lowest colliding link on each side (y > 0 left), reported.
+    /// ground are the foot wrenches; the body carrying each and its descendants
+    /// count). `None`: the lowest colliding link on each side (y > 0 left), reported.
     pub foot_links: Option<[String; 2]>,
+    /// Loader notes to add to the [`LoadReport`](crate::sim::LoadReport).
+    pub notes: Vec<String>,
 }
 
 impl RobotDescription {
-    /// Reads and parses a URDF file.
-    ///
-    /// # Errors
-    /// [`LoadError::Io`] if the file cannot be read, [`LoadError::Parse`] if it is
-    /// not valid URDF, and the errors of [`validate`].
-    pub fn from_urdf_file(path: &Path, package_dirs: &[PathBuf]) -> Result<Self, LoadError> {
-        let text = std::fs::read_to_string(path).map_err(|source| LoadError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        Self::from_urdf_str(&text, path.parent(), package_dirs)
-    }
-
-    /// Parses URDF text; relative mesh paths resolve against `base_dir`.
-    ///
-    /// # Errors
-    /// [`LoadError::Parse`] if it is not valid URDF, and the errors of [`validate`].
-    pub fn from_urdf_str(
-        text: &str,
-        base_dir: Option<&Path>,
-        package_dirs: &[PathBuf],
-    ) -> Result<Self, LoadError> {
-        let urdf = urdf_rs::read_from_string(text).map_err(|e| LoadError::Parse(e.to_string()))?;
-        validate(&urdf)?;
-        Ok(Self {
-            urdf,
-            urdf_text: text.to_owned(),
-            base_dir: base_dir.map(Path::to_path_buf),
-            package_dirs: package_dirs.to_vec(),
-            foot_links: None,
-        })
-    }
-
-    /// The built-in humanoid (`robots/sqd_humanoid.urdf`, shipped in the crate; see
-    /// its README): 62.4 kg, 12 leg joints, feet `L_SOLE` / `R_SOLE` (sole centres).
-    pub fn builtin() -> Self {
-        let text = include_str!("../../robots/sqd_humanoid.urdf");
-        // The shipped file is checked by the crate's tests; parsing it cannot fail.
-        let urdf = urdf_rs::read_from_string(text)
-            .unwrap_or_else(|e| unreachable!("the built-in URDF parses: {e}"));
+    /// The description of a validated robot model (its URDF, resolved meshes and sole links).
+    pub fn from_model(model: &RobotModel) -> Self {
         Self {
-            urdf,
-            urdf_text: text.to_owned(),
-            base_dir: None,
-            package_dirs: Vec::new(),
-            foot_links: Some(["L_SOLE".to_owned(), "R_SOLE".to_owned()]),
+            urdf: model.source().robot.clone(),
+            urdf_text: model.urdf_text().to_owned(),
+            foot_links: Some(model.foot_links().clone()),
+            notes: Vec::new(),
         }
+    }
+
+    /// The built-in humanoid (`robots/sqd_humanoid.urdf`, see its README): 62.4 kg,
+    /// 12 leg joints, feet `L_SOLE` / `R_SOLE` (sole centres).
+    ///
+    /// # Errors
+    /// [`LoadError::Urdf`] only if the shipped file were broken (the crate's tests load it).
+    pub fn builtin() -> Result<Self, LoadError> {
+        Ok(Self::from_model(&RobotModel::builtin()?))
+    }
+
+    /// Reads a URDF file; `package_dirs` are the roots for `package://` URIs (empty:
+    /// the ancestors of the file's folder).
+    ///
+    /// # Errors
+    /// [`LoadError::Urdf`] (unreadable, malformed, missing mesh or package, invalid
+    /// tree or inertia), and the errors of [`validate`].
+    pub fn from_urdf_file(path: &Path, package_dirs: &[PathBuf]) -> Result<Self, LoadError> {
+        Self::from_source(UrdfSource::from_file(path, package_dirs)?)
+    }
+
+    /// Parses URDF text (relative mesh paths cannot be resolved: use absolute or `package://`).
+    ///
+    /// # Errors
+    /// As [`Self::from_urdf_file`].
+    pub fn from_urdf_str(text: &str, package_dirs: &[PathBuf]) -> Result<Self, LoadError> {
+        Self::from_source(UrdfSource::from_text(text, package_dirs)?)
+    }
+
+    /// Validates a parsed source with [`RobotModel::from_source`]. A robot that is valid
+    /// but is not a biped with two 6-joint legs (the walking model's requirement,
+    /// e.g. Unitree H1's 5-joint legs) is still simulated: the model's leg error is
+    /// reported in the notes and the feet are detected by the simulator.
+    fn from_source(source: UrdfSource) -> Result<Self, LoadError> {
+        let (foot_links, notes) = match RobotModel::from_source(source.clone(), None) {
+            Ok(model) => (Some(model.foot_links().clone()), Vec::new()),
+            Err(UrdfError::Legs { message }) => (
+                None,
+                vec![format!(
+                    "not a walking-model biped ({message}); simulated with feet detected from the collision shapes"
+                )],
+            ),
+            Err(e) => return Err(e.into()),
+        };
+        let desc = Self {
+            urdf: source.robot,
+            urdf_text: source.text,
+            foot_links,
+            notes,
+        };
+        validate(&desc.urdf)?;
+        Ok(desc)
     }
 
     /// The same description with explicit (left, right) foot link names.
@@ -104,34 +117,14 @@ pub fn is_movable(joint: &urdf_rs::Joint) -> bool {
     )
 }
 
-/// Checks what the simulator relies on: one kinematic tree, usable inertias,
-/// supported joint types, mimic joints naming movable joints, at least one joint.
+/// What the simulator needs beyond the robot model's validation: at least one movable
+/// joint, only joint types it simulates (no floating/planar/spherical joint below the
+/// root), and `<mimic>` joints that are movable and name a movable joint.
 ///
 /// # Errors
-/// [`LoadError::NotATree`], [`LoadError::InvalidInertia`],
-/// [`LoadError::UnsupportedJoint`], [`LoadError::BadMimic`], [`LoadError::NoJoints`],
-/// [`LoadError::NoMass`].
+/// [`LoadError::NoJoints`], [`LoadError::UnsupportedJoint`], [`LoadError::BadMimic`].
 pub fn validate(robot: &urdf_rs::Robot) -> Result<(), LoadError> {
-    let names: HashSet<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
-    if names.len() != robot.links.len() {
-        return Err(LoadError::NotATree("duplicate link names".into()));
-    }
-    let mut parent_of: HashMap<&str, &str> = HashMap::new();
     for j in &robot.joints {
-        for end in [&j.parent.link, &j.child.link] {
-            if !names.contains(end.as_str()) {
-                return Err(LoadError::NotATree(format!(
-                    "joint '{}' names unknown link '{end}'",
-                    j.name
-                )));
-            }
-        }
-        if parent_of.insert(&j.child.link, &j.parent.link).is_some() {
-            return Err(LoadError::NotATree(format!(
-                "link '{}' has two parent joints",
-                j.child.link
-            )));
-        }
         if matches!(
             j.joint_type,
             urdf_rs::JointType::Floating
@@ -144,58 +137,7 @@ pub fn validate(robot: &urdf_rs::Robot) -> Result<(), LoadError> {
             });
         }
     }
-    let roots: Vec<&str> = robot
-        .links
-        .iter()
-        .map(|l| l.name.as_str())
-        .filter(|n| !parent_of.contains_key(n))
-        .collect();
-    if roots.len() != 1 {
-        return Err(LoadError::NotATree(format!(
-            "expected exactly one root link, found {roots:?}"
-        )));
-    }
-    // Every link must reach the root in at most links.len() hops (no cycle).
-    for link in &robot.links {
-        let mut cur = link.name.as_str();
-        let mut hops = 0;
-        while let Some(p) = parent_of.get(cur) {
-            cur = p;
-            hops += 1;
-            if hops > robot.links.len() {
-                return Err(LoadError::NotATree(format!(
-                    "cycle through link '{}'",
-                    link.name
-                )));
-            }
-        }
-    }
-    for link in &robot.links {
-        let m = link.inertial.mass.value;
-        let i = &link.inertial.inertia;
-        let vals = [m, i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz];
-        if vals.iter().any(|v| !v.is_finite()) || m < 0.0 {
-            return Err(LoadError::InvalidInertia {
-                link: link.name.clone(),
-                reason: format!("mass {m} kg or inertia not finite / negative"),
-            });
-        }
-        if m > 0.0 {
-            // Positive definite by Sylvester's criterion on the leading minors.
-            let d1 = i.ixx;
-            let d2 = i.ixx * i.iyy - i.ixy * i.ixy;
-            let d3 = i.ixx * (i.iyy * i.izz - i.iyz * i.iyz)
-                - i.ixy * (i.ixy * i.izz - i.iyz * i.ixz)
-                + i.ixz * (i.ixy * i.iyz - i.iyy * i.ixz);
-            if d1 <= 0.0 || d2 <= 0.0 || d3 <= 0.0 {
-                return Err(LoadError::InvalidInertia {
-                    link: link.name.clone(),
-                    reason: "inertia tensor is not positive definite".into(),
-                });
-            }
-        }
-    }
-    let movable: HashSet<&str> = robot
+    let movable: Vec<&str> = robot
         .joints
         .iter()
         .filter(|j| is_movable(j))
@@ -206,22 +148,13 @@ pub fn validate(robot: &urdf_rs::Robot) -> Result<(), LoadError> {
     }
     for j in &robot.joints {
         if let Some(mimic) = &j.mimic {
-            if !movable.contains(mimic.joint.as_str()) || !is_movable(j) {
+            if !movable.contains(&mimic.joint.as_str()) || !is_movable(j) {
                 return Err(LoadError::BadMimic {
                     joint: j.name.clone(),
                     leader: mimic.joint.clone(),
                 });
             }
         }
-    }
-    if robot
-        .links
-        .iter()
-        .map(|l| l.inertial.mass.value)
-        .sum::<f64>()
-        <= 0.0
-    {
-        return Err(LoadError::NoMass);
     }
     Ok(())
 }

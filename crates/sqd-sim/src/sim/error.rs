@@ -10,37 +10,10 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum LoadError {
-    /// The URDF file could not be read.
-    #[error("cannot read URDF file {path}: {source}")]
-    Io {
-        /// The file that was read.
-        path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
-    },
-    /// The URDF text is not well-formed URDF (XML or schema error).
-    #[error("malformed URDF: {0}")]
-    Parse(String),
-    /// A `package://NAME/...` URI names a package found under none of the package roots.
-    #[error("package '{package}' of mesh '{uri}' not found under any package root {roots:?}")]
-    PackageNotFound {
-        /// The package name of the URI.
-        package: String,
-        /// The full URI.
-        uri: String,
-        /// The package roots that were searched.
-        roots: Vec<PathBuf>,
-    },
-    /// A mesh file referenced by a `<collision>` element does not exist.
-    #[error("mesh '{uri}' of link '{link}' resolves to {path}, which does not exist")]
-    MeshNotFound {
-        /// The link owning the collision element.
-        link: String,
-        /// The URI as written in the URDF.
-        uri: String,
-        /// Where it was looked for.
-        path: PathBuf,
-    },
+    /// The URDF is unusable (unreadable, malformed, a missing mesh or package, an
+    /// invalid tree or inertia): the robot model's loader error.
+    #[error(transparent)]
+    Urdf(#[from] crate::urdf::UrdfError),
     /// A mesh has a format the loader cannot read (supported: `.stl`, `.dae`, `.obj`).
     #[error("mesh '{path}' of link '{link}' has an unsupported format")]
     UnsupportedMesh {
@@ -56,19 +29,6 @@ pub enum LoadError {
         link: String,
         /// The resolved mesh path.
         path: PathBuf,
-    },
-    /// The kinematic structure is not a single tree (several roots, a cycle, a
-    /// link with two parents, a joint naming an unknown link).
-    #[error("URDF kinematic structure is not a tree: {0}")]
-    NotATree(String),
-    /// A link's mass or inertia is unusable (negative, non-finite, or an
-    /// inertia tensor that is not positive definite for a massive link).
-    #[error("link '{link}' has invalid inertial data: {reason}")]
-    InvalidInertia {
-        /// The link.
-        link: String,
-        /// What is wrong.
-        reason: String,
     },
     /// A joint type the simulator does not support (floating, planar, spherical below the root).
     #[error("joint '{joint}' has unsupported type {kind}")]
@@ -92,9 +52,9 @@ pub enum LoadError {
     /// The robot has no movable joint.
     #[error("the robot has no movable joint")]
     NoJoints,
-    /// The robot has no mass.
-    #[error("the robot's total mass is not positive")]
-    NoMass,
+    /// rapier did not build the expected single multibody (an internal inconsistency).
+    #[error("multibody construction failed: {0}")]
+    Multibody(String),
 }
 
 /// Why a simulator could not be created or stepped.

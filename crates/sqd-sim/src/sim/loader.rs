@@ -16,7 +16,6 @@ use super::config::SimConfig;
 use super::description::{is_movable, RobotDescription};
 use super::error::LoadError;
 use super::lumping::{lump_fixed_links, Frame};
-use super::package::resolve_mesh_uri;
 
 /// What the loader substituted or decided on its own. Each entry is one sentence.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -72,20 +71,18 @@ pub(crate) fn build_world(
     desc: &RobotDescription,
     cfg: &SimConfig,
 ) -> Result<LoadedWorld, LoadError> {
-    let mut report = LoadReport::default();
+    let mut report = LoadReport {
+        notes: desc.notes.clone(),
+    };
     let mut urdf = desc.urdf.clone();
     super::description::validate(&urdf)?;
 
-    // Resolve every collision mesh; rewrite it to an absolute path for the loader.
+    // Mesh URIs were resolved to existing absolute paths by the URDF loader
+    // (crate::urdf); check that rapier can read their format.
     for link in &mut urdf.links {
         for col in &mut link.collision {
             if let urdf_rs::Geometry::Mesh { filename, .. } = &mut col.geometry {
-                let path = resolve_mesh_uri(
-                    filename,
-                    &link.name,
-                    desc.base_dir.as_deref(),
-                    &desc.package_dirs,
-                )?;
+                let path = std::path::PathBuf::from(filename.as_str());
                 let ext = path
                     .extension()
                     .and_then(|e| e.to_str())
@@ -97,7 +94,6 @@ pub(crate) fn build_world(
                         path,
                     });
                 }
-                *filename = path.to_string_lossy().into_owned();
             }
         }
     }
@@ -141,11 +137,9 @@ pub(crate) fn build_world(
         squeeze_empty_fixed_links: false,
         ..UrdfLoaderOptions::default()
     };
-    let mesh_dir = desc
-        .base_dir
-        .clone()
-        .unwrap_or_else(|| Path::new(".").to_path_buf());
-    let robot = UrdfRobot::from_robot(&urdf, options, &mesh_dir);
+    // Every mesh path is absolute: the loader's base folder is never used.
+    let mesh_dir = Path::new("/");
+    let robot = UrdfRobot::from_robot(&urdf, options, mesh_dir);
     for (link, loaded) in urdf.links.iter().zip(&robot.links) {
         let has_mesh = link
             .collision
@@ -210,22 +204,22 @@ pub(crate) fn build_world(
         .links
         .iter()
         .position(|l| !children.contains_key(l.name.as_str()))
-        .ok_or_else(|| LoadError::NotATree("no root link".into()))?;
+        .ok_or_else(|| LoadError::Multibody("no root link".into()))?;
     let root = link_bodies[root_link];
     let mb_link = *world
         .multibody_joints
         .rigid_body_link(root)
-        .ok_or_else(|| LoadError::NotATree("root link is not part of a multibody".into()))?;
+        .ok_or_else(|| LoadError::Multibody("root link is not part of a multibody".into()))?;
     let multibody = mb_link.multibody;
     {
         let mb = world
             .multibody_joints
             .get_multibody_mut(multibody)
-            .ok_or_else(|| LoadError::NotATree("multibody missing".into()))?;
+            .ok_or_else(|| LoadError::Multibody("multibody missing".into()))?;
         // Turns the root joint into a 6-DoF free joint (floating base).
         mb.forward_kinematics(&world.bodies, true);
         if mb.root().rigid_body_handle() != root {
-            return Err(LoadError::NotATree(
+            return Err(LoadError::Multibody(
                 "the URDF root is not the multibody root".into(),
             ));
         }
@@ -250,7 +244,7 @@ pub(crate) fn build_world(
             .rigid_body_link(child)
             .filter(|l| l.multibody == multibody)
             .ok_or_else(|| {
-                LoadError::NotATree(format!(
+                LoadError::Multibody(format!(
                     "joint '{}' is not in the robot's multibody",
                     j.name
                 ))
@@ -259,11 +253,11 @@ pub(crate) fn build_world(
         let mb = world
             .multibody_joints
             .get_multibody(multibody)
-            .ok_or_else(|| LoadError::NotATree("multibody missing".into()))?;
+            .ok_or_else(|| LoadError::Multibody("multibody missing".into()))?;
         let dof = mb
             .link(link_id)
             .ok_or_else(|| {
-                LoadError::NotATree(format!("joint '{}' has no multibody link", j.name))
+                LoadError::Multibody(format!("joint '{}' has no multibody link", j.name))
             })?
             .assembly_id();
         let axis = if matches!(j.joint_type, urdf_rs::JointType::Prismatic) {
@@ -322,7 +316,7 @@ pub(crate) fn build_world(
         let mb = world
             .multibody_joints
             .get_multibody_mut(multibody)
-            .ok_or_else(|| LoadError::NotATree("multibody missing".into()))?;
+            .ok_or_else(|| LoadError::Multibody("multibody missing".into()))?;
         for jd in &joints {
             if let Some((leader, coeff, offset)) = jd.mimic {
                 let l = &joints[leader];
@@ -340,7 +334,7 @@ pub(crate) fn build_world(
         }
         let n_mimic = joints.iter().filter(|j| j.mimic.is_some()).count();
         if n_mimic > 0 && mb.couplings().len() != n_mimic {
-            return Err(LoadError::NotATree(
+            return Err(LoadError::Multibody(
                 "a mimic coupling was rejected by the multibody".into(),
             ));
         }
@@ -352,7 +346,9 @@ pub(crate) fn build_world(
         .map(|rb| f64::from(rb.mass()))
         .sum();
     if mass <= 0.0 {
-        return Err(LoadError::NoMass);
+        return Err(LoadError::Multibody(
+            "the total mass is not positive".into(),
+        ));
     }
 
     // Feet: named, or the lowest colliding link on each side at q = 0. A foot's bodies

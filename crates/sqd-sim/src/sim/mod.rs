@@ -11,7 +11,6 @@ mod error;
 mod loader;
 mod lumping;
 mod noise;
-mod package;
 mod sensors;
 mod simulator;
 
@@ -20,7 +19,6 @@ pub use contact::{convex_hull, zmp, FootContact};
 pub use description::{is_movable, validate, RobotDescription};
 pub use error::{LoadError, SimError};
 pub use loader::LoadReport;
-pub use package::resolve_mesh_uri;
 pub use rapier3d_urdf::urdf_rs;
 pub use sensors::Sensors;
 pub use simulator::Simulator;

@@ -20,7 +20,8 @@ pub fn shared_models() -> Option<PathBuf> {
 }
 
 pub fn builtin(cfg: SimConfig) -> Simulator {
-    Simulator::new(RobotDescription::builtin(), cfg).expect("the built-in robot loads")
+    Simulator::new(RobotDescription::builtin().expect("built-in URDF"), cfg)
+        .expect("the built-in robot loads")
 }
 
 pub fn tmp(name: &str) -> PathBuf {

@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use sqd_sim::sim::{LoadError, RobotDescription, SimConfig, SimError, Simulator};
+use sqd_sim::urdf::UrdfError;
 
 const LINK: &str = r#"<link name="NAME"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>GEOM</link>"#;
 
@@ -21,11 +22,7 @@ fn robot(body: &str) -> String {
 }
 
 fn load(text: &str) -> Result<Simulator, SimError> {
-    let desc = RobotDescription::from_urdf_str(
-        text,
-        Some(&std::env::temp_dir()),
-        &[PathBuf::from("/nonexistent-root")],
-    )?;
+    let desc = RobotDescription::from_urdf_str(text, &[PathBuf::from("/nonexistent-root")])?;
     Simulator::new(desc, SimConfig::default())
 }
 
@@ -39,13 +36,19 @@ fn load_err(text: &str) -> LoadError {
 
 const BOX: &str = r#"<collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision>"#;
 
+// Parsing, URI resolution and tree / inertia validation are the robot model's loader
+// (crate::urdf, crate::robot_model; its own tests hold the full corpus): these check
+// that the simulator goes through it and surfaces its typed errors.
 #[test]
 fn malformed_xml_is_a_parse_error() {
     assert!(matches!(
         load_err("<robot name=\"x\"><link name="),
-        LoadError::Parse(_)
+        LoadError::Urdf(UrdfError::Parse { .. })
     ));
-    assert!(matches!(load_err("not xml at all"), LoadError::Parse(_)));
+    assert!(matches!(
+        load_err("not xml at all"),
+        LoadError::Urdf(UrdfError::Parse { .. })
+    ));
 }
 
 #[test]
@@ -53,14 +56,21 @@ fn structure_errors_are_typed() {
     // Unknown child link.
     let t = robot(&(link("a", BOX) + &joint("j", "a", "nope", "")));
     assert!(
-        matches!(load_err(&t), LoadError::NotATree(_)),
+        matches!(load_err(&t), LoadError::Urdf(UrdfError::MissingLink { .. })),
         "{}",
         load_err(&t)
     );
     // Two roots.
     let t =
         robot(&(link("a", BOX) + &link("b", BOX) + &link("c", BOX) + &joint("j", "a", "b", "")));
-    assert!(matches!(load_err(&t), LoadError::NotATree(_)));
+    assert!(
+        matches!(
+            load_err(&t),
+            LoadError::Urdf(UrdfError::MultipleRoots { .. })
+        ),
+        "{}",
+        load_err(&t)
+    );
     // A cycle (and so no root).
     let t = robot(
         &(link("a", BOX)
@@ -68,10 +78,22 @@ fn structure_errors_are_typed() {
             + &joint("j1", "a", "b", "")
             + &joint("j2", "b", "a", "")),
     );
-    assert!(matches!(load_err(&t), LoadError::NotATree(_)));
-    // No movable joint.
-    let t = robot(&link("a", BOX));
-    assert!(matches!(load_err(&t), LoadError::NoJoints));
+    assert!(
+        matches!(load_err(&t), LoadError::Urdf(_)),
+        "{}",
+        load_err(&t)
+    );
+    // No movable joint (the simulator's own check).
+    let t = robot(
+        &(link("a", BOX)
+            + &link("b", BOX)
+            + r#"<joint name="f" type="fixed"><parent link="a"/><child link="b"/></joint>"#),
+    );
+    assert!(
+        matches!(load_err(&t), LoadError::NoJoints),
+        "{}",
+        load_err(&t)
+    );
     // Mimic of an unknown joint.
     let t = robot(
         &(link("a", BOX) + &link("b", BOX) + &joint("j", "a", "b", r#"<mimic joint="ghost"/>"#)),
@@ -83,10 +105,18 @@ fn structure_errors_are_typed() {
 fn invalid_inertia_is_typed() {
     let bad = r#"<link name="b"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0.5" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>"#;
     let t = robot(&(link("a", BOX) + bad + &joint("j", "a", "b", "")));
-    assert!(matches!(load_err(&t), LoadError::InvalidInertia { .. }));
+    assert!(
+        matches!(load_err(&t), LoadError::Urdf(_)),
+        "{}",
+        load_err(&t)
+    );
     let neg = r#"<link name="b"><inertial><mass value="-1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>"#;
     let t = robot(&(link("a", BOX) + neg + &joint("j", "a", "b", "")));
-    assert!(matches!(load_err(&t), LoadError::InvalidInertia { .. }));
+    assert!(
+        matches!(load_err(&t), LoadError::Urdf(_)),
+        "{}",
+        load_err(&t)
+    );
 }
 
 #[test]
@@ -98,13 +128,22 @@ fn missing_meshes_and_packages_are_typed_errors() {
         &(link("a", BOX) + &link("b", &mesh("package://nopkg/m.stl")) + &joint("j", "a", "b", "")),
     );
     match load_err(&t) {
-        LoadError::PackageNotFound { package, .. } => assert_eq!(package, "nopkg"),
+        LoadError::Urdf(UrdfError::PackageNotFound { uri, .. }) => {
+            assert_eq!(uri, "package://nopkg/m.stl")
+        }
         e => panic!("{e}"),
     }
     let t = robot(
         &(link("a", BOX) + &link("b", &mesh("no_such_mesh_file.stl")) + &joint("j", "a", "b", "")),
     );
-    assert!(matches!(load_err(&t), LoadError::MeshNotFound { .. }));
+    assert!(
+        matches!(
+            load_err(&t),
+            LoadError::Urdf(UrdfError::FileNotFound { .. })
+        ),
+        "{}",
+        load_err(&t)
+    );
     // A mesh that exists but is not a mesh: typed as unloadable, not dropped.
     let junk = std::env::temp_dir().join(format!("sqd-junk-{}.stl", std::process::id()));
     std::fs::write(&junk, b"this is not an STL file").unwrap();
@@ -128,7 +167,7 @@ fn missing_meshes_and_packages_are_typed_errors() {
 
 #[test]
 fn bad_configuration_and_arguments_are_typed() {
-    let desc = RobotDescription::builtin();
+    let desc = RobotDescription::builtin().unwrap();
     let cfg = SimConfig {
         dt: 0.0025,
         ..SimConfig::default()

@@ -94,7 +94,7 @@ fn check_fk(desc: RobotDescription) {
 
 #[test]
 fn builtin_link_poses_match_urdf_forward_kinematics() {
-    check_fk(RobotDescription::builtin());
+    check_fk(RobotDescription::builtin().unwrap());
 }
 
 #[test]
