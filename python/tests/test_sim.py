@@ -56,6 +56,8 @@ def test_standing_balances_weight_and_zmp_under_com(sim):
     assert np.max(np.abs(fz[late] / (sim.mass * G) - 1)) < 5e-3
     assert np.max(np.linalg.norm(run.zmp[late] - run.com[late, :2], axis=1)) < 2e-3
     assert run.foot_contact[late].all()
+    # The tqdm path (quiet when stderr is not a TTY) runs too.
+    assert len(sim.run(3, progress=True)) == 3
 
 
 def test_accepts_sqd_robot_and_urdf_path():
