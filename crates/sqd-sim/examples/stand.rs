@@ -1,7 +1,7 @@
 //! Stands a robot still and prints what the sensors say.
 //!
 //! Usage: `cargo run --release -p sqd-sim --example stand -- [URDF [PACKAGE_DIR [SECONDS]]]`
-//! (no URDF: the built-in robot).
+//! (no URDF: the built-in robot). With `SQD_STAND_LOG=file.mcap` the run is logged.
 use std::path::PathBuf;
 
 use sqd_sim::sim::{RobotDescription, SimConfig, Simulator};
@@ -28,6 +28,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     for n in &sim.load_report().notes {
         println!("  load report: {n}");
+    }
+    if let Ok(path) = std::env::var("SQD_STAND_LOG") {
+        let log =
+            sqd_sim::log::SimLog::create(path.as_ref(), &sim, sqd_sim::log::LogSetup::default())?;
+        sim.attach_log(log)?;
     }
     let q0 = sim.targets().to_vec();
     let mg = sim.mass() * 9.81;
