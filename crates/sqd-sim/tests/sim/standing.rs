@@ -137,3 +137,34 @@ fn pushes_obey_the_momentum_balance_with_measured_contact_forces() {
     // Quasi-static at the end of the push: friction opposes it.
     assert!(fx < -0.8 * push, "contact Fx {fx} does not oppose the push");
 }
+
+#[test]
+fn sensor_delay_and_noise_are_what_was_asked() {
+    use sqd_sim::sim::SensorNoise;
+    let cfg = SimConfig {
+        seed: 11,
+        noise: SensorNoise {
+            q_std: 1e-3,
+            delay_cycles: 3,
+            ..SensorNoise::default()
+        },
+        ..SimConfig::default()
+    };
+    let mut sim = builtin(cfg);
+    let q0 = vec![0.0; sim.joint_names().len()];
+    let mut truth = vec![sim.true_sensors().clone()];
+    let mut residuals = Vec::new();
+    for i in 0..400 {
+        let seen = sim.step_with(&q0).unwrap().clone();
+        truth.push(sim.true_sensors().clone());
+        // Three cycles late (the first reads hold the initial state).
+        let late = &truth[truth.len().saturating_sub(4)];
+        assert_eq!(seen.t, late.t, "cycle {i}");
+        assert_eq!(seen.com, late.com);
+        residuals.extend(seen.q.iter().zip(&late.q).map(|(a, b)| a - b));
+    }
+    let n = residuals.len() as f64;
+    let std = (residuals.iter().map(|r| r * r).sum::<f64>() / n).sqrt();
+    // 4800 samples: the sample std is within ~3 % of 1e-3 (5 % margin).
+    assert!((std / 1e-3 - 1.0).abs() < 0.05, "noise std {std}");
+}
