@@ -18,4 +18,3 @@ pub use sqd_core;
 /// urdf-rs 0.9.1, the version rapier3d-urdf 0.36.1 uses: the parsed robot of
 /// [`urdf::UrdfSource`] type-checks against rapier3d-urdf.
 pub use urdf_rs;
-
