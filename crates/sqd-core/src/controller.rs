@@ -461,6 +461,17 @@ impl<'a> GaitController<'a> {
         &self.settings
     }
 
+    /// Returns to the state before the first cycle (the walk starts again
+    /// from node 0; the preview gains are kept).
+    pub fn reset(&mut self) {
+        self.tracker.reset();
+        self.stabilizer.reset();
+        let first = self.pattern.nodes.first().copied().unwrap_or_default();
+        // The node values were checked finite by `new`, so this cannot fail.
+        let _ = self.preview.reset([first.com.y, 0.0, 0.0]);
+        self.q_legs = first.q;
+    }
+
     /// Algorithm 1's tracker (its state: k, t_k, v_k).
     pub fn tracker(&self) -> &SqdTracker {
         &self.tracker

@@ -13,6 +13,7 @@ pub mod robot_model;
 pub mod sim;
 pub mod spatial_pattern;
 pub mod urdf;
+pub mod walk;
 
 pub use sqd_core;
 /// urdf-rs 0.9.1, the version rapier3d-urdf 0.36.1 uses: the parsed robot of

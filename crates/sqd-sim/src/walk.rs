@@ -1,0 +1,713 @@
+//! The closed-loop walk: spatial walking pattern → [`GaitController`] →
+//! [`Simulator`] → MCAP log and summary metrics (the paper's experiment,
+//! Sections II.E and III.C, in simulation).
+//!
+//! Every control cycle `T` the controller reads the simulator's sensors (CoM,
+//! CoM velocity, ZMP, foot forces), computes the joint targets, and the
+//! simulator runs `T / physics_dt` physics steps with them. The run continues
+//! [`WalkSettings::settle_time`] after Algorithm 1 reaches the last node, then
+//! the metrics of [`WalkSummary`] are computed from the per-cycle
+//! [`WalkRecord`].
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use sqd_core::controller::{
+    GaitController, GaitInput, GaitOutput, GaitPattern, GaitRobot, GaitSettings, GaitWorkspace,
+    WorkspaceSizes,
+};
+use sqd_core::kinematics::IkStatus;
+use sqd_core::nalgebra::{Isometry3, Vector3};
+use sqd_core::stabilizer::StabilizerSettings;
+use sqd_core::walking_pattern::{Contact, FootPose, PatternNode};
+
+use crate::log::{LogSetup, SimLog};
+use crate::robot_model::RobotModel;
+use crate::sim::{RobotDescription, SimConfig, SimError, Simulator};
+use crate::spatial_pattern::SpatialPattern;
+
+/// Errors of [`walk`].
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum WalkError {
+    /// Bad settings or pattern, as reported by sqd-core.
+    #[error(transparent)]
+    Core(#[from] sqd_core::Error),
+    /// The simulator failed.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// The MCAP log could not be written.
+    #[error(transparent)]
+    Log(#[from] crate::log::LogError),
+    /// The pattern, the robot model and the simulated robot disagree.
+    #[error("pattern and robot do not match: {0}")]
+    Mismatch(String),
+}
+
+/// Settings of the walk. `Default` is the paper's experiment.
+#[derive(Debug, Clone)]
+pub struct WalkSettings {
+    /// Speed feedback gain `K_v` of eq 11. Default −0.03 (the paper's).
+    pub kv: f64,
+    /// ZMP feedback gain `K_zmp` of eq 12. Default −1.5 (the paper's).
+    pub kzmp: f64,
+    /// Run the stabilizer. Default `true`.
+    pub stabilizer: bool,
+    /// Stabilizer settings (`com_height`, `g`, `dt` are taken from the pattern
+    /// and the simulator).
+    pub stabilizer_settings: StabilizerSettings,
+    /// Simulator settings (control cycle `dt` = `T`, physics step, servos).
+    /// Default: T = 2 ms, physics 1 ms.
+    pub sim: SimConfig,
+    /// Time simulated after Algorithm 1 reaches the last node (s). Default 1.5.
+    pub settle_time: f64,
+    /// Longest simulated time (s). Default 30.
+    pub max_time: f64,
+    /// Where to write the MCAP log (`None`: no log).
+    pub log: Option<PathBuf>,
+}
+
+impl Default for WalkSettings {
+    fn default() -> Self {
+        Self {
+            kv: -0.03,
+            kzmp: -1.5,
+            stabilizer: true,
+            stabilizer_settings: StabilizerSettings::default(),
+            sim: SimConfig::default(),
+            settle_time: 1.5,
+            max_time: 30.0,
+            log: None,
+        }
+    }
+}
+
+/// Per-cycle data of the walk (one entry per control cycle; world frame).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct WalkRecord {
+    /// Time `t_now` (s).
+    pub t: Vec<f64>,
+    /// Algorithm 1: node `k`.
+    pub k: Vec<usize>,
+    /// Algorithm 1: `h`.
+    pub h: Vec<f64>,
+    /// Algorithm 1: loop passes of the cycle (Fig. 6).
+    pub iterations: Vec<usize>,
+    /// Hip position of the node, `x_k` (m).
+    pub x: Vec<f64>,
+    /// SQD node speed `v_k` (m/s) (Fig. 5, bold).
+    pub speed: Vec<f64>,
+    /// Pattern speed `v*_k` (m/s) (Fig. 5, broken).
+    pub speed_ref: Vec<f64>,
+    /// SQD node ZMP `p_k` (m).
+    pub zmp_sqd: Vec<f64>,
+    /// Pattern ZMP `p*_x,k` (m).
+    pub zmp_ref_x: Vec<f64>,
+    /// Measured CoM `[x, y, z]` (m).
+    pub com: Vec<[f64; 3]>,
+    /// Measured CoM velocity (m/s).
+    pub com_velocity: Vec<[f64; 3]>,
+    /// Measured ZMP `[x, y]` (m; NaN without load).
+    pub zmp: Vec<[f64; 2]>,
+    /// Reference CoM `[x, y, z]` (m).
+    pub com_ref: Vec<[f64; 3]>,
+    /// Previewed lateral ZMP now (m) (Fig. 9).
+    pub zmp_preview_y: Vec<f64>,
+    /// Vertical foot forces left, right (N) (Fig. 11).
+    pub foot_force: Vec<[f64; 2]>,
+    /// Measured knee angles left, right (rad; 0 = stretched).
+    pub knee: Vec<[f64; 2]>,
+    /// Measured foot pitch left, right (rad; > 0 toe down).
+    pub foot_pitch: Vec<[f64; 2]>,
+    /// Measured sole-link origin of each foot (m).
+    pub foot_position: Vec<[[f64; 3]; 2]>,
+    /// Pattern contact of each foot at the node (0 swing, 1 flat, 2 heel, 3 toe).
+    pub contact: Vec<[u8; 2]>,
+    /// Bounding box of the measured support polygon `[x_min, x_max, y_min,
+    /// y_max]` (m; NaN without contact).
+    pub support: Vec<[f64; 4]>,
+    /// Signed distance of the measured ZMP inside the measured support
+    /// polygon (m; negative outside, NaN without contact).
+    pub zmp_margin: Vec<f64>,
+    /// Measured root link position (m).
+    pub base_position: Vec<[f64; 3]>,
+    /// Stabilizer CoM offset `δ` (m).
+    pub com_offset: Vec<[f64; 2]>,
+    /// Wall time of `GaitController::step` (s).
+    pub cycle_time: Vec<f64>,
+    /// Stick-figure points (hip, knee, ankle, sole of the left then right
+    /// leg), m, every `FILMSTRIP_EVERY` cycles: `(t, 8 points)`.
+    pub legs: Vec<(f64, [[f64; 3]; 8])>,
+}
+
+/// Filmstrip sampling of [`WalkRecord::legs`] (cycles).
+pub const FILMSTRIP_EVERY: usize = 50;
+
+/// The walk's metrics (the issue's `summary.json`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct WalkSummary {
+    /// The robot fell: base height off nominal by more than 10 cm, or trunk
+    /// tilt above 10°.
+    pub fell: bool,
+    /// Time of the fall (s), if any.
+    pub fall_time_s: Option<f64>,
+    /// CoM travel along x, start to end (m).
+    pub distance_m: f64,
+    /// Time at which Algorithm 1 reached the last node (s; the whole run if it
+    /// never did).
+    pub walk_time_s: f64,
+    /// `true` when Algorithm 1 reached the last node.
+    pub finished: bool,
+    /// CoM speed 1 s after the pattern ended (m/s).
+    pub final_com_speed_mps: f64,
+    /// Largest measured support-knee angle in single support (degrees).
+    pub max_support_knee_deg: f64,
+    /// Fraction of cycles with the measured ZMP inside the measured support
+    /// polygon (cycles without contact count as outside).
+    pub zmp_inside_ratio: f64,
+    /// Smallest signed ZMP margin over the cycles with contact (m).
+    pub min_zmp_margin_m: f64,
+    /// Largest horizontal slip of a flat loaded sole during one stance (m).
+    pub max_foot_slip_m: f64,
+    /// Foot pitch at each touchdown (rad, < 0 = heel strike), in order.
+    pub touchdown_pitch_rad: Vec<f64>,
+    /// Foot pitch at each lift-off (rad, > 0 = toe off), in order.
+    pub liftoff_pitch_rad: Vec<f64>,
+    /// Largest Algorithm 1 iteration count of a cycle.
+    pub max_sqd_iterations: usize,
+    /// Simulated time / wall time of the whole loop (controller, physics, log).
+    pub sim_realtime_factor: f64,
+    /// Slowest `GaitController::step` (µs).
+    pub max_cycle_us: f64,
+    /// Median `GaitController::step` (µs).
+    pub median_cycle_us: f64,
+    /// Largest |speed − pattern speed| over the last 0.5 s of the pattern (m/s).
+    pub final_speed_error_mps: f64,
+    /// Cycles with a degraded mode reported by the controller.
+    pub degraded_cycles: usize,
+    /// Simulated time (s).
+    pub sim_time_s: f64,
+}
+
+/// What [`walk`] returns.
+#[derive(Debug, Clone)]
+pub struct WalkResult {
+    /// Metrics.
+    pub summary: WalkSummary,
+    /// Per-cycle data.
+    pub record: WalkRecord,
+}
+
+fn contact_code(c: Contact) -> u8 {
+    match c {
+        Contact::Swing => 0,
+        Contact::Flat => 1,
+        Contact::Heel => 2,
+        Contact::Toe => 3,
+    }
+}
+
+/// Contact of a sole at `pose` (world) from its geometry: in the air when
+/// both sole edges are above 1 mm, flat when level, else on the lower edge.
+fn classify(pose: &Isometry3<f64>, toe: f64, heel: f64) -> (f64, Contact) {
+    let toe_z = (pose * sqd_core::nalgebra::Point3::new(toe, 0.0, 0.0)).z;
+    let heel_z = (pose * sqd_core::nalgebra::Point3::new(-heel, 0.0, 0.0)).z;
+    let (_, pitch, _) = pose.rotation.euler_angles();
+    let contact = if toe_z.min(heel_z) > 1e-3 {
+        Contact::Swing
+    } else if pitch.abs() < 1e-4 {
+        Contact::Flat
+    } else if pitch > 0.0 {
+        Contact::Toe
+    } else {
+        Contact::Heel
+    };
+    (pitch, contact)
+}
+
+/// The pattern nodes the controller reads (sole poses by forward kinematics
+/// of `q*_k` from the pattern's root pose, contact from the sole geometry).
+pub fn pattern_nodes(
+    model: &RobotModel,
+    pattern: &SpatialPattern,
+) -> Result<Vec<PatternNode>, WalkError> {
+    let n = pattern.nodes();
+    let nj = pattern.joint_names.len();
+    if pattern.joint_names.as_slice() != model.joint_names() {
+        return Err(WalkError::Mismatch(
+            "the pattern's joint names differ from the robot's".into(),
+        ));
+    }
+    let sole = model
+        .sole()
+        .ok_or_else(|| WalkError::Mismatch("the robot has no sole box".into()))?;
+    let lens = [
+        (pattern.v.len(), n),
+        (pattern.px.len(), n),
+        (pattern.py.len(), n),
+        (pattern.q.len(), n * nj),
+        (pattern.base_position.len(), 3 * n),
+        (pattern.com.len(), 3 * n),
+    ];
+    if lens.iter().any(|(a, b)| a != b) {
+        return Err(WalkError::Mismatch(
+            "pattern arrays of inconsistent length".into(),
+        ));
+    }
+    let idx = model.leg_joint_indices();
+    let mut nodes = Vec::with_capacity(n);
+    for k in 0..n {
+        let b = &pattern.base_position[3 * k..3 * k + 3];
+        let base = Isometry3::translation(b[0], b[1], b[2]);
+        let row = &pattern.q[k * nj..(k + 1) * nj];
+        let mut node = PatternNode {
+            x: b[0],
+            base_z: b[2],
+            com: Vector3::new(
+                pattern.com[3 * k],
+                pattern.com[3 * k + 1],
+                pattern.com[3 * k + 2],
+            ),
+            zmp_y: pattern.py[k],
+            ..PatternNode::default()
+        };
+        for (leg, leg_idx) in idx.iter().enumerate() {
+            for (j, &i) in leg_idx.iter().enumerate() {
+                node.q[leg][j] = row[i];
+            }
+            let pose = base * model.legs()[leg].forward(&node.q[leg]);
+            let (pitch, contact) = classify(&pose, sole.toe, sole.heel);
+            node.feet[leg] = FootPose {
+                position: pose.translation.vector,
+                pitch,
+                contact,
+            };
+            node.ik[leg] = IkStatus::Converged;
+        }
+        nodes.push(node);
+    }
+    Ok(nodes)
+}
+
+/// Signed distance of `p` inside the convex polygon `poly` (counter-clockwise;
+/// negative outside). NaN for fewer than 3 vertices or a non-finite `p`.
+pub fn polygon_margin(poly: &[[f64; 2]], p: [f64; 2]) -> f64 {
+    if poly.len() < 3 || !(p[0].is_finite() && p[1].is_finite()) {
+        return f64::NAN;
+    }
+    let mut margin = f64::INFINITY;
+    for i in 0..poly.len() {
+        let a = poly[i];
+        let b = poly[(i + 1) % poly.len()];
+        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+        let len = (ex * ex + ey * ey).sqrt();
+        if len < 1e-12 {
+            continue;
+        }
+        // Left of the edge is inside for a counter-clockwise polygon.
+        let d = (ex * (p[1] - a[1]) - ey * (p[0] - a[0])) / len;
+        margin = margin.min(d);
+    }
+    margin
+}
+
+fn pitch_of(q: &[f64; 4]) -> f64 {
+    let r = sqd_core::nalgebra::UnitQuaternion::from_quaternion(
+        sqd_core::nalgebra::Quaternion::new(q[3], q[0], q[1], q[2]),
+    );
+    r.euler_angles().1
+}
+
+fn tilt_of(q: &[f64; 4]) -> f64 {
+    let r = sqd_core::nalgebra::UnitQuaternion::from_quaternion(
+        sqd_core::nalgebra::Quaternion::new(q[3], q[0], q[1], q[2]),
+    );
+    let z = r * Vector3::z();
+    z.z.clamp(-1.0, 1.0).acos()
+}
+
+/// Gait fields this runner adds to the log's `/sqd/gait` channel.
+pub const WALK_GAIT_FIELDS: [&str; 12] = [
+    "k",
+    "h",
+    "iterations",
+    "speed",
+    "speed_ref",
+    "zmp_sqd_x",
+    "zmp_ref_x",
+    "zmp_ref_y",
+    "com_ref_x",
+    "com_ref_y",
+    "zmp_preview_y",
+    "cycle_us",
+];
+
+/// Runs the walk of `pattern` on the robot (`model` for the controller,
+/// `description` for the simulator, both from the same URDF), calling
+/// `progress(fraction)` now and then.
+pub fn walk(
+    model: &RobotModel,
+    description: RobotDescription,
+    pattern: &SpatialPattern,
+    settings: &WalkSettings,
+    mut progress: impl FnMut(f64),
+) -> Result<WalkResult, WalkError> {
+    let nodes = pattern_nodes(model, pattern)?;
+    let n_nodes = nodes.len();
+    let mut sim = Simulator::new(description, settings.sim.clone())?;
+    // Joint order: the simulator's names → the model's indices.
+    let model_names = model.joint_names();
+    let sim_to_model: Vec<usize> =
+        sim.joint_names()
+            .iter()
+            .map(|name| {
+                model_names.iter().position(|m| m == name).ok_or_else(|| {
+                    WalkError::Mismatch(format!("joint {name} not in the robot model"))
+                })
+            })
+            .collect::<Result<_, _>>()?;
+    let nj = model_names.len();
+    let foot_links = model.foot_links().clone();
+    let idx = *model.leg_joint_indices();
+
+    let mut gait = GaitSettings::new(pattern.com_height);
+    gait.dx = pattern.dx;
+    gait.tracker.dt = settings.sim.dt;
+    gait.tracker.kv = settings.kv;
+    gait.tracker.kzmp = settings.kzmp;
+    gait.stabilizer = settings.stabilizer_settings;
+    gait.stabilizer_enabled = settings.stabilizer;
+    let sole = model
+        .sole()
+        .ok_or_else(|| WalkError::Mismatch("the robot has no sole box".into()))?;
+    let robot = GaitRobot {
+        legs: *model.legs(),
+        leg_joints: idx,
+        n_joints: nj,
+        sole,
+    };
+    let sizes = WorkspaceSizes::new(n_nodes, gait.tracker.dt, gait.preview_horizon)?;
+    let mut gp = vec![0.0; sizes.preview_gains];
+    let mut window = vec![0.0; sizes.previewed_zmp];
+    let mut py = vec![0.0; sizes.py_star];
+    let mut ctl = GaitController::new(
+        gait,
+        robot,
+        GaitPattern {
+            v_star: &pattern.v,
+            px_star: &pattern.px,
+            nodes: &nodes,
+        },
+        GaitWorkspace {
+            preview_gains: &mut gp,
+            previewed_zmp: &mut window,
+            py_star: &mut py,
+        },
+    )?;
+
+    let q0_model = &pattern.q[..nj];
+    let to_sim = |q_model: &[f64], q_sim: &mut [f64]| {
+        for (s, &m) in q_sim.iter_mut().zip(&sim_to_model) {
+            *s = q_model[m];
+        }
+    };
+    let mut q_sim = vec![0.0; nj];
+    to_sim(q0_model, &mut q_sim);
+    sim.reset(&q_sim)?;
+    if let Some(path) = &settings.log {
+        let mut setup = LogSetup {
+            gait_fields: WALK_GAIT_FIELDS.iter().map(|s| s.to_string()).collect(),
+            ..LogSetup::default()
+        };
+        let mut meta = std::collections::BTreeMap::new();
+        meta.insert("kv".to_string(), settings.kv.to_string());
+        meta.insert("kzmp".to_string(), settings.kzmp.to_string());
+        meta.insert("stabilizer".to_string(), settings.stabilizer.to_string());
+        meta.insert("com_height".to_string(), pattern.com_height.to_string());
+        meta.insert("nodes".to_string(), n_nodes.to_string());
+        setup.metadata.insert("sqd_walk".to_string(), meta);
+        let mut log = SimLog::create(path, &sim, setup)?;
+        let steps: Vec<[f64; 3]> = pattern
+            .footsteps
+            .iter()
+            .map(|f| [f[0], f[1], 0.0])
+            .collect();
+        log.set_footsteps(&steps);
+        sim.attach_log(log)?;
+    }
+
+    let mut rec = WalkRecord::default();
+    let mut q_model = vec![0.0; nj];
+    let dt = settings.sim.dt;
+    let max_cycles = (settings.max_time / dt).ceil() as usize;
+    let settle_cycles = (settings.settle_time / dt).ceil() as usize;
+    let mut finished_at: Option<usize> = None;
+    let mut fall_time = None;
+    let mut degraded = 0usize;
+    let wall = Instant::now();
+    let mut cycle = 0usize;
+    while cycle < max_cycles {
+        let s = sim.sensors().clone();
+        let input = GaitInput {
+            com: s.com,
+            com_velocity: s.com_velocity,
+            zmp: s.zmp,
+            foot_force: [s.feet[0].wrench[2], s.feet[1].wrench[2]],
+        };
+        let mut out = GaitOutput::new(&mut q_model);
+        let t0 = Instant::now();
+        ctl.step(&input, &mut out);
+        let step_time = t0.elapsed().as_secs_f64();
+        let st = out.tracker;
+        let f = out.flags;
+        if f.sensor_invalid || f.ik_degraded || f.internal_error || f.tracker_saturated {
+            degraded += 1;
+        }
+        let (com_ref, zmp_ref, lat, prev_y, delta) = (
+            out.com_ref,
+            out.zmp_ref,
+            out.lateral_com,
+            out.previewed_zmp_y,
+            out.stabilizer.com_offset,
+        );
+        to_sim(&q_model, &mut q_sim);
+        let kk = st.k.min(n_nodes - 1);
+        if let Some(log) = sim.log_mut() {
+            let values = [
+                st.k as f64,
+                st.h,
+                st.iterations as f64,
+                st.speed,
+                pattern.v[kk],
+                st.zmp,
+                pattern.px[kk],
+                zmp_ref[1],
+                com_ref[0],
+                com_ref[1],
+                prev_y,
+                step_time * 1e6,
+            ];
+            for (name, v) in WALK_GAIT_FIELDS.iter().zip(values) {
+                log.set_gait(name, v)?;
+            }
+        }
+        sim.step_with(&q_sim)?;
+        let s = sim.true_sensors().clone();
+        // Record.
+        let node = &nodes[kk];
+        rec.t.push(st.t);
+        rec.k.push(st.k);
+        rec.h.push(st.h);
+        rec.iterations.push(st.iterations);
+        rec.x.push(st.x);
+        rec.speed.push(st.speed);
+        rec.speed_ref.push(pattern.v[kk]);
+        rec.zmp_sqd.push(st.zmp);
+        rec.zmp_ref_x.push(pattern.px[kk]);
+        rec.com.push(s.com);
+        rec.com_velocity.push(s.com_velocity);
+        rec.zmp.push(s.zmp);
+        rec.com_ref.push([com_ref[0], lat[0], com_ref[2]]);
+        rec.zmp_preview_y.push(prev_y);
+        rec.foot_force
+            .push([s.feet[0].wrench[2], s.feet[1].wrench[2]]);
+        let knee_of = |leg: usize| {
+            let m = idx[leg][sqd_core::kinematics::KNEE];
+            sim_to_model
+                .iter()
+                .position(|&x| x == m)
+                .map(|i| s.q[i])
+                .unwrap_or(f64::NAN)
+        };
+        rec.knee.push([knee_of(0), knee_of(1)]);
+        let pitch = |name: &str| {
+            sim.link_pose(name)
+                .map(|(_, q)| pitch_of(&q))
+                .unwrap_or(f64::NAN)
+        };
+        rec.foot_pitch
+            .push([pitch(&foot_links[0]), pitch(&foot_links[1])]);
+        let position = |name: &str| sim.link_pose(name).map(|(p, _)| p).unwrap_or([f64::NAN; 3]);
+        rec.foot_position
+            .push([position(&foot_links[0]), position(&foot_links[1])]);
+        rec.contact.push([
+            contact_code(node.feet[0].contact),
+            contact_code(node.feet[1].contact),
+        ]);
+        let hull = &s.support_polygon;
+        let bbox = if hull.is_empty() {
+            [f64::NAN; 4]
+        } else {
+            let mut b = [
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            ];
+            for p in hull {
+                b[0] = b[0].min(p[0]);
+                b[1] = b[1].max(p[0]);
+                b[2] = b[2].min(p[1]);
+                b[3] = b[3].max(p[1]);
+            }
+            b
+        };
+        rec.support.push(bbox);
+        rec.zmp_margin.push(polygon_margin(hull, s.zmp));
+        rec.base_position.push(s.base_position);
+        rec.com_offset.push(delta);
+        rec.cycle_time.push(step_time);
+        if cycle % FILMSTRIP_EVERY == 0 {
+            let mut pts = [[f64::NAN; 3]; 8];
+            for leg in 0..2 {
+                let q_leg: [f64; 6] = core::array::from_fn(|j| {
+                    let m = idx[leg][j];
+                    sim_to_model
+                        .iter()
+                        .position(|&x| x == m)
+                        .map(|i| s.q[i])
+                        .unwrap_or(0.0)
+                });
+                let bp = s.base_position;
+                let bq = s.base_orientation;
+                let base = Isometry3::from_parts(
+                    sqd_core::nalgebra::Translation3::new(bp[0], bp[1], bp[2]),
+                    sqd_core::nalgebra::UnitQuaternion::from_quaternion(
+                        sqd_core::nalgebra::Quaternion::new(bq[3], bq[0], bq[1], bq[2]),
+                    ),
+                );
+                let mut frames = [Isometry3::identity(); 7];
+                model.legs()[leg].link_frames(&q_leg, &mut frames);
+                for (i, fi) in [2usize, 3, 4, 6].iter().enumerate() {
+                    let p = base * sqd_core::nalgebra::Point3::from(frames[*fi].translation.vector);
+                    pts[4 * leg + i] = [p.x, p.y, p.z];
+                }
+            }
+            rec.legs.push((st.t, pts));
+        }
+        // Fall: base height 10 cm off the pattern's, or trunk tilt > 10°.
+        let nominal = nodes[kk].base_z;
+        if fall_time.is_none()
+            && ((s.base_position[2] - nominal).abs() > 0.10
+                || tilt_of(&s.base_orientation) > 10f64.to_radians())
+        {
+            fall_time = Some(st.t);
+        }
+        if finished_at.is_none() && st.finished {
+            finished_at = Some(cycle);
+        }
+        cycle += 1;
+        if cycle % 250 == 0 {
+            let frac = match finished_at {
+                Some(c0) => ((cycle - c0) as f64 / settle_cycles as f64).min(1.0),
+                None => st.k as f64 / (n_nodes - 1) as f64,
+            };
+            progress(frac);
+        }
+        if let Some(c0) = finished_at {
+            if cycle >= c0 + settle_cycles {
+                break;
+            }
+        }
+        if let Some(tf) = fall_time {
+            // Keep half a second after a fall, then stop.
+            if st.t > tf + 0.5 {
+                break;
+            }
+        }
+    }
+    progress(1.0);
+    let wall_time = wall.elapsed().as_secs_f64();
+    sim.finish_log()?;
+    let summary = summarize(&rec, finished_at, fall_time, wall_time, dt, degraded);
+    Ok(WalkResult {
+        summary,
+        record: rec,
+    })
+}
+
+fn summarize(
+    rec: &WalkRecord,
+    finished_at: Option<usize>,
+    fall_time: Option<f64>,
+    wall_time: f64,
+    dt: f64,
+    degraded: usize,
+) -> WalkSummary {
+    let n = rec.t.len();
+    let mut s = WalkSummary {
+        fell: fall_time.is_some(),
+        fall_time_s: fall_time,
+        degraded_cycles: degraded,
+        sim_time_s: n as f64 * dt,
+        ..WalkSummary::default()
+    };
+    if n == 0 {
+        return s;
+    }
+    s.distance_m = rec.com[n - 1][0] - rec.com[0][0];
+    s.finished = finished_at.is_some();
+    let end = finished_at.unwrap_or(n - 1);
+    s.walk_time_s = rec.t[end];
+    let one_s = (end + (1.0 / dt).round() as usize).min(n - 1);
+    let v = rec.com_velocity[one_s];
+    s.final_com_speed_mps = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    // Support knee in single support (pattern: one foot loaded, the other swinging).
+    let mut knee_max: f64 = 0.0;
+    for i in 0..n {
+        let c = rec.contact[i];
+        for leg in 0..2 {
+            if c[leg] != 0 && c[1 - leg] == 0 {
+                knee_max = knee_max.max(rec.knee[i][leg].abs());
+            }
+        }
+    }
+    s.max_support_knee_deg = knee_max.to_degrees();
+    let inside = rec.zmp_margin.iter().filter(|m| **m >= 0.0).count();
+    s.zmp_inside_ratio = inside as f64 / n as f64;
+    s.min_zmp_margin_m = rec
+        .zmp_margin
+        .iter()
+        .filter(|m| m.is_finite())
+        .fold(f64::INFINITY, |a, &b| a.min(b));
+    s.max_sqd_iterations = rec.iterations.iter().copied().max().unwrap_or(0);
+    s.sim_realtime_factor = n as f64 * dt / wall_time.max(1e-9);
+    let mut times: Vec<f64> = rec.cycle_time.clone();
+    times.sort_by(|a, b| a.total_cmp(b));
+    s.max_cycle_us = times.last().copied().unwrap_or(0.0) * 1e6;
+    s.median_cycle_us = times[times.len() / 2] * 1e6;
+    let start = end.saturating_sub((0.5 / dt) as usize);
+    s.final_speed_error_mps = (start..=end)
+        .map(|i| (rec.speed[i] - rec.speed_ref[i]).abs())
+        .fold(0.0, f64::max);
+    // Touchdown / lift-off pitches and slip of flat loaded soles, from the
+    // pattern's contact sequence and the measured foot pitch.
+    for leg in 0..2 {
+        for i in 1..n {
+            let (a, b) = (rec.contact[i - 1][leg], rec.contact[i][leg]);
+            if a == 0 && b != 0 {
+                s.touchdown_pitch_rad.push(rec.foot_pitch[i][leg]);
+            }
+            if a != 0 && b == 0 {
+                s.liftoff_pitch_rad.push(rec.foot_pitch[i - 1][leg]);
+            }
+        }
+        // Slip: horizontal drift of the sole while the pattern holds it flat
+        // (heel and toe rolls move the sole origin by design).
+        let mut anchor: Option<[f64; 3]> = None;
+        for i in 0..n {
+            let flat = rec.contact[i][leg] == 1 && rec.foot_force[i][leg] > 10.0;
+            if !flat {
+                anchor = None;
+                continue;
+            }
+            let p = rec.foot_position[i][leg];
+            let a = *anchor.get_or_insert(p);
+            let d = ((p[0] - a[0]).powi(2) + (p[1] - a[1]).powi(2)).sqrt();
+            if d.is_finite() {
+                s.max_foot_slip_m = s.max_foot_slip_m.max(d);
+            }
+        }
+    }
+    s
+}
