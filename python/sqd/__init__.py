@@ -8,26 +8,33 @@ given in each docstring. Every error raised by sqd derives from
 
 from ._sqd import (
     InvalidInputError,
+    Log,
     LogError,
+    LogTruncatedWarning,
     PatternFileError,
     PreviewController,
     PreviewGains,
     RiccatiError,
+    Sensors,
+    SimRun,
     Robot,
     SpatialPattern,
     SimulationError,
+    Simulator,
     SqdError,
     SqdTracker,
     TrackerStatus,
     UrdfError,
     __version__,
+    load_log,
     preview_gains,
     previewed_zmp,
-)
-from ._sqd import local_optimization, optimize_pattern, sagittal_commands
-from ._pattern import PatternSolution
     plan_walk,
+    local_optimization,
+    optimize_pattern,
+    sagittal_commands,
 )
+from ._pattern import PatternSolution
 from . import plot
 
 __all__ = [
@@ -45,6 +52,13 @@ __all__ = [
     "TrackerStatus",
     "UrdfError",
     "__version__",
+    # simulator (sqd-sim)
+    "Log",
+    "LogTruncatedWarning",
+    "Sensors",
+    "SimRun",
+    "Simulator",
+    "load_log",
     "PatternSolution",
     "local_optimization",
     "optimize_pattern",

@@ -1,12 +1,15 @@
 """Type stubs of the extension module ``sqd._sqd`` (checked by mypy.stubtest)."""
 
+import os
+from typing import Optional, Sequence
+
 import numpy as np
 import numpy.typing as npt
 
 from ._pattern import PatternSolution
 
-__version__: str
 
+__version__: str
 class SqdError(Exception): ...
 class InvalidInputError(SqdError, ValueError): ...
 class UrdfError(SqdError): ...
@@ -15,6 +18,169 @@ class PatternFileError(SqdError): ...
 class LogError(SqdError): ...
 class SimulationError(SqdError): ...
 
+# --- simulator (sqd-sim) -------------------------------------------------------------
+
+from collections.abc import Callable, Mapping
+from typing import Any
+
+_F64 = npt.NDArray[np.float64]
+
+class LogTruncatedWarning(UserWarning): ...
+
+class Sensors:
+    @property
+    def t(self) -> float: ...
+    @property
+    def q(self) -> _F64: ...
+    @property
+    def qd(self) -> _F64: ...
+    @property
+    def tau(self) -> _F64: ...
+    @property
+    def saturated(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def base_position(self) -> _F64: ...
+    @property
+    def base_orientation(self) -> _F64: ...
+    @property
+    def base_linear_velocity(self) -> _F64: ...
+    @property
+    def base_angular_velocity(self) -> _F64: ...
+    @property
+    def com(self) -> _F64: ...
+    @property
+    def com_velocity(self) -> _F64: ...
+    @property
+    def angular_momentum(self) -> _F64: ...
+    @property
+    def zmp(self) -> _F64: ...
+    @property
+    def foot_wrenches(self) -> _F64: ...
+    @property
+    def foot_cop(self) -> _F64: ...
+    @property
+    def foot_contact(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def support_polygon(self) -> _F64: ...
+
+class SimRun:
+    @property
+    def t(self) -> _F64: ...
+    @property
+    def q(self) -> _F64: ...
+    @property
+    def qd(self) -> _F64: ...
+    @property
+    def tau(self) -> _F64: ...
+    @property
+    def com(self) -> _F64: ...
+    @property
+    def com_velocity(self) -> _F64: ...
+    @property
+    def zmp(self) -> _F64: ...
+    @property
+    def base_position(self) -> _F64: ...
+    @property
+    def base_orientation(self) -> _F64: ...
+    @property
+    def foot_wrenches(self) -> _F64: ...
+    @property
+    def foot_contact(self) -> npt.NDArray[np.bool_]: ...
+    def __len__(self) -> int: ...
+
+class Simulator:
+    def __new__(
+        cls,
+        robot: Any = None,
+        *,
+        dt: float = 0.002,
+        physics_dt: float = 0.001,
+        seed: int = 0,
+        kp: float = 1.0e4,
+        kd: float = 100.0,
+        joint_gains: Mapping[str, tuple[float, float]] | None = None,
+        friction: float = 1.0,
+        contact_threshold: float = 10.0,
+        noise: Mapping[str, float] | None = None,
+        disturbances: Sequence[Mapping[str, Any]] | None = None,
+        package_dirs: Sequence[str | os.PathLike[str]] | None = None,
+        log: str | os.PathLike[str] | None = None,
+        gait_fields: Sequence[str] = ...,
+        log_metadata: Mapping[str, Mapping[str, str]] | None = None,
+    ) -> Simulator: ...
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def mass(self) -> float: ...
+    @property
+    def foot_links(self) -> tuple[str, str]: ...
+    @property
+    def load_report(self) -> list[str]: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def physics_dt(self) -> float: ...
+    @property
+    def t(self) -> float: ...
+    @property
+    def effort_limits(self) -> _F64: ...
+    @property
+    def saturation_count(self) -> _F64: ...
+    def reset(
+        self,
+        q0: npt.ArrayLike | None = None,
+        *,
+        base_position: Sequence[float] | None = None,
+        base_orientation: Sequence[float] | None = None,
+    ) -> Sensors: ...
+    def set_targets(self, q_target: npt.ArrayLike, qd_target: npt.ArrayLike | None = None) -> None: ...
+    def step(self, q_target: npt.ArrayLike | None = None) -> Sensors: ...
+    def sensors(self) -> Sensors: ...
+    def true_sensors(self) -> Sensors: ...
+    def link_pose(self, name: str) -> tuple[_F64, _F64]: ...
+    def run(
+        self,
+        n_cycles: int,
+        targets: npt.ArrayLike | Callable[[int, Sensors], npt.ArrayLike] | None = None,
+        *,
+        progress: bool = True,
+    ) -> SimRun: ...
+    def set_gait(self, name: str, value: float) -> None: ...
+    def set_footsteps(self, footsteps: npt.ArrayLike) -> None: ...
+    def close_log(self) -> None: ...
+
+class Log:
+    @property
+    def t(self) -> _F64: ...
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def q(self) -> _F64: ...
+    @property
+    def qd(self) -> _F64: ...
+    @property
+    def tau(self) -> _F64: ...
+    @property
+    def q_target(self) -> _F64: ...
+    @property
+    def base_position(self) -> _F64: ...
+    @property
+    def base_orientation(self) -> _F64: ...
+    @property
+    def gait(self) -> dict[str, _F64]: ...
+    @property
+    def gait_fields(self) -> list[str]: ...
+    @property
+    def metadata(self) -> dict[str, dict[str, str]]: ...
+    @property
+    def robot_description(self) -> str | None: ...
+    @property
+    def truncated(self) -> bool: ...
+    @property
+    def error(self) -> str | None: ...
+    def __len__(self) -> int: ...
+
+def load_log(path: str | os.PathLike[str], *, strict: bool = False) -> Log: ...
 class TrackerStatus:
     """What one control cycle of Algorithm 1 did."""
 
@@ -82,6 +248,7 @@ class SqdTracker:
     def finished(self) -> bool: ...
     @property
     def cycles(self) -> int: ...
+
 def sagittal_commands(
     *,
     step_length: float = 0.5,
@@ -96,7 +263,28 @@ def local_optimization(
     p_cmd: npt.ArrayLike,
     v_cmd: npt.ArrayLike,
     *,
-# Lateral control (Section III): preview-servo gains, preview controller, Algorithm 2.
+    com_height: float,
+    dx: float = 0.001,
+    beta: float = 1.0,
+    eps: float = 0.005,
+    g: float = 9.81,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """``(v, p)`` of shapes ``(N + 1,)`` (m/s) and ``(N,)`` (m)."""
+
+def optimize_pattern(
+    p_cmd: npt.ArrayLike,
+    v_cmd: npt.ArrayLike,
+    *,
+    com_height: float,
+    dx: float = 0.001,
+    beta: float = 1.0,
+    eps: float = 0.005,
+    g: float = 9.81,
+    p_init: npt.ArrayLike | None = None,
+    max_iter: int = 200,
+    tol: float = 1e-10,
+) -> PatternSolution:
+    """Eq 9 by control-limited DDP."""
 
 class PreviewGains:
     """Gains of the ZMP preview servo (Kajita 2003 signs)."""
@@ -179,31 +367,9 @@ def previewed_zmp(
     beta: float = 1.0,
     eps: float = 0.005,
     g: float = 9.81,
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-    """``(v, p)`` of shapes ``(N + 1,)`` (m/s) and ``(N,)`` (m)."""
-
-def optimize_pattern(
-    p_cmd: npt.ArrayLike,
-    v_cmd: npt.ArrayLike,
-    *,
-    com_height: float,
-    dx: float = 0.001,
-    beta: float = 1.0,
-    eps: float = 0.005,
-    g: float = 9.81,
-    p_init: npt.ArrayLike | None = None,
-    max_iter: int = 200,
-    tol: float = 1e-10,
-) -> PatternSolution:
-    """Eq 9 by control-limited DDP."""
     dt: float = 0.002,
     horizon: float = 1.6,
 ) -> npt.NDArray[np.float64]: ...  # (L+1,)
-import os
-from typing import Optional, Sequence
-
-import numpy as np
-import numpy.typing as npt
 
 class Robot:
     @staticmethod
@@ -231,6 +397,14 @@ class Robot:
 class SpatialPattern:
     @property
     def dx(self) -> float: ...
+    @property
+    def t(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def converged(self) -> Optional[bool]: ...
+    @property
+    def iterations(self) -> Optional[int]: ...
+    @property
+    def cost(self) -> Optional[float]: ...
     @property
     def x(self) -> npt.NDArray[np.float64]: ...
     @property
@@ -276,4 +450,6 @@ def plan_walk(
     beta: float = 1.0,
     g: float = 9.81,
     com_height: Optional[float] = None,
+    max_iter: int = 200,
+    tol: float = 1e-10,
 ) -> SpatialPattern: ...

@@ -7,6 +7,7 @@
 use pyo3::prelude::*;
 
 mod errors;
+mod sim;
 mod preview;
 mod robot;
 mod sagittal;
@@ -17,6 +18,7 @@ mod tracker;
 fn _sqd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
+    sim::register(m)?;
     tracker::register(m)?;
     sagittal::register(m)?;
     preview::register(m)?;
