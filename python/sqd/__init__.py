@@ -33,6 +33,7 @@ from ._sqd import (
     local_optimization,
     optimize_pattern,
     sagittal_commands,
+    simulate,
 )
 from ._pattern import PatternSolution
 from . import plot
@@ -68,6 +69,7 @@ __all__ = [
     "load_pattern",
     "plan_walk",
     "plot",
+    "simulate",
 ]
 
 

@@ -1,7 +1,7 @@
 """Type stubs of the extension module ``sqd._sqd`` (checked by mypy.stubtest)."""
 
 import os
-from typing import Optional, Sequence
+from typing import Any, Optional, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -21,7 +21,6 @@ class SimulationError(SqdError): ...
 # --- simulator (sqd-sim) -------------------------------------------------------------
 
 from collections.abc import Callable, Mapping
-from typing import Any
 
 _F64 = npt.NDArray[np.float64]
 
@@ -453,3 +452,18 @@ def plan_walk(
     max_iter: int = 200,
     tol: float = 1e-10,
 ) -> SpatialPattern: ...
+
+def simulate(
+    robot: Robot,
+    plan: SpatialPattern,
+    *,
+    log: str | None = None,
+    progress: bool = True,
+    kv: float = -0.03,
+    kzmp: float = -1.5,
+    stabilizer: bool = True,
+    settle_time: float = 1.5,
+    max_time: float = 30.0,
+    dt: float = 0.002,
+    physics_dt: float = 0.001,
+) -> dict[str, Any]: ...

@@ -4,6 +4,10 @@
 local optimisation (eq 8) and of the DDP-optimised global problem (eq 9) for
 three 0.5 m steps at 0.5 m/s (CoM height 0.8 m), prints a summary and writes
 ``DIR/fig4.png``.
+
+``sqd walk --out DIR`` runs the paper's closed-loop walk (three 0.5 m steps,
+K_zmp = -1.5, K_v = -0.03) on the built-in robot in simulation and writes
+``DIR/walk.mcap``, ``DIR/summary.json`` and ``DIR/figures/*.png``.
 """
 
 from __future__ import annotations
@@ -64,6 +68,37 @@ def fig4(args: argparse.Namespace) -> int:
     return 0 if sol.converged else 1
 
 
+def walk(args: argparse.Namespace) -> int:
+    """Runs the paper's walk on the built-in robot; writes walk.mcap, summary.json, figures/."""
+    import json
+
+    import sqd
+    from sqd._walk_figures import write_walk_figures
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    robot = sqd.Robot.default()
+    plan = sqd.plan_walk(robot)
+    run = sqd.simulate(
+        robot,
+        plan,
+        log=str(out / "walk.mcap"),
+        progress=not args.quiet,
+        kv=args.kv,
+        kzmp=args.kzmp,
+        stabilizer=not args.no_stabilizer,
+    )
+    summary = run["summary"]
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    figures = write_walk_figures(run, plan, out / "figures")
+    for key in ("fell", "distance_m", "walk_time_s", "final_com_speed_mps", "max_support_knee_deg",
+                "zmp_inside_ratio", "min_zmp_margin_m", "max_foot_slip_m", "max_sqd_iterations",
+                "sim_realtime_factor", "max_cycle_us"):
+        print(f"  {key}: {summary[key]}")
+    print(f"  wrote {out / 'walk.mcap'}, {out / 'summary.json'} and {len(figures)} figures in {out / 'figures'}")
+    return 1 if summary["fell"] else 0
+
+
 def _parser() -> tuple[argparse.ArgumentParser, dict[str, Callable[[argparse.Namespace], int]]]:
     parser = argparse.ArgumentParser(prog="sqd", description="Biped gait control by Spatially Quantized Dynamics.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -72,6 +107,13 @@ def _parser() -> tuple[argparse.ArgumentParser, dict[str, Callable[[argparse.Nam
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
     p.add_argument("--com-height", type=float, default=FIG4_COM_HEIGHT, help="CoM height z of eq 3 (m)")
     commands["fig4"] = fig4
+    w = sub.add_parser("walk", help="the paper's closed-loop walk in simulation (writes DIR/walk.mcap, summary.json, figures/)")
+    w.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
+    w.add_argument("--kv", type=float, default=-0.03, help="speed feedback gain K_v of eq 11")
+    w.add_argument("--kzmp", type=float, default=-1.5, help="ZMP feedback gain K_zmp of eq 12")
+    w.add_argument("--no-stabilizer", action="store_true", help="run without the stabilizer (ablation)")
+    w.add_argument("--quiet", action="store_true", help="no progress bar")
+    commands["walk"] = walk
     return parser, commands
 
 

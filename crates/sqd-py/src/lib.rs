@@ -12,6 +12,7 @@ mod preview;
 mod robot;
 mod sagittal;
 mod tracker;
+mod walk;
 
 /// The extension module `sqd._sqd`.
 #[pymodule]
@@ -20,6 +21,7 @@ fn _sqd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     sim::register(m)?;
     tracker::register(m)?;
+    walk::register(m)?;
     sagittal::register(m)?;
     preview::register(m)?;
     robot::register(m)?;

@@ -130,7 +130,7 @@ impl PyRobot {
 /// The spatial walking pattern {p*_x, p*_y, v*, q*} on the hip grid x_k = dx·k.
 #[pyclass(name = "SpatialPattern", module = "sqd._sqd", frozen)]
 pub struct PyPattern {
-    inner: SpatialPattern,
+    pub(crate) inner: SpatialPattern,
 }
 
 #[pymethods]

@@ -44,3 +44,71 @@ fn the_paper_walk() {
     let s = run(&WalkSettings::default());
     assert!(!s.fell);
 }
+
+/// Experiments: `SQD_WALK_EXPERIMENT=kv,kzmp,stabilizer[,csv]` prints the summary (and
+/// dumps the record as CSV to the given path).
+#[test]
+#[ignore = "manual experiment"]
+fn experiment() {
+    let spec = std::env::var("SQD_WALK_EXPERIMENT").unwrap_or_else(|_| "-0.03,-1.5,1".into());
+    let f: Vec<&str> = spec.split(',').collect();
+    let mut settings = WalkSettings {
+        kv: f[0].parse().unwrap(),
+        kzmp: f[1].parse().unwrap(),
+        stabilizer: f[2] == "1",
+        ..WalkSettings::default()
+    };
+    if let Ok(share) = std::env::var("SQD_WALK_COM_SHARE") {
+        settings.stabilizer_settings.com_share = share.parse().unwrap();
+    }
+    let model = RobotModel::builtin().unwrap();
+    let pattern = paper_pattern(&model);
+    let r = walk(
+        &model,
+        RobotDescription::builtin(),
+        &pattern,
+        &settings,
+        |_| {},
+    )
+    .unwrap();
+    eprintln!("{:#?}", r.summary);
+    if let Some(path) = f.get(3).filter(|p| !p.is_empty()) {
+        use std::io::Write;
+        let mut out = std::fs::File::create(path).unwrap();
+        let rec = &r.record;
+        writeln!(out, "t,k,it,speed,vref,psqd,pref,comx,comy,comz,vx,zx,zy,comrefx,comrefy,fl,fr,kl,kr,cl,cr,bx,by,bz,dx,dy").unwrap();
+        for i in 0..rec.t.len() {
+            writeln!(
+                out,
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                rec.t[i],
+                rec.k[i],
+                rec.iterations[i],
+                rec.speed[i],
+                rec.speed_ref[i],
+                rec.zmp_sqd[i],
+                rec.zmp_ref_x[i],
+                rec.com[i][0],
+                rec.com[i][1],
+                rec.com[i][2],
+                rec.com_velocity[i][0],
+                rec.zmp[i][0],
+                rec.zmp[i][1],
+                rec.com_ref[i][0],
+                rec.com_ref[i][1],
+                rec.foot_force[i][0],
+                rec.foot_force[i][1],
+                rec.knee[i][0],
+                rec.knee[i][1],
+                rec.contact[i][0],
+                rec.contact[i][1],
+                rec.base_position[i][0],
+                rec.base_position[i][1],
+                rec.base_position[i][2],
+                rec.com_offset[i][0],
+                rec.com_offset[i][1]
+            )
+            .unwrap();
+        }
+    }
+}

@@ -1,0 +1,209 @@
+//! `sqd.simulate`: the closed-loop walk (sqd-sim `walk.rs`) for Python.
+
+use std::io::Write as _;
+use std::path::PathBuf;
+
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use sqd_sim::sim::RobotDescription;
+use sqd_sim::walk::{walk, WalkError, WalkSettings};
+
+use crate::errors;
+use crate::robot::{PyPattern, PyRobot};
+
+fn readonly1<'py>(py: Python<'py>, v: &[f64]) -> PyResult<Bound<'py, PyAny>> {
+    let a = PyArray1::from_slice(py, v);
+    a.call_method1("setflags", (false,))?;
+    Ok(a.into_any())
+}
+
+fn readonly2<'py, const W: usize>(
+    py: Python<'py>,
+    rows: &[[f64; W]],
+) -> PyResult<Bound<'py, PyAny>> {
+    let flat: Vec<f64> = rows.iter().flatten().copied().collect();
+    let a = PyArray1::from_vec(py, flat).reshape([rows.len(), W])?;
+    a.call_method1("setflags", (false,))?;
+    Ok(a.into_any())
+}
+
+fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
+    match e {
+        WalkError::Core(c) => errors::core_error(py, c),
+        WalkError::Log(l) => errors::LogError::new_err(l.to_string()),
+        other => errors::SimulationError::new_err(other.to_string()),
+    }
+}
+
+/// Runs the paper's closed-loop walk in simulation: every 2 ms control cycle
+/// Algorithm 1 (with K_v, K_zmp), Algorithm 2, the lateral preview control,
+/// the stabilizer and the stretched-leg IK merge compute the joint targets,
+/// and the rapier simulator applies them.
+///
+/// Args:
+///     robot: the sqd.Robot (the same URDF drives the controller and the simulator).
+///     plan: the sqd.SpatialPattern to walk (sqd.plan_walk).
+///     log: path of the MCAP log to write, or None.
+///     progress: print a progress bar on stderr.
+///     kv: speed feedback gain K_v of eq 11 (the paper's -0.03).
+///     kzmp: ZMP feedback gain K_zmp of eq 12 (the paper's -1.5).
+///     stabilizer: run the stabilizer (False for the ablation).
+///     settle_time: simulated time after the pattern ends, s.
+///     max_time: longest simulated time, s.
+///     dt: control cycle T, s.
+///     physics_dt: physics step, s (dt must be a multiple of it).
+///
+/// Returns:
+///     dict with "summary" (dict of the walk metrics: fell, distance_m,
+///     walk_time_s, final_com_speed_mps, max_support_knee_deg,
+///     zmp_inside_ratio, min_zmp_margin_m, max_foot_slip_m,
+///     max_sqd_iterations, sim_realtime_factor, max_cycle_us, ...) and
+///     "record" (dict of per-cycle float64 arrays: t (n,), k, iterations,
+///     speed, speed_ref, zmp_sqd, zmp_ref_x, com (n, 3), com_velocity (n, 3),
+///     zmp (n, 2), com_ref (n, 3), zmp_preview_y, foot_force (n, 2), knee
+///     (n, 2), foot_pitch (n, 2), contact (n, 2), support (n, 4), zmp_margin,
+///     base_position (n, 3), legs_t (m,), legs (m, 8, 3)).
+///
+/// Raises:
+///     InvalidInputError: bad gains or times, or a pattern the controller rejects.
+///     SimulationError: the pattern does not match the robot, or the simulation diverged.
+///     LogError: the log cannot be written.
+#[pyfunction]
+#[pyo3(signature = (robot, plan, *, log=None, progress=true, kv=-0.03, kzmp=-1.5,
+                    stabilizer=true, settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001))]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    robot: PyRef<'py, PyRobot>,
+    plan: PyRef<'py, PyPattern>,
+    log: Option<PathBuf>,
+    progress: bool,
+    kv: f64,
+    kzmp: f64,
+    stabilizer: bool,
+    settle_time: f64,
+    max_time: f64,
+    dt: f64,
+    physics_dt: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    for (name, v) in [("settle_time", settle_time), ("max_time", max_time)] {
+        if !(0.0..=3600.0).contains(&v) {
+            return Err(errors::invalid_input(
+                py,
+                format!("`{name}` = {v} is outside [0, 3600]"),
+            ));
+        }
+    }
+    let model = robot.model.clone();
+    let pattern = plan.inner.clone();
+    let description = if model.urdf_text() == RobotDescription::builtin().urdf_text {
+        RobotDescription::builtin()
+    } else {
+        RobotDescription::from_urdf_str(model.urdf_text(), None, &[])
+            .map_err(|e| errors::SimulationError::new_err(e.to_string()))?
+    };
+    let mut settings = WalkSettings {
+        kv,
+        kzmp,
+        stabilizer,
+        settle_time,
+        max_time,
+        log,
+        ..WalkSettings::default()
+    };
+    settings.sim.dt = dt;
+    settings.sim.physics_dt = physics_dt;
+    let result = py.detach(move || {
+        let mut last = -1i64;
+        walk(&model, description, &pattern, &settings, |f| {
+            if progress {
+                let pct = (f * 100.0).round() as i64;
+                if pct != last {
+                    last = pct;
+                    let bars = (pct / 2) as usize;
+                    let mut err = std::io::stderr();
+                    let _ = write!(err, "\rsqd walk [{:<50}] {:3}%", "#".repeat(bars), pct);
+                    if pct >= 100 {
+                        let _ = writeln!(err);
+                    }
+                }
+            }
+        })
+    });
+    let result = result.map_err(|e| walk_error(py, e))?;
+    let s = &result.summary;
+    let summary = PyDict::new(py);
+    summary.set_item("fell", s.fell)?;
+    summary.set_item("fall_time_s", s.fall_time_s)?;
+    summary.set_item("distance_m", s.distance_m)?;
+    summary.set_item("walk_time_s", s.walk_time_s)?;
+    summary.set_item("finished", s.finished)?;
+    summary.set_item("final_com_speed_mps", s.final_com_speed_mps)?;
+    summary.set_item("max_support_knee_deg", s.max_support_knee_deg)?;
+    summary.set_item("zmp_inside_ratio", s.zmp_inside_ratio)?;
+    summary.set_item("min_zmp_margin_m", s.min_zmp_margin_m)?;
+    summary.set_item("max_foot_slip_m", s.max_foot_slip_m)?;
+    summary.set_item("touchdown_pitch_rad", s.touchdown_pitch_rad.clone())?;
+    summary.set_item("liftoff_pitch_rad", s.liftoff_pitch_rad.clone())?;
+    summary.set_item("max_sqd_iterations", s.max_sqd_iterations)?;
+    summary.set_item("sim_realtime_factor", s.sim_realtime_factor)?;
+    summary.set_item("max_cycle_us", s.max_cycle_us)?;
+    summary.set_item("median_cycle_us", s.median_cycle_us)?;
+    summary.set_item("final_speed_error_mps", s.final_speed_error_mps)?;
+    summary.set_item("degraded_cycles", s.degraded_cycles)?;
+    summary.set_item("sim_time_s", s.sim_time_s)?;
+    summary.set_item("kv", kv)?;
+    summary.set_item("kzmp", kzmp)?;
+    summary.set_item("stabilizer", stabilizer)?;
+
+    let r = &result.record;
+    let rec = PyDict::new(py);
+    let f = |v: &[usize]| v.iter().map(|&x| x as f64).collect::<Vec<f64>>();
+    rec.set_item("t", readonly1(py, &r.t)?)?;
+    rec.set_item("k", readonly1(py, &f(&r.k))?)?;
+    rec.set_item("h", readonly1(py, &r.h)?)?;
+    rec.set_item("iterations", readonly1(py, &f(&r.iterations))?)?;
+    rec.set_item("x", readonly1(py, &r.x)?)?;
+    rec.set_item("speed", readonly1(py, &r.speed)?)?;
+    rec.set_item("speed_ref", readonly1(py, &r.speed_ref)?)?;
+    rec.set_item("zmp_sqd", readonly1(py, &r.zmp_sqd)?)?;
+    rec.set_item("zmp_ref_x", readonly1(py, &r.zmp_ref_x)?)?;
+    rec.set_item("com", readonly2(py, &r.com)?)?;
+    rec.set_item("com_velocity", readonly2(py, &r.com_velocity)?)?;
+    rec.set_item("zmp", readonly2(py, &r.zmp)?)?;
+    rec.set_item("com_ref", readonly2(py, &r.com_ref)?)?;
+    rec.set_item("zmp_preview_y", readonly1(py, &r.zmp_preview_y)?)?;
+    rec.set_item("foot_force", readonly2(py, &r.foot_force)?)?;
+    rec.set_item("knee", readonly2(py, &r.knee)?)?;
+    rec.set_item("foot_pitch", readonly2(py, &r.foot_pitch)?)?;
+    let contact: Vec<[f64; 2]> = r
+        .contact
+        .iter()
+        .map(|c| [f64::from(c[0]), f64::from(c[1])])
+        .collect();
+    rec.set_item("contact", readonly2(py, &contact)?)?;
+    rec.set_item("support", readonly2(py, &r.support)?)?;
+    rec.set_item("zmp_margin", readonly1(py, &r.zmp_margin)?)?;
+    rec.set_item("base_position", readonly2(py, &r.base_position)?)?;
+    rec.set_item("com_offset", readonly2(py, &r.com_offset)?)?;
+    let legs_t: Vec<f64> = r.legs.iter().map(|(t, _)| *t).collect();
+    let legs: Vec<[f64; 3]> = r.legs.iter().flat_map(|(_, p)| p.iter().copied()).collect();
+    rec.set_item("legs_t", readonly1(py, &legs_t)?)?;
+    let legs_arr = PyArray2::from_vec2(py, &legs.iter().map(|p| p.to_vec()).collect::<Vec<_>>())
+        .map_err(|e| errors::SimulationError::new_err(e.to_string()))?
+        .reshape([r.legs.len(), 8, 3])?;
+    legs_arr.call_method1("setflags", (false,))?;
+    rec.set_item("legs", legs_arr)?;
+
+    let out = PyDict::new(py);
+    out.set_item("summary", summary)?;
+    out.set_item("record", rec)?;
+    Ok(out)
+}
+
+/// Adds `simulate` to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    Ok(())
+}

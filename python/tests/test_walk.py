@@ -1,0 +1,53 @@
+"""sqd.simulate (the closed-loop walk) and the `sqd walk` command: shapes,
+units and errors on a short run (the full walk is in crates/sqd-sim/tests/walk.rs)."""
+
+import json
+
+import numpy as np
+import pytest
+
+import sqd
+
+
+@pytest.fixture(scope="module")
+def short_run():
+    robot = sqd.Robot.default()
+    plan = sqd.plan_walk(robot)
+    return plan, sqd.simulate(robot, plan, progress=False, max_time=0.5)
+
+
+def test_short_run_has_the_summary_fields_and_per_cycle_arrays(short_run):
+    plan, run = short_run
+    s = run["summary"]
+    for key in ("fell", "distance_m", "walk_time_s", "final_com_speed_mps", "max_support_knee_deg",
+                "zmp_inside_ratio", "min_zmp_margin_m", "max_foot_slip_m", "max_sqd_iterations",
+                "sim_realtime_factor", "max_cycle_us"):
+        assert key in s
+    json.dumps(s)  # serialisable as summary.json
+    r = run["record"]
+    n = len(r["t"])
+    assert n == 250  # 0.5 s of 2 ms cycles
+    np.testing.assert_allclose(np.diff(r["t"]), 0.002, rtol=0, atol=1e-12)  # t_now = n T
+    assert r["com"].shape == (n, 3) and r["zmp"].shape == (n, 2) and r["foot_force"].shape == (n, 2)
+    # Standing start: the robot carries its weight on both feet, within 5 % of m g
+    # (the first cycles settle the contact).
+    total = r["foot_force"][50:].sum(axis=1)
+    m_g = robot_mass() * 9.81
+    assert np.all(np.abs(total - m_g) < 0.05 * m_g)
+    assert not r["com"].flags.writeable
+    # Algorithm 1 starts at node 0 with h = 0 and never runs away in the first 0.5 s.
+    assert r["k"][0] == 0 and r["h"][0] == 0.0
+    assert r["iterations"].max() <= 3
+
+
+def robot_mass():
+    return sqd.Robot.default().mass
+
+
+def test_bad_times_are_rejected():
+    robot = sqd.Robot.default()
+    plan = sqd.plan_walk(robot)
+    with pytest.raises(sqd.InvalidInputError, match="max_time"):
+        sqd.simulate(robot, plan, progress=False, max_time=-1.0)
+    with pytest.raises(sqd.InvalidInputError, match="settle_time"):
+        sqd.simulate(robot, plan, progress=False, settle_time=float("nan"))
