@@ -11,7 +11,15 @@ use sqd_sim::walk::{walk, WalkSettings, WalkSummary};
 fn paper_pattern(model: &RobotModel) -> SpatialPattern {
     let mut pattern = plan_walk(model, &WalkOptions::default()).unwrap();
     let n = pattern.nodes() - 1;
-    let cmd = sagittal_commands(&sqd_core::commands::StepPlan::default()).unwrap();
+    let v_max = std::env::var("SQD_WALK_VMAX")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0.5);
+    let cmd = sagittal_commands(&sqd_core::commands::StepPlan {
+        v_max,
+        ..Default::default()
+    })
+    .unwrap();
     let sqd = sqd_core::sqd::Sqd::new(0.001, pattern.com_height, 1.0, 0.005, 9.81).unwrap();
     let sol = PatternOptimizer::new(n)
         .unwrap()
