@@ -15,7 +15,7 @@
 //! and `S` is the sole frame in the last joint's frame. Lengths in metres,
 //! angles in radians.
 
-use nalgebra::{Isometry3, Matrix6, Translation3, Unit, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Isometry3, Matrix6, Unit, UnitQuaternion, Vector3, Vector6};
 
 use crate::Error;
 
@@ -38,6 +38,93 @@ pub struct Leg {
     joints: [LegJoint; 6],
     sole: Isometry3<f64>,
     knee_stretched: f64,
+    classic: Option<Classic>,
+}
+
+/// The classic humanoid leg (Kajita et al., "Introduction to Humanoid
+/// Robotics", §2.5): hip yaw (z), roll (x), pitch (y) through one point, thigh
+/// of length `thigh` and shank of length `shank` along −z, ankle pitch (y) and
+/// roll (x) through one point, the sole `foot` below the ankle, no origin
+/// rotations, knee stretched at 0. Solved in closed form.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Classic {
+    hip: Vector3<f64>,
+    thigh: f64,
+    shank: f64,
+    foot: f64,
+}
+
+/// Whether `a` is the unit vector `b` (to 1e-12).
+fn is_axis(a: &Unit<Vector3<f64>>, b: Vector3<f64>) -> bool {
+    (a.into_inner() - b).norm() < 1e-12
+}
+
+impl Classic {
+    fn detect(joints: &[LegJoint; 6], sole: &Isometry3<f64>, knee_stretched: f64) -> Option<Self> {
+        let axes = [
+            Vector3::z(),
+            Vector3::x(),
+            Vector3::y(),
+            Vector3::y(),
+            Vector3::y(),
+            Vector3::x(),
+        ];
+        let aligned = joints
+            .iter()
+            .zip(axes.iter())
+            .all(|(j, a)| is_axis(&j.axis, *a) && j.origin.rotation.angle() < 1e-12);
+        let t = |i: usize| joints[i].origin.translation.vector;
+        let along_z = |v: Vector3<f64>| v.x.abs() < 1e-12 && v.y.abs() < 1e-12 && v.z < 0.0;
+        let ok = aligned
+            && knee_stretched == 0.0
+            && t(1).norm() < 1e-12
+            && t(2).norm() < 1e-12
+            && t(5).norm() < 1e-12
+            && along_z(t(3))
+            && along_z(t(4))
+            && along_z(sole.translation.vector)
+            && sole.rotation.angle() < 1e-12;
+        ok.then(|| Self {
+            hip: t(0),
+            thigh: -t(3).z,
+            shank: -t(4).z,
+            foot: -sole.translation.vector.z,
+        })
+    }
+
+    /// Joint angles for a sole pose in the base frame (closed form). Beyond
+    /// reach the knee is exactly 0 and the leg points at the target.
+    fn inverse(&self, target: &Isometry3<f64>, stretched: bool) -> [f64; 6] {
+        let rf = target.rotation;
+        let ankle = target.translation.vector + rf * Vector3::new(0.0, 0.0, self.foot);
+        let r = rf.inverse() * (self.hip - ankle);
+        let (a, b) = (self.thigh, self.shank);
+        let c = ((r.norm_squared() - a * a - b * b) / (2.0 * a * b)).clamp(-1.0, 1.0);
+        let knee = if stretched { 0.0 } else { libm::acos(c) };
+        let roll = libm::atan2(r.y, r.z);
+        let uz = r.y * libm::sin(roll) + r.z * libm::cos(roll);
+        let w = libm::atan2(-a * libm::sin(knee), a * libm::cos(knee) + b);
+        let pitch = w - libm::atan2(r.x, uz);
+        let m = (rf
+            * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), -roll)
+            * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), -(knee + pitch)))
+        .to_rotation_matrix();
+        let m = m.matrix();
+        let hip_roll = libm::asin(m[(2, 1)].clamp(-1.0, 1.0));
+        let hip_yaw = libm::atan2(-m[(0, 1)], m[(1, 1)]);
+        let hip_pitch = libm::atan2(-m[(2, 0)], m[(2, 2)]);
+        [hip_yaw, hip_roll, hip_pitch, knee, pitch, roll]
+    }
+
+    /// Base height at which the stretched leg reaches `target` (sole pose
+    /// relative to the base frame at height 0), or None when it cannot.
+    fn stretched_height(&self, target: &Isometry3<f64>) -> Option<f64> {
+        let ankle = target.translation.vector + target.rotation * Vector3::new(0.0, 0.0, self.foot);
+        let d = self.hip - ankle;
+        let l = self.thigh + self.shank;
+        let h2 = l * l - d.x * d.x - d.y * d.y;
+        (h2 >= 0.0).then(|| ankle.z - self.hip.z + libm::sqrt(h2))
+    }
 }
 
 /// A free-IK guess within this of the stretched knee (rad) is moved to
@@ -100,14 +187,6 @@ pub struct IkReport {
     pub orientation_error: f64,
 }
 
-/// Rotation about a unit axis by `angle` (rad).
-fn joint_rotation(axis: &Unit<Vector3<f64>>, angle: f64) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::identity(),
-        UnitQuaternion::from_axis_angle(axis, angle),
-    )
-}
-
 /// Pose error `[p* − p; θ u]` (m, rad) between a target and the current pose,
 /// both in the base frame; `θ u` is the rotation vector of `R* Rᵀ`.
 fn pose_error(target: &Isometry3<f64>, current: &Isometry3<f64>) -> Vector6<f64> {
@@ -150,6 +229,7 @@ impl Leg {
             joints,
             sole,
             knee_stretched,
+            classic: Classic::detect(&joints, &sole, knee_stretched),
         })
     }
 
@@ -174,7 +254,11 @@ impl Leg {
     pub fn link_frames(&self, q: &[f64; 6], frames: &mut [Isometry3<f64>; 7]) {
         let mut t = Isometry3::identity();
         for ((joint, &qi), frame) in self.joints.iter().zip(q.iter()).zip(frames.iter_mut()) {
-            t = t * joint.origin * joint_rotation(&joint.axis, qi);
+            // t · O · R(a, q) with the joint rotation's zero translation skipped.
+            t.translation.vector += t.rotation * joint.origin.translation.vector;
+            t.rotation = t.rotation
+                * joint.origin.rotation
+                * UnitQuaternion::from_axis_angle(&joint.axis, qi);
             *frame = t;
         }
         frames[6] = t * self.sole;
@@ -263,6 +347,9 @@ impl Leg {
         if let Some(z) = base_z.as_deref() {
             Error::check_finite("z", *z)?;
         }
+        if let Some(classic) = &self.classic {
+            return Ok(self.solve_classic(classic, target, q, base_z, settings));
+        }
         if base_z.is_some() {
             q[KNEE] = self.knee_stretched;
         } else if q[KNEE] < self.knee_stretched + KNEE_UNSTICK_BAND {
@@ -306,6 +393,49 @@ impl Leg {
             position_error: e.fixed_rows::<3>(0).norm(),
             orientation_error: e.fixed_rows::<3>(3).norm(),
         })
+    }
+
+    /// The closed-form solve of a classic leg, reported like the iterative one
+    /// (0 iterations; the errors are those of FK at the result).
+    fn solve_classic(
+        &self,
+        classic: &Classic,
+        target: &Isometry3<f64>,
+        q: &mut [f64; 6],
+        base_z: Option<&mut f64>,
+        settings: &IkSettings,
+    ) -> IkReport {
+        let mut local = *target;
+        let mut reachable = true;
+        let base_z_given = base_z.is_some();
+        if let Some(z) = base_z {
+            match classic.stretched_height(target) {
+                Some(h) => *z = h,
+                None => reachable = false,
+            }
+            local.translation.vector.z -= *z;
+        }
+        let stretched = base_z_given && reachable;
+        *q = classic.inverse(&local, stretched);
+        let e = pose_error(&local, &self.forward(q));
+        let status = if self.converged(&e, settings) {
+            IkStatus::Converged
+        } else if q[KNEE] <= self.knee_stretched {
+            IkStatus::ReachLimited
+        } else {
+            IkStatus::MaxIterations
+        };
+        IkReport {
+            status,
+            iterations: 0,
+            position_error: e.fixed_rows::<3>(0).norm(),
+            orientation_error: e.fixed_rows::<3>(3).norm(),
+        }
+    }
+
+    /// Whether the leg has the classic structure solved in closed form.
+    pub fn is_classic(&self) -> bool {
+        self.classic.is_some()
     }
 
     fn converged(&self, e: &Vector6<f64>, settings: &IkSettings) -> bool {
@@ -434,6 +564,49 @@ mod tests {
         .unwrap()
     }
 
+    /// The same leg with the hip axes in JVRC-1's order (pitch, roll, yaw) and
+    /// the ankle's (roll, pitch): not classic, solved by Newton.
+    fn reordered() -> Leg {
+        Leg::new(
+            [
+                joint([0.0, 0.095, 0.0], Vector3::y()),
+                joint([0.0; 3], Vector3::x()),
+                joint([0.0; 3], Vector3::z()),
+                joint([0.0, 0.0, -THIGH], Vector3::y()),
+                joint([0.0, 0.0, -SHANK], Vector3::x()),
+                joint([0.0; 3], Vector3::y()),
+            ],
+            Isometry3::translation(0.0, 0.0, -FOOT),
+            0.0,
+        )
+        .unwrap()
+    }
+
+    /// JVRC-1-like offsets (knee 2 cm behind the hip, ankle 4 cm ahead) and a
+    /// tilted knee axis: a general leg.
+    fn general() -> Leg {
+        Leg::new(
+            [
+                joint([0.0, 0.096, 0.0], Vector3::y()),
+                joint([0.0; 3], Vector3::x()),
+                joint([0.0; 3], Vector3::z()),
+                joint([-0.02, 0.0, -THIGH], Vector3::new(0.0, 1.0, 0.05)),
+                joint([0.04, 0.0, -SHANK], Vector3::x()),
+                joint([0.0; 3], Vector3::y()),
+            ],
+            Isometry3::translation(0.01, 0.0, -FOOT),
+            0.0,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn structure_detection() {
+        assert!(classic().is_classic());
+        assert!(!reordered().is_classic());
+        assert!(!general().is_classic());
+    }
+
     /// A deterministic generator on [0, 1).
     struct Lcg(u64);
     impl Lcg {
@@ -489,7 +662,12 @@ mod tests {
 
     #[test]
     fn inverse_round_trips_forward_away_from_the_singularity() {
-        let leg = classic();
+        for leg in [classic(), reordered(), general()] {
+            round_trip(&leg);
+        }
+    }
+
+    fn round_trip(leg: &Leg) {
         let mut rng = Lcg(7);
         for _ in 0..500 {
             let q_true = [
@@ -517,7 +695,12 @@ mod tests {
 
     #[test]
     fn beyond_reach_the_knee_is_exactly_stretched_and_finite() {
-        let leg = classic();
+        for leg in [classic(), reordered()] {
+            beyond_reach(&leg);
+        }
+    }
+
+    fn beyond_reach(leg: &Leg) {
         let full = THIGH + SHANK + FOOT;
         for extra in [0.0, 1e-6, 0.05, 1.0] {
             let target = Isometry3::translation(0.0, 0.095, -(full + extra));
@@ -544,7 +727,12 @@ mod tests {
     #[test]
     fn stretched_height_matches_the_closed_form() {
         // Flat sole at horizontal offset s from the hip: z = FOOT + sqrt(L² − s²).
-        let leg = classic();
+        for leg in [classic(), reordered()] {
+            stretched_height(&leg);
+        }
+    }
+
+    fn stretched_height(leg: &Leg) {
         for s in [-0.3, -0.1, 0.0, 0.2, 0.35] {
             let target = Isometry3::translation(s, 0.095, 0.0);
             let mut q = [0.0; 6];
