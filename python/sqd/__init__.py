@@ -8,27 +8,41 @@ given in each docstring. Every error raised by sqd derives from
 
 from ._sqd import (
     InvalidInputError,
+    Log,
     LogError,
+    LogTruncatedWarning,
     PatternFileError,
+    PreviewController,
+    PreviewGains,
     RiccatiError,
+    Sensors,
+    SimRun,
     Robot,
     SpatialPattern,
     SimulationError,
+    Simulator,
     SqdError,
     SqdTracker,
     TrackerStatus,
     UrdfError,
     __version__,
+    load_log,
+    preview_gains,
+    previewed_zmp,
     plan_walk,
+    local_optimization,
+    optimize_pattern,
+    sagittal_commands,
 )
-from . import plot
-from ._sqd import local_optimization, optimize_pattern, sagittal_commands
 from ._pattern import PatternSolution
+from . import plot
 
 __all__ = [
     "InvalidInputError",
     "LogError",
     "PatternFileError",
+    "PreviewController",
+    "PreviewGains",
     "RiccatiError",
     "Robot",
     "SpatialPattern",
@@ -38,13 +52,22 @@ __all__ = [
     "TrackerStatus",
     "UrdfError",
     "__version__",
-    "load_pattern",
-    "plan_walk",
-    "plot",
+    # simulator (sqd-sim)
+    "Log",
+    "LogTruncatedWarning",
+    "Sensors",
+    "SimRun",
+    "Simulator",
+    "load_log",
     "PatternSolution",
     "local_optimization",
     "optimize_pattern",
     "sagittal_commands",
+    "preview_gains",
+    "previewed_zmp",
+    "load_pattern",
+    "plan_walk",
+    "plot",
 ]
 
 

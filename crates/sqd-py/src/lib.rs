@@ -7,8 +7,10 @@
 use pyo3::prelude::*;
 
 mod errors;
+mod preview;
 mod robot;
 mod sagittal;
+mod sim;
 mod tracker;
 
 /// The extension module `sqd._sqd`.
@@ -16,8 +18,10 @@ mod tracker;
 fn _sqd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
-    robot::register(m)?;
+    sim::register(m)?;
     tracker::register(m)?;
     sagittal::register(m)?;
+    preview::register(m)?;
+    robot::register(m)?;
     Ok(())
 }

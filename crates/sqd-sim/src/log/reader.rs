@@ -1,10 +1,12 @@
 //! Reading an sqd simulation log back into arrays, including logs cut short by a crash.
 //!
 //! Records are read front to back ([`mcap::read::ChunkFlattener`]), so no summary
-//! section is needed. A file whose writer was killed ends inside a chunk (or a
-//! record): everything before it is returned, and [`LogData::truncated`] says why
-//! reading stopped. Only whole chunks hold messages, so the data ends at the last
-//! complete chunk; the per-cycle series are cut to their common length.
+//! section is needed. A file whose writer was killed ends inside a chunk (whose
+//! length field the writer has not patched yet): everything before that chunk is
+//! returned, i.e. the data up to the last complete chunk, and [`LogData::truncated`]
+//! says why reading stopped. (A finished file cut short elsewhere may also yield the
+//! complete messages of the cut chunk's readable prefix.) The per-cycle series are
+//! cut to their common length, so every sample index has all of its series.
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
@@ -110,6 +112,7 @@ pub fn read_log_bytes(bytes: &[u8]) -> Result<LogData, LogError> {
     let mut tf_t: Vec<f64> = Vec::new();
     let mut gait_rows: Vec<serde_json::Map<String, serde_json::Value>> = Vec::new();
     let mut target_rows = 0usize;
+    let mut finished = false;
     for rec in reader {
         let rec = match rec {
             Ok(r) => r,
@@ -125,6 +128,7 @@ pub fn read_log_bytes(bytes: &[u8]) -> Result<LogData, LogError> {
             Record::Metadata(m) => {
                 out.metadata.insert(m.name, m.metadata);
             }
+            Record::DataEnd(_) | Record::Footer(_) => finished = true,
             Record::Message { header, data } => {
                 let Some(topic) = topics_by_id.get(&header.channel_id) else {
                     continue;
@@ -183,6 +187,10 @@ pub fn read_log_bytes(bytes: &[u8]) -> Result<LogData, LogError> {
             }
             _ => {}
         }
+    }
+    if !finished && out.truncated.is_none() {
+        out.truncated =
+            Some("the file ends without a data-end record (its writer did not finish)".into());
     }
     // Field order from the metadata; else from the first row.
     out.gait_fields = out
