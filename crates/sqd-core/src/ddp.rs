@@ -221,7 +221,7 @@ impl<'a> DdpWorkspace<'a> {
     /// `5 N + 2` (`v` and a trial `v` of `N + 1`, `p`, feed-forward and
     /// feedback gains of `N` each).
     pub const fn required_len(n: usize) -> usize {
-        5 * n + 2
+        n.saturating_mul(5).saturating_add(2)
     }
 
     /// Splits `buffer` (length exactly [`DdpWorkspace::required_len`]`(n)`)
