@@ -11,6 +11,7 @@ pub mod log;
 pub mod offline;
 pub mod robot_model;
 pub mod sim;
+pub mod spatial_pattern;
 pub mod urdf;
 
 pub use sqd_core;
