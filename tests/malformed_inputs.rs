@@ -6,7 +6,8 @@
 //! URDFs go through both loaders of the project: the validated robot model
 //! (`sqd_sim::robot_model::RobotModel::from_file` → `UrdfError`) and the
 //! simulator (`RobotDescription::from_urdf_file` + `Simulator::new` →
-//! `LoadError`). Logs go through `sqd_sim::log::read_log` → `LogError`.
+//! `LoadError`). Logs go through `sqd_sim::log::read_log` → `LogError`; pattern
+//! files through `SpatialPattern::load_for(path, built-in robot)` → `PatternFileError`.
 //! A file the manifest does not list, or an entry without its file, fails the
 //! test, so the corpus and its manifest cannot drift apart.
 
@@ -17,6 +18,7 @@ use serde_json::Value;
 use sqd_sim::log::read_log;
 use sqd_sim::robot_model::{LoadOptions, RobotModel};
 use sqd_sim::sim::{RobotDescription, SimConfig, SimError, Simulator};
+use sqd_sim::spatial_pattern::SpatialPattern;
 use sqd_sim::urdf::{UrdfError, MAX_URDF_BYTES};
 
 fn corpus() -> PathBuf {
@@ -189,6 +191,31 @@ fn every_malformed_log_is_rejected_naming_the_problem() {
             Err(e) => failures.extend(check(
                 file,
                 "read_log",
+                expect,
+                variant(&format!("{e:?}")),
+                &e.to_string(),
+            )),
+        }
+    }
+    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+}
+
+#[test]
+fn every_malformed_pattern_file_is_rejected_naming_the_problem() {
+    assert_listed("pattern");
+    let m = manifest();
+    let robot = RobotModel::builtin().expect("built-in robot");
+    let mut failures = Vec::new();
+    for (file, entry) in entries(&m, "pattern") {
+        let path = corpus().join("pattern").join(file);
+        let expect = &entry["rust"];
+        match (expect.is_null(), SpatialPattern::load_for(&path, &robot)) {
+            (true, Ok(p)) => assert_eq!(p.joint_names, robot.joint_names(), "{file}"),
+            (true, Err(e)) => failures.push(format!("{file}: the control file fails: {e}")),
+            (false, Ok(_)) => failures.push(format!("{file}: accepted, expected {expect}")),
+            (false, Err(e)) => failures.extend(check(
+                file,
+                "load_for",
                 expect,
                 variant(&format!("{e:?}")),
                 &e.to_string(),

@@ -13,8 +13,10 @@ not by this script. Run from anywhere: `python3 tests/data/malformed/generate.py
 from __future__ import annotations
 
 import io
+import math
 import random
 import re
+import struct
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -136,6 +138,69 @@ def logs() -> dict[str, bytes]:
     }
 
 
+def fnv1a(data: bytes) -> int:
+    """64-bit FNV-1a, the pattern file's checksum."""
+    h = 0xCBF29CE484222325
+    for b in data:
+        h = ((h ^ b) * 0x100000001B3) & 0xFFFFFFFFFFFFFFFF
+    return h
+
+
+def pattern_body(joint_names: list[str], nodes: int = 3, values: dict[str, list[float]] | None = None,
+                 version: int = 1, magic: bytes = b"SQDPAT\0\0", counts: tuple[int, int] | None = None) -> bytes:
+    """A spatial pattern file of format version 1 (crates/sqd-sim/src/spatial_pattern.rs), written
+    here independently of the Rust writer: header, joint names, 11 f64 arrays, no checksum."""
+    nj = len(joint_names)
+    dx = 0.001
+    arrays = {
+        "x": [dx * k for k in range(nodes)],
+        "v": [0.005 + 0.01 * k for k in range(nodes)],
+        "t": [0.1 * k for k in range(nodes)],
+        "px": [0.0] * nodes,
+        "py": [0.0] * nodes,
+        "q": [0.0] * (nodes * nj),
+        "base_position": [0.0, 0.0, 0.8] * nodes,
+        "base_orientation": [0.0, 0.0, 0.0, 1.0] * nodes,
+        "com": [0.0, 0.0, 0.8] * nodes,
+        "leg_points": [0.0] * (nodes * 24),
+        "footsteps": [],
+    }
+    arrays.update(values or {})
+    n_nodes, n_feet = counts if counts else (nodes, 0)
+    out = bytearray(magic)
+    out += struct.pack("<IIII", version, n_nodes, nj, n_feet)
+    out += struct.pack("<dd", dx, 0.8)
+    for name in joint_names:
+        out += struct.pack("<I", len(name)) + name.encode()
+    for a in arrays.values():
+        out += struct.pack(f"<{len(a)}d", *a)
+    return bytes(out)
+
+
+def sealed(body: bytes) -> bytes:
+    """`body` followed by its checksum."""
+    return body + struct.pack("<Q", fnv1a(body))
+
+
+def patterns(joint_names: list[str]) -> dict[str, bytes]:
+    """File name → bytes of every malformed pattern file (plus one valid control file)."""
+    good = sealed(pattern_body(joint_names))
+    corrupt = bytearray(good)
+    corrupt[len(good) // 2] ^= 0x01
+    return {
+        "valid.sqdpat": good,
+        "wrong_magic.sqdpat": sealed(pattern_body(joint_names, magic=b"SQDPAX\0\0")),
+        "wrong_version.sqdpat": sealed(pattern_body(joint_names, version=99)),
+        "truncated.sqdpat": good[: len(good) - 100],
+        "header_only.sqdpat": good[:20],
+        "bad_checksum.sqdpat": bytes(corrupt),
+        "trailing_bytes.sqdpat": good + b"\0" * 16,
+        "nan_speed.sqdpat": sealed(pattern_body(joint_names, values={"v": [0.005, math.nan, 0.02]})),
+        "huge_node_count.sqdpat": sealed(pattern_body(joint_names, counts=(0xFFFFFFFF, 0))),
+        "other_robot.sqdpat": sealed(pattern_body([f"OTHER_JOINT_{i}" for i in range(len(joint_names))])),
+    }
+
+
 def main() -> None:
     base = BUILTIN.read_text()
     (HERE / "urdf").mkdir(exist_ok=True)
@@ -144,6 +209,11 @@ def main() -> None:
         (HERE / "urdf" / name).write_text(text)
     for name, data in logs().items():
         (HERE / "log" / name).write_bytes(data)
+    (HERE / "pattern").mkdir(exist_ok=True)
+    # The built-in robot's movable joints, in URDF order.
+    joints = re.findall(r'<joint name="([^"]+)" type="(?:revolute|continuous|prismatic)"', base)
+    for name, data in patterns(joints).items():
+        (HERE / "pattern" / name).write_bytes(data)
 
 
 if __name__ == "__main__":
