@@ -159,6 +159,9 @@ print(n)
 fn assert_prefix(got: &LogData, full: &LogData, n: usize, what: &str) {
     assert_eq!(got.len(), n, "{what}: samples");
     let nj = full.joint_names.len();
+    if n == 0 {
+        return;
+    }
     assert_eq!(got.joint_names, full.joint_names, "{what}");
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&got.t), bits(&full.t[..n]), "{what}: t");
@@ -227,9 +230,19 @@ fn killed_logs_keep_every_complete_chunk_and_runs_are_deterministic() {
             bytes.len()
         );
         let data = read_log_bytes(&bytes).unwrap_or_else(|e| panic!("{what}: {e}"));
-        assert_prefix(&data, &full, n, &what);
+        // `n` counts the samples stamped at or before the last complete chunk's
+        // end time; a sample stamped exactly at that time may sit in the next
+        // chunk (the header chunk closes at t = 0 before the first cycle), so
+        // the reader must return n or n - 1 samples, and exactly as many as the
+        // Python `mcap` package finds in the complete chunks.
+        let got = data.len();
+        assert!(
+            got == n || got + 1 == n,
+            "{what}: {got} samples, {n} expected"
+        );
+        assert_prefix(&data, &full, got, &what);
         if let Some(py) = python_joint_states(&path) {
-            assert_eq!(py, n, "{what}: Python mcap /joint_states messages");
+            assert_eq!(py, got, "{what}: Python mcap /joint_states messages");
         }
         outcomes.push((fraction, bytes.len(), complete, n));
     }
