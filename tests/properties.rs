@@ -396,13 +396,11 @@ fn builtin_legs() -> &'static [Leg; 2] {
     LEGS.get_or_init(|| *sqd_sim::robot_model::RobotModel::builtin().unwrap().legs())
 }
 
-/// Finding (reported, stabilizer.rs): a single reference/measurement of huge
-/// but finite magnitude drives `inf - inf` into the S4 integrator, and the
-/// saturation test `offset.abs() > max_com_offset` does not catch NaN, so every
-/// later output is NaN although the later inputs are ordinary. Passes once the
-/// stabilizer recovers; run with `cargo test --release --test properties -- --ignored`.
+/// Regression (found by the property tests): a single reference/measurement of
+/// huge but finite magnitude drove `inf - inf` into the S4 integrator, and the
+/// saturation test `offset.abs() > max_com_offset` did not catch NaN, so every
+/// later output was NaN although the later inputs were ordinary.
 #[test]
-#[ignore = "finding reported to the integrator: NaN persists in the stabilizer state"]
 fn stabilizer_recovers_after_one_extreme_reading() {
     let mut stab = Stabilizer::new(StabilizerSettings::default()).unwrap();
     let mut out = StabilizerOutput::default();

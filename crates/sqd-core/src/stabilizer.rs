@@ -166,6 +166,10 @@ impl Default for StabilizerSettings {
     }
 }
 
+/// Largest magnitude of a measurement or reference the stabilizer accepts
+/// (SI units: m, m/s, N). Anything beyond it is a sensor fault, not a state.
+pub const PLAUSIBLE_MAGNITUDE: f64 = 1e6;
+
 fn check_nonnegative(name: &'static str, value: f64) -> Result<(), Error> {
     Error::check_finite(name, value)?;
     if value < 0.0 {
@@ -279,8 +283,8 @@ pub struct StabilizerOutput {
     pub com_saturated: bool,
     /// An ankle offset hit `max_ankle_offset`.
     pub ankle_saturated: bool,
-    /// A measurement was non-finite: the feedback was skipped this cycle (the
-    /// corrections decay towards zero).
+    /// A measurement was non-finite or beyond [`PLAUSIBLE_MAGNITUDE`]: the
+    /// feedback was skipped this cycle (the corrections decay towards zero).
     pub sensor_invalid: bool,
 }
 
@@ -356,8 +360,12 @@ impl Stabilizer {
             input.zmp,
             input.foot_force,
         ];
-        let finite = all.iter().flatten().all(|v| v.is_finite())
-            && input.support.iter().all(|v| v.is_finite())
+        // "Finite" means physically plausible: a reading beyond
+        // `PLAUSIBLE_MAGNITUDE` (a finite 1e300, say) would overflow the
+        // feedback to inf − inf = NaN and latch it into the integrators.
+        let plausible = |v: &f64| v.abs() <= PLAUSIBLE_MAGNITUDE;
+        let finite = all.iter().flatten().all(plausible)
+            && input.support.iter().all(plausible)
             && input.support[0] <= input.support[1]
             && input.support[2] <= input.support[3];
         *out = StabilizerOutput {
@@ -401,6 +409,12 @@ impl Stabilizer {
             let acc = -self.omega2 * s.com_share * u - c.offset / (tr * tr) - 2.0 * c.rate / tr;
             c.rate += acc * dt;
             c.offset += c.rate * dt;
+            if !(c.offset.is_finite() && c.rate.is_finite()) {
+                // Unreachable with plausible inputs and validated settings;
+                // kept so that no state can ever latch a NaN.
+                *c = Default::default();
+                out.sensor_invalid = true;
+            }
             if c.offset.abs() > s.max_com_offset {
                 c.offset = c.offset.clamp(-s.max_com_offset, s.max_com_offset);
                 c.rate = 0.0;
@@ -420,6 +434,10 @@ impl Stabilizer {
                     0.0
                 };
                 *angle += (drive - *angle / s.ankle_return_time) * dt;
+                if !angle.is_finite() {
+                    *angle = 0.0;
+                    out.sensor_invalid = true;
+                }
                 if angle.abs() > s.max_ankle_offset {
                     *angle = angle.clamp(-s.max_ankle_offset, s.max_ankle_offset);
                     out.ankle_saturated = true;
