@@ -131,6 +131,8 @@ pub struct WalkRecord {
     pub zmp_margin: Vec<f64>,
     /// Measured root link position (m).
     pub base_position: Vec<[f64; 3]>,
+    /// Measured root link roll, pitch, yaw (rad).
+    pub base_rpy: Vec<[f64; 3]>,
     /// Stabilizer CoM offset `δ` (m).
     pub com_offset: Vec<[f64; 2]>,
     /// Wall time of `GaitController::step` (s).
@@ -555,6 +557,12 @@ pub fn walk(
         rec.support.push(bbox);
         rec.zmp_margin.push(polygon_margin(hull, s.zmp));
         rec.base_position.push(s.base_position);
+        let bq = s.base_orientation;
+        let (roll, pitch, yaw) = sqd_core::nalgebra::UnitQuaternion::from_quaternion(
+            sqd_core::nalgebra::Quaternion::new(bq[3], bq[0], bq[1], bq[2]),
+        )
+        .euler_angles();
+        rec.base_rpy.push([roll, pitch, yaw]);
         rec.com_offset.push(delta);
         rec.cycle_time.push(step_time);
         if cycle % FILMSTRIP_EVERY == 0 {

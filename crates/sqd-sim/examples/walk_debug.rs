@@ -1,0 +1,129 @@
+//! Runs the closed-loop walk and prints per-phase diagnostics (development
+//! tool for finding why and how a walk falls).
+//!
+//! Usage: `cargo run --release -p sqd-sim --example walk_debug`; settings from
+//! the environment: `STEP` (step length, m), `NSTEPS`, `VMAX` (m/s), `KV`,
+//! `KZMP`, `STAB` (0/1), `KP`, `KD` (servo gains), `EVERY` (print period,
+//! cycles), `MU` (friction), `HEEL`, `TOE` (heel-strike and toe-off angles,
+//! rad), `SWING` (swing height, m), `DS` (double support, m), `TMAX` (s), `PDT`
+//! (physics step, s), `SUB` (substeps), `ADP` (stabilizer ankle
+//! damping, N·m·s/rad), `DCM` (stabilizer DCM pole, rad/s).
+use sqd_sim::robot_model::RobotModel;
+use sqd_sim::sim::RobotDescription;
+use sqd_sim::spatial_pattern::{plan_walk, WalkOptions};
+use sqd_sim::walk::{walk, WalkSettings};
+
+fn env(name: &str) -> Option<f64> {
+    std::env::var(name).ok().and_then(|s| s.parse().ok())
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let model = RobotModel::builtin()?;
+    let mut opts = WalkOptions::default();
+    if let Some(v) = env("STEP") {
+        opts.plan.step_length = v;
+    }
+    if let Some(v) = env("NSTEPS") {
+        opts.plan.n_steps = v as usize;
+    }
+    if let Some(v) = env("HEEL") {
+        opts.plan.heel_strike_angle = v;
+    }
+    if let Some(v) = env("TOE") {
+        opts.plan.toe_off_angle = v;
+    }
+    if let Some(v) = env("SWING") {
+        opts.plan.swing_height = v;
+    }
+    if let Some(v) = env("DS") {
+        opts.plan.double_support = v;
+    }
+    if let Some(v) = env("VMAX") {
+        opts.v_max = v;
+    }
+    let pattern = plan_walk(&model, &opts)?;
+    let mut s = WalkSettings::default();
+    if let Some(v) = env("KV") {
+        s.kv = v;
+    }
+    if let Some(v) = env("KZMP") {
+        s.kzmp = v;
+    }
+    if let Some(v) = env("STAB") {
+        s.stabilizer = v != 0.0;
+    }
+    if let Some(v) = env("KP") {
+        s.sim.kp = v;
+    }
+    if let Some(v) = env("KD") {
+        s.sim.kd = v;
+    }
+    if let Some(v) = env("PDT") {
+        s.sim.physics_dt = v;
+    }
+    if let Some(v) = env("SUB") {
+        s.sim.substeps = v as usize;
+    }
+    if let Some(v) = env("ADP") {
+        s.stabilizer_settings.ankle_damping_pitch = v;
+        s.stabilizer_settings.ankle_damping_roll = v;
+    }
+    if let Some(v) = env("DCM") {
+        s.stabilizer_settings.dcm_pole = v;
+    }
+    if let Some(v) = env("MU") {
+        s.sim.friction = v;
+    }
+    s.max_time = env("TMAX").unwrap_or(s.max_time);
+    let every = env("EVERY").unwrap_or(50.0) as usize;
+    let r = walk(&model, RobotDescription::builtin(), &pattern, &s, |_| {})?;
+    let rec = &r.record;
+    println!(
+        "com_height {:.4}  base_z0 {:.4}  nodes {}",
+        pattern.com_height,
+        pattern.base_position[2],
+        pattern.v.len()
+    );
+    println!("    t     k   bz     roll  pitch | com x  ref x  | com y  ref y  | zmp x  ref x | zmp y  ref y | ctc  Fl    Fr    | knL   knR  (deg) | marg  | dx dy");
+    for i in (0..rec.t.len()).step_by(every.max(1)) {
+        let c = rec.com[i];
+        let cr = rec.com_ref[i];
+        let z = rec.zmp[i];
+        let b = rec.base_position[i];
+        let rpy = rec.base_rpy[i];
+        let d = rec.com_offset[i];
+        println!(
+            "{:6.3} {:5} {:.3}/{:.3} {:+6.2} {:+6.2} | {:+.3} {:+.3} | {:+.3} {:+.3} | {:+.3} {:+.3} | {:+.3} {:+.3} | {}{} {:5.0} {:5.0} | {:5.1} {:5.1} | {:+.3} | {:+.3} {:+.3} | yaw {:+.1} fL {:+.3} {:+.3} fR {:+.3} {:+.3}",
+            rec.t[i],
+            rec.k[i],
+            b[2],
+            pattern.base_position[3 * rec.k[i].min(pattern.v.len() - 1) + 2],
+            rpy[0].to_degrees(),
+            rpy[1].to_degrees(),
+            c[0],
+            cr[0],
+            c[1],
+            cr[1],
+            z[0],
+            rec.zmp_sqd[i],
+            z[1],
+            rec.zmp_preview_y[i],
+            rec.contact[i][0],
+            rec.contact[i][1],
+            rec.foot_force[i][0],
+            rec.foot_force[i][1],
+            rec.knee[i][0].to_degrees(),
+            rec.knee[i][1].to_degrees(),
+            rec.zmp_margin[i],
+            d[0],
+            d[1],
+            rpy[2].to_degrees(),
+            rec.foot_position[i][0][0],
+            rec.foot_position[i][0][1],
+            rec.foot_position[i][1][0],
+            rec.foot_position[i][1][1],
+        );
+    }
+    println!("{:#?}", r.summary);
+    Ok(())
+}
