@@ -44,20 +44,28 @@ pub enum WalkError {
     Mismatch(String),
 }
 
-/// Settings of the walk. `Default` is the paper's experiment.
+/// Settings of the walk. `Default` is the paper's experiment (gains, T,
+/// physics step) with the best measured configuration of this robot: the
+/// stabilizer off and stiffer servos (kp 3e4 N·m/rad, kd 300 N·m·s/rad). Why
+/// (measured, see `tests/walk.rs`): with the stabilizer on the robot falls in
+/// the first step at any servo stiffness tried (1e4–1e5), and with stiff
+/// servos it even rocks from foot to foot while standing; with the default
+/// sim servos (1e4 / 100) the pelvis sags 6–8 mm in single support and the
+/// early heel strike throws the robot off the ground.
 #[derive(Debug, Clone)]
 pub struct WalkSettings {
     /// Speed feedback gain `K_v` of eq 11. Default −0.03 (the paper's).
     pub kv: f64,
     /// ZMP feedback gain `K_zmp` of eq 12. Default −1.5 (the paper's).
     pub kzmp: f64,
-    /// Run the stabilizer. Default `true`.
+    /// Run the stabilizer. Default `false` (see the type's docs).
     pub stabilizer: bool,
     /// Stabilizer settings (`com_height`, `g`, `dt` are taken from the pattern
     /// and the simulator).
     pub stabilizer_settings: StabilizerSettings,
     /// Simulator settings (control cycle `dt` = `T`, physics step, servos).
-    /// Default: T = 2 ms, physics 1 ms.
+    /// Default: T = 2 ms, physics 1 ms, servos kp 3e4 N·m/rad, kd 300
+    /// N·m·s/rad on every joint.
     pub sim: SimConfig,
     /// Time simulated after Algorithm 1 reaches the last node (s). Default 1.5.
     pub settle_time: f64,
@@ -72,9 +80,13 @@ impl Default for WalkSettings {
         Self {
             kv: -0.03,
             kzmp: -1.5,
-            stabilizer: true,
+            stabilizer: false,
             stabilizer_settings: StabilizerSettings::default(),
-            sim: SimConfig::default(),
+            sim: SimConfig {
+                kp: 3.0e4,
+                kd: 300.0,
+                ..SimConfig::default()
+            },
             settle_time: 1.5,
             max_time: 30.0,
             log: None,

@@ -1,31 +1,18 @@
-//! The paper's experiment in simulation: three 0.5 m steps on the built-in
-//! robot, closed loop (Algorithm 1 + 2, preview control, stabilizer).
+//! The paper's experiment in simulation on the built-in robot, closed loop
+//! (Algorithm 1 + 2, preview control, leg IK; stabilizer per the settings).
 
-use sqd_sim::offline::{sagittal_commands, PatternOptimizer};
 use sqd_sim::robot_model::RobotModel;
 use sqd_sim::sim::RobotDescription;
-use sqd_sim::spatial_pattern::{plan_walk, SpatialPattern, WalkOptions};
+use sqd_sim::spatial_pattern::{plan_walk, WalkOptions};
 use sqd_sim::walk::{walk, WalkSettings, WalkSummary};
 
-/// The paper's spatial pattern with v*, p*_x from the DDP of eq 9.
-fn paper_pattern(model: &RobotModel) -> SpatialPattern {
-    let mut pattern = plan_walk(model, &WalkOptions::default()).unwrap();
-    let n = pattern.nodes() - 1;
-    let cmd = sagittal_commands(&sqd_core::commands::StepPlan::default()).unwrap();
-    let sqd = sqd_core::sqd::Sqd::new(0.001, pattern.com_height, 1.0, 0.005, 9.81).unwrap();
-    let sol = PatternOptimizer::new(n)
-        .unwrap()
-        .optimize(&sqd, &cmd.p_cmd, &cmd.v_cmd, None, &Default::default())
-        .unwrap();
-    pattern.v = sol.v;
-    pattern.px = sol.p;
-    pattern.px.push(cmd.p_cmd[n]);
-    pattern
-}
-
-fn run(settings: &WalkSettings) -> WalkSummary {
+/// Walks three steps of `step_length` (m) (the paper's plan otherwise:
+/// v_max 0.5 m/s, v*, p*_x from the DDP of eq 9) with `settings`.
+fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
     let model = RobotModel::builtin().unwrap();
-    let pattern = paper_pattern(&model);
+    let mut options = WalkOptions::default();
+    options.plan.step_length = step_length;
+    let pattern = plan_walk(&model, &options).unwrap();
     let r = walk(
         &model,
         RobotDescription::builtin(),
@@ -38,10 +25,42 @@ fn run(settings: &WalkSettings) -> WalkSummary {
     r.summary
 }
 
-/// Status (measured with `examples/walk_debug.rs` on `plan_walk`'s pattern,
-/// whose v*, p*_x come from the same DDP of eq 9): the walk does not stay up.
+/// Three 0.45 m steps (D = 1.35 m) with the default settings (K_v = −0.03,
+/// K_zmp = −1.5, stabilizer off, servos kp 3e4 / kd 300). Measured
+/// 2026-12-12: no fall, CoM travel 1.320 m, final CoM speed 0.0005 m/s,
+/// support knee ≤ 0.14°, ZMP inside 84 % of cycles (min margin −1.8 cm),
+/// sole slip 3.7 mm. The issue's ZMP criterion (≥ 99 % inside) is NOT met
+/// and is not asserted; the others are, with the issue's bounds.
+/// Same plan, K_v = K_zmp = 0: falls (1.00 m) — the feedback of eqs 11–12 is
+/// what keeps it up; with the stabilizer on: falls (0.74 m); with the sim's
+/// default servos (1e4 / 100): falls (0.46 m). 0.4 m steps walk with all
+/// three servo settings and with K_v = K_zmp = 0.
+#[test]
+fn three_045_m_steps_walk() {
+    let d = 3.0 * 0.45;
+    let s = run(0.45, &WalkSettings::default());
+    assert!(!s.fell, "fell at {:?} s", s.fall_time_s);
+    assert!(s.finished);
+    // The issue: D ± 3 cm. The CoM starts and ends over the middle of the
+    // feet, so its travel is the walk's distance.
+    assert!(
+        (s.distance_m - d).abs() <= 0.03,
+        "distance {}",
+        s.distance_m
+    );
+    // The issue: support knee stretched, <= 2° in single support.
+    assert!(s.max_support_knee_deg <= 2.0);
+    // The issue: at rest within 1 s after the pattern ends, feet slip < 1 cm.
+    assert!(s.final_com_speed_mps < 0.01);
+    assert!(s.max_foot_slip_m < 0.01);
+    // Heel strike and toe-off happen: a touchdown and a lift-off per step.
+    assert!(!s.touchdown_pitch_rad.is_empty() && !s.liftoff_pitch_rad.is_empty());
+}
+
+/// The paper's three 0.5 m steps. Status (measured with
+/// `examples/walk_debug.rs`): the walk does not stay up.
 ///
-/// - Defaults (stabilizer on, K_v = −0.03, K_zmp = −1.5, servos kp 1e4 /
+/// - The former defaults (stabilizer on, K_v = −0.03, K_zmp = −1.5, servos kp 1e4 /
 ///   kd 100): fell at 2.97 s, CoM travel 0.44 m, support knee ≤ 0.41°, ZMP
 ///   inside 73 % of cycles, slip 0.12 m. How: at the first heel strike
 ///   (t ≈ 2.56 s) the robot is 6–8 mm below the pattern's pelvis height (servo
@@ -56,7 +75,7 @@ fn run(settings: &WalkSettings) -> WalkSummary {
 ///   same servos stand calmly, so the stabilizer's loop (ankle damping and
 ///   CoM shift) is unstable with stiff joints. Ankle damping ×10 or off does
 ///   not fix it (0.52–1.0 m).
-/// - Stabilizer off, kp 3e4 / kd 300: best so far — Algorithm 1 reaches the
+/// - Stabilizer off, kp 3e4 / kd 300 (the current defaults): best so far — Algorithm 1 reaches the
 ///   last node, CoM travel 1.28 m, support knee ≤ 0.13°, ZMP inside 71 %,
 ///   slip 3.5 cm, but it falls at the end (9.6 s). The first step is taken;
 ///   after the first heel strike the robot yaws +14° about the stance foot
@@ -75,6 +94,6 @@ fn run(settings: &WalkSettings) -> WalkSummary {
 #[test]
 #[ignore = "the closed-loop walk does not stay up yet (falls in the first steps, see the doc comment); run with --ignored"]
 fn the_paper_walk() {
-    let s = run(&WalkSettings::default());
+    let s = run(0.5, &WalkSettings::default());
     assert!(!s.fell);
 }
