@@ -27,14 +27,23 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 
 /// Three 0.45 m steps (D = 1.35 m) with the default settings (K_v = −0.03,
 /// K_zmp = −1.5, stabilizer off, servos kp 3e4 / kd 300). Measured
-/// 2026-12-12: no fall, CoM travel 1.320 m, final CoM speed 0.0005 m/s,
-/// support knee ≤ 0.14°, ZMP inside 84 % of cycles (min margin −1.8 cm),
-/// sole slip 3.7 mm. The ZMP criterion (≥ 99 % inside) is NOT met
-/// and is not asserted; the others are, with the bounds.
+/// 2026-12-12 (`STEP=0.45 cargo run --release -p sqd-sim --example
+/// walk_debug`): no fall, CoM travel 1.3202 m (2.98 cm short: inside the
+/// issue's ±3 cm by only 0.2 mm — the CoM ends 3 cm behind and 3 cm beside the
+/// pattern's), CoM speed 0.0005 m/s 1 s after the end, support knee ≤ 0.14°,
+/// sole slip 3.7 mm, touchdown pitches −0.25, −0.001, −0.23, −0.25 rad and
+/// lift-off pitches 0.26, 0.24, −0.003, 0.27 rad (heel strike / toe-off on
+/// the three full steps), ZMP inside 84 % of cycles (min margin −6 mm),
+/// Algorithm 1 done at 13.9 s: the steps are over by 4.5 s, then the closing
+/// phase crawls for 9 s because the CoM stays 3 cm behind and 5 cm inside the
+/// last support foot and the ZMP feedback of eq 12 slows the node clock.
+/// NOT met and not asserted: ZMP inside ≥ 99 %; walk time is not a
+/// criterion but is far off the pattern's.
 /// Same plan, K_v = K_zmp = 0: falls (1.00 m) — the feedback of eqs 11–12 is
 /// what keeps it up; with the stabilizer on: falls (0.74 m); with the sim's
-/// default servos (1e4 / 100): falls (0.46 m). 0.4 m steps walk with all
-/// three servo settings and with K_v = K_zmp = 0.
+/// default servos (1e4 / 100): falls (0.46 m). 0.4 m steps also walk
+/// (1.210 m, ZMP inside 72 %, slip 3.8 cm) and with K_v = K_zmp = 0 (1.170 m,
+/// 64 %), not with the stabilizer on (0.35 m).
 #[test]
 fn three_045_m_steps_walk() {
     let d = 3.0 * 0.45;
