@@ -48,7 +48,9 @@ fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
 ///     progress: print a progress bar on stderr.
 ///     kv: speed feedback gain K_v of eq 11 (the paper's -0.03).
 ///     kzmp: ZMP feedback gain K_zmp of eq 12 (the paper's -1.5).
-///     stabilizer: run the stabilizer (False for the ablation).
+///     stabilizer: run the stabilizer. Off by default: with the stiff servos
+///         the built-in robot needs (kp 3e4), the stabilizer as tuned makes
+///         the walk fall (measured; see crates/sqd-sim/tests/walk.rs).
 ///     settle_time: simulated time after the pattern ends, s.
 ///     max_time: longest simulated time, s.
 ///     dt: control cycle T, s.
@@ -71,7 +73,7 @@ fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
 ///     LogError: the log cannot be written.
 #[pyfunction]
 #[pyo3(signature = (robot, plan, *, log=None, progress=true, kv=-0.03, kzmp=-1.5,
-                    stabilizer=true, settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001))]
+                    stabilizer=false, settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -97,12 +99,7 @@ pub fn simulate<'py>(
     }
     let model = robot.model.clone();
     let pattern = plan.inner.clone();
-    let description = if model.urdf_text() == RobotDescription::builtin().urdf_text {
-        RobotDescription::builtin()
-    } else {
-        RobotDescription::from_urdf_str(model.urdf_text(), None, &[])
-            .map_err(|e| errors::SimulationError::new_err(e.to_string()))?
-    };
+    let description = RobotDescription::from_model(&model);
     let mut settings = WalkSettings {
         kv,
         kzmp,

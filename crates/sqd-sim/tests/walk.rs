@@ -15,7 +15,7 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
     let pattern = plan_walk(&model, &options).unwrap();
     let r = walk(
         &model,
-        RobotDescription::builtin(),
+        RobotDescription::builtin().unwrap(),
         &pattern,
         settings,
         |_| {},
