@@ -60,7 +60,8 @@ fn child_writer() {
         },
         ..SimConfig::default()
     };
-    let mut sim = Simulator::new(RobotDescription::builtin().expect("built-in URDF"), config).expect("built-in robot");
+    let mut sim = Simulator::new(RobotDescription::builtin().expect("built-in URDF"), config)
+        .expect("built-in robot");
     let setup = LogSetup {
         chunk_seconds: CHUNK_SECONDS,
         ..LogSetup::default()

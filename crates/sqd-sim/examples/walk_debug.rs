@@ -76,7 +76,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     s.max_time = env("TMAX").unwrap_or(s.max_time);
     let every = env("EVERY").unwrap_or(50.0) as usize;
-    let r = walk(&model, RobotDescription::from_model(&model), &pattern, &s, |_| {})?;
+    let r = walk(
+        &model,
+        RobotDescription::from_model(&model),
+        &pattern,
+        &s,
+        |_| {},
+    )?;
     let rec = &r.record;
     println!(
         "com_height {:.4}  base_z0 {:.4}  nodes {}",
