@@ -11,13 +11,13 @@
 use proptest::prelude::*;
 use sqd_core::commands::StepPlan;
 use sqd_core::ddp::{optimize_pattern, DdpSettings, DdpStatus, DdpWorkspace};
-use sqd_core::kinematics::{IkSettings, Leg};
+use sqd_core::kinematics::{IkSettings, Leg, MAX_TARGET_DISTANCE};
 use sqd_core::local_optimization::local_optimization;
 use sqd_core::nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use sqd_core::preview::PreviewController;
 use sqd_core::preview_gains::{preview_gains, preview_len, PreviewParams};
 use sqd_core::previewed_zmp::{PatternView, PreviewStart, PreviewedZmp};
-use sqd_core::sqd::Sqd;
+use sqd_core::sqd::{Sqd, BETA_RANGE, COM_HEIGHT_RANGE, DX_RANGE, EPS_RANGE, G_RANGE};
 use sqd_core::stabilizer::{Stabilizer, StabilizerInput, StabilizerOutput, StabilizerSettings};
 use sqd_core::tracker::{SqdTracker, TrackerSettings};
 use sqd_core::Error;
@@ -87,9 +87,15 @@ fn problem() -> impl Strategy<Value = (Sqd, Vec<f64>, Vec<f64>)> {
         })
 }
 
+/// 64 cases per property unless `PROPTEST_CASES` asks for more (a deep local
+/// run: `PROPTEST_CASES=20000 cargo test --release --test properties`).
 fn config() -> ProptestConfig {
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|c| c.parse().ok())
+        .unwrap_or(64);
     ProptestConfig {
-        cases: 64,
+        cases,
         failure_persistence: None,
         ..ProptestConfig::default()
     }
@@ -98,17 +104,14 @@ fn config() -> ProptestConfig {
 proptest! {
     #![proptest_config(config())]
 
-    /// `Sqd::new` accepts exactly the documented ranges (dx, com_height, eps, g
-    /// finite and > 0; beta finite and >= 0).
+    /// `Sqd::new` accepts exactly its documented ranges, and then ω² is finite
+    /// and positive.
     #[test]
     fn sqd_new_validates(dx in wild(), z in wild(), beta in wild(), eps in wild(), g in wild()) {
-        let valid = [dx, z, eps, g].iter().all(|v| v.is_finite() && *v > 0.0)
-            && beta.is_finite() && beta >= 0.0;
+        let valid = DX_RANGE.contains(&dx) && COM_HEIGHT_RANGE.contains(&z)
+            && BETA_RANGE.contains(&beta) && EPS_RANGE.contains(&eps) && G_RANGE.contains(&g);
         let r = Sqd::new(dx, z, beta, eps, g);
-        // A valid tuple may still be rejected when ω² = g / z overflows.
-        if !valid {
-            prop_assert!(r.is_err(), "accepted {:?}", (dx, z, beta, eps, g));
-        }
+        prop_assert_eq!(r.is_ok(), valid, "{:?}", (dx, z, beta, eps, g, r));
         if let Ok(s) = r {
             prop_assert!(s.omega2().is_finite() && s.omega2() > 0.0);
         }
@@ -265,37 +268,19 @@ proptest! {
         let n = tracker.intervals();
         let mut q = [0.0; 2];
         let table: Vec<f64> = (0..2 * (n + 1)).map(|i| i as f64 * 0.01).collect();
-        // Finding (reported): `Sqd::new`, `TrackerSettings::validate` and
-        // `SqdTracker::new` accept any finite positive dx / eps / g / com_height /
-        // dt, any finite gain and any finite pattern. Parameters of absurd
-        // magnitude (beyond 1e100, or a nonzero one below 1e-100, e.g. a
-        // subnormal eps) overflow eq 4/6/8: `step` then returns NonFinite or
-        // reports an infinite node time. With such parameters only "no panic,
-        // bounded passes" is asserted; with all others, the full contract.
-        let sqd = tracker.sqd();
-        let extreme = [kv, kzmp, dt, sqd.omega2(), sqd.eps(), sqd.dx(), sqd.beta()]
-            .iter()
-            .chain(&v_star)
-            .chain(&p_star)
-            .any(|x| x.abs() > 1e100 || (*x != 0.0 && x.abs() < 1e-100));
         for (v_sens, p_sens) in sensors {
             let k = tracker.state().k;
-            let s = match tracker.step(&v_star, &p_star, v_sens, p_sens) {
-                Ok(s) => s,
-                Err(e) => {
-                    // The contract: errors only for a bad pattern.
-                    prop_assert!(extreme, "step failed on a valid pattern: {e:?}");
-                    return Ok(());
-                }
-            };
+            // Every accepted model, setting and pattern is in the documented
+            // ranges, which keep eqs 4, 6 and 8 finite: the full contract holds.
+            let s = tracker.step(&v_star, &p_star, v_sens, p_sens);
+            prop_assert!(s.is_ok(), "step failed on an accepted pattern: {s:?}");
+            let Ok(s) = s else { return Ok(()); };
             prop_assert!(s.iterations <= (n - k + 1).min(cap), "{} passes from k = {k}", s.iterations);
-            if !extreme {
-                prop_assert!((0.0..=1.0).contains(&s.h), "h = {}", s.h);
-                prop_assert!(s.speed.is_finite() && s.speed > 0.0 && s.zmp.is_finite());
-                prop_assert!(s.node_time.is_finite() && s.t.is_finite());
-                tracker.interpolate("q", &table, 2, &mut q).unwrap();
-                prop_assert!(all_finite(&q));
-            }
+            prop_assert!((0.0..=1.0).contains(&s.h), "h = {}", s.h);
+            prop_assert!(s.speed.is_finite() && s.speed > 0.0 && s.zmp.is_finite());
+            prop_assert!(s.node_time.is_finite() && s.t.is_finite());
+            tracker.interpolate("q", &table, 2, &mut q).unwrap();
+            prop_assert!(all_finite(&q));
         }
     }
 
@@ -342,19 +327,25 @@ proptest! {
         } else {
             leg.inverse(&target, &mut q, &settings)
         };
+        // The documented validation, restated: finite guess and rotation,
+        // every target coordinate (and the height guess) within
+        // MAX_TARGET_DISTANCE, positive tolerance and max_step, finite damping.
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        let valid = [xyz.0, xyz.1, xyz.2].iter().all(|c| c.abs() <= MAX_TARGET_DISTANCE)
+            && (!stretched || z0.abs() <= MAX_TARGET_DISTANCE)
+            && all_finite(&guess)
+            && all_finite(target.rotation.coords.as_slice())
+            && positive(tolerance)
+            && positive(max_step)
+            && damping.is_finite();
+        prop_assert_eq!(r.is_ok(), valid, "{:?}", r);
         if let Ok(report) = r {
-            // Finding (reported): the free IK may run a second, knee-locked
-            // solve (kinematics.rs, "try the leg exactly stretched"), so it does
-            // up to 2 * max_iterations although the docs promise max_iterations.
-            // Still bounded; the bound asserted is the real one.
+            // The free IK may add a knee-locked solve near full reach (documented).
             let bound = if stretched { max_iterations } else { 2 * max_iterations };
             prop_assert!(report.iterations <= bound, "{} > {bound}", report.iterations);
             prop_assert!(all_finite(&q), "q = {q:?}");
             prop_assert!(!stretched || z.is_finite(), "z = {z}");
-            // The error norm of a target (or base-height guess) beyond ~1e154 m
-            // overflows to inf (harmless).
-            let reachable_norm = xyz.0.abs().max(xyz.1.abs()).max(xyz.2.abs()).max(z0.abs()) < 1e150;
-            prop_assert!(!reachable_norm || report.position_error.is_finite());
+            prop_assert!(report.position_error.is_finite());
             prop_assert!(report.orientation_error.is_finite());
         }
     }

@@ -2,6 +2,7 @@
 //! the offending parameter, so bindings can turn it into a precise message.
 
 use core::fmt;
+use core::ops::RangeInclusive;
 
 /// Everything that can go wrong in sqd-core when it is given bad input.
 ///
@@ -122,6 +123,38 @@ impl Error {
             Some(index) => Err(Error::NonFinite { name, index }),
             None => Ok(()),
         }
+    }
+
+    /// `value` must be finite and lie in `range` (bounds included).
+    pub(crate) fn check_range(
+        name: &'static str,
+        value: f64,
+        range: &RangeInclusive<f64>,
+    ) -> Result<(), Error> {
+        Error::check_finite(name, value)?;
+        if range.contains(&value) {
+            Ok(())
+        } else {
+            Err(Error::OutOfRange {
+                name,
+                value,
+                min: *range.start(),
+                max: *range.end(),
+                strict: false,
+            })
+        }
+    }
+
+    /// Every element of `values` must be finite and lie in `range`.
+    pub(crate) fn check_all_in(
+        name: &'static str,
+        values: &[f64],
+        range: &RangeInclusive<f64>,
+    ) -> Result<(), Error> {
+        Error::check_all_finite(name, values)?;
+        values
+            .iter()
+            .try_for_each(|&v| Error::check_range(name, v, range))
     }
 
     /// `got` must equal `expected`.

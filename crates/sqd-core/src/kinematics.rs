@@ -130,13 +130,19 @@ impl Classic {
 /// A free-IK guess within this of the stretched knee (rad) is moved to
 /// [`KNEE_UNSTICK`] beyond it before iterating.
 const KNEE_UNSTICK_BAND: f64 = 1e-3;
+/// Largest accepted |coordinate| of an IK target (and of the base-height
+/// guess), m. A leg reaches about a metre; the bound keeps every squared
+/// distance of the solve (≤ 1e12 m²) far from overflow, which a finite target
+/// near `f64::MAX` would otherwise turn into NaN angles.
+pub const MAX_TARGET_DISTANCE: f64 = 1e6;
 /// Knee bend (rad beyond stretched) a free-IK guess at the singularity starts from.
 const KNEE_UNSTICK: f64 = 0.05;
 
 /// Settings of [`Leg::inverse`] and [`Leg::inverse_stretched`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IkSettings {
-    /// Most Newton iterations (default 60).
+    /// Most Newton iterations of one solve (default 60); the free IK near full
+    /// reach runs a second, knee-locked solve, so a call does at most twice this.
     pub max_iterations: usize,
     /// Converged when the position error (m) and the orientation error (rad)
     /// are both below this (default 1e-10: far below mechanical precision, and
@@ -299,8 +305,10 @@ impl Leg {
     /// and beyond full reach it ends exactly stretched with the sole as close
     /// as it gets ([`IkStatus::ReachLimited`]). Away from the singularity the
     /// iteration is Newton's and converges quadratically to machine precision.
-    /// Never produces NaN from finite input; a non-finite target or guess
-    /// returns an error.
+    /// Never produces NaN from finite input; a non-finite target or guess, or a
+    /// target coordinate beyond [`MAX_TARGET_DISTANCE`], returns an error.
+    /// Near full reach a second, knee-locked solve follows the free one, so a
+    /// call does at most `2 × max_iterations` iterations (reported).
     pub fn inverse(
         &self,
         target: &Isometry3<f64>,
@@ -341,11 +349,16 @@ impl Leg {
         Error::check_all_finite("q", q)?;
         Error::check_all_finite("target", target.translation.vector.as_slice())?;
         Error::check_all_finite("target rotation", target.rotation.coords.as_slice())?;
+        Error::check_all_in(
+            "target",
+            target.translation.vector.as_slice(),
+            &(-MAX_TARGET_DISTANCE..=MAX_TARGET_DISTANCE),
+        )?;
         Error::check_positive("tolerance", settings.tolerance)?;
         Error::check_positive("max_step", settings.max_step)?;
         Error::check_finite("damping", settings.damping)?;
         if let Some(z) = base_z.as_deref() {
-            Error::check_finite("z", *z)?;
+            Error::check_range("z", *z, &(-MAX_TARGET_DISTANCE..=MAX_TARGET_DISTANCE))?;
         }
         if let Some(classic) = &self.classic {
             return Ok(self.solve_classic(classic, target, q, base_z, settings));

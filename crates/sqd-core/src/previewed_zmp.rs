@@ -29,6 +29,11 @@
 use crate::preview_gains::preview_len;
 use crate::sqd::Sqd;
 use crate::Error;
+use core::ops::RangeInclusive;
+
+/// Accepted times `t_k`, `t_now`, s: ±31 years of walking. The bound keeps
+/// every time difference of the interpolation finite.
+pub const TIME_RANGE: RangeInclusive<f64> = -1e9..=1e9;
 
 /// Algorithm 1's state after the current cycle, the input of Algorithm 2.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -131,6 +136,7 @@ impl PreviewedZmp {
     ///
     /// Errors (nothing useful is in `out` then): [`Error::LengthMismatch`] for
     /// `out`; [`Error::OutOfRange`] for `k > N` or `v_k <= 0`;
+    /// `t_k` or `t_now` outside [`TIME_RANGE`];
     /// [`Error::NonFinite`] for `t_k`, `t_now`, `v_k`, or the first non-finite
     /// pattern value read (`v_star`, `px_star`, `py_star` with its node index).
     pub fn compute(
@@ -150,8 +156,8 @@ impl PreviewedZmp {
                 strict: false,
             });
         }
-        Error::check_finite("t_k", start.t_k)?;
-        Error::check_finite("t_now", start.t_now)?;
+        Error::check_range("t_k", start.t_k, &TIME_RANGE)?;
+        Error::check_range("t_now", start.t_now, &TIME_RANGE)?;
         Error::check_positive("v_k", start.v_k)?;
         let (py, vs, px) = (pattern.py_star, pattern.v_star, pattern.px_star);
 

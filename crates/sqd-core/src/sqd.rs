@@ -14,6 +14,7 @@
 //! results agree bit for bit.
 
 use crate::Error;
+use core::ops::RangeInclusive;
 
 /// Standard gravity used as the default `g` (m/s²).
 pub const DEFAULT_GRAVITY: f64 = 9.81;
@@ -66,6 +67,21 @@ pub enum SpeedFloor {
     None,
 }
 
+/// Accepted grid sizes `dx`, m: a micrometre to a metre (the paper: 1 mm).
+///
+/// The ranges of [`Sqd::new`] are wide enough for any robot and planet, and
+/// narrow enough that eqs 4, 6 and 8 can neither overflow nor lose all
+/// precision for speeds and positions of walking.
+pub const DX_RANGE: RangeInclusive<f64> = 1e-6..=1.0;
+/// Accepted CoM heights `z` of eq 3, m.
+pub const COM_HEIGHT_RANGE: RangeInclusive<f64> = 1e-3..=1e3;
+/// Accepted ZMP weights `beta` of eqs 7 and 9 (the paper: 1).
+pub const BETA_RANGE: RangeInclusive<f64> = 0.0..=1e12;
+/// Accepted lowest speeds `eps`, m/s.
+pub const EPS_RANGE: RangeInclusive<f64> = 1e-6..=1e3;
+/// Accepted gravities `g`, m/s².
+pub const G_RANGE: RangeInclusive<f64> = 1e-3..=1e3;
+
 /// One SQD transition `k → k+1` computed by [`Sqd::local_step`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NodeStep {
@@ -88,33 +104,25 @@ pub struct Sqd {
 }
 
 impl Sqd {
-    /// Validates and builds the model.
+    /// Validates and builds the model. Each parameter must be finite and lie in
+    /// its physical range ([`DX_RANGE`], [`COM_HEIGHT_RANGE`], [`BETA_RANGE`],
+    /// [`EPS_RANGE`], [`G_RANGE`]), else [`Error::NonFinite`] or
+    /// [`Error::OutOfRange`] naming it:
     ///
-    /// - `dx`: grid size (m), `> 0`;
-    /// - `com_height`: the constant CoM height `z` of eq 3 (m), `> 0`;
-    /// - `beta`: ZMP weight of eqs 7 and 9, `>= 0`;
-    /// - `eps`: lowest speed (m/s), `> 0`;
-    /// - `g`: gravity (m/s²), `> 0`.
+    /// - `dx`: grid size (m);
+    /// - `com_height`: the constant CoM height `z` of eq 3 (m);
+    /// - `beta`: ZMP weight of eqs 7 and 9;
+    /// - `eps`: lowest speed (m/s);
+    /// - `g`: gravity (m/s²).
     pub fn new(dx: f64, com_height: f64, beta: f64, eps: f64, g: f64) -> Result<Self, Error> {
-        Error::check_positive("dx", dx)?;
-        Error::check_positive("com_height", com_height)?;
-        Error::check_finite("beta", beta)?;
-        if beta < 0.0 {
-            return Err(Error::OutOfRange {
-                name: "beta",
-                value: beta,
-                min: 0.0,
-                max: f64::INFINITY,
-                strict: false,
-            });
-        }
-        Error::check_positive("eps", eps)?;
-        Error::check_positive("g", g)?;
-        let omega2 = g / com_height;
-        Error::check_positive("g / com_height", omega2)?;
+        Error::check_range("dx", dx, &DX_RANGE)?;
+        Error::check_range("com_height", com_height, &COM_HEIGHT_RANGE)?;
+        Error::check_range("beta", beta, &BETA_RANGE)?;
+        Error::check_range("eps", eps, &EPS_RANGE)?;
+        Error::check_range("g", g, &G_RANGE)?;
         Ok(Self {
             dx,
-            omega2,
+            omega2: g / com_height,
             beta,
             eps,
         })

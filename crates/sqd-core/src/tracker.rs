@@ -71,18 +71,28 @@
 
 use crate::sqd::{NodeStep, SpeedFloor, Sqd};
 use crate::Error;
+use core::ops::RangeInclusive;
+
+/// Accepted control cycles `T`, s (the paper: 2 ms).
+pub const DT_RANGE: RangeInclusive<f64> = 1e-6..=10.0;
+/// Accepted feedback gains `K_v`, `K_zmp` of eqs 11–12 (the paper: −0.03, −1.5).
+pub const GAIN_RANGE: RangeInclusive<f64> = -1e3..=1e3;
+/// Accepted magnitudes of speeds (`v*_k`, `max_speed_error`), m/s.
+pub const SPEED_RANGE: RangeInclusive<f64> = 0.0..=1e3;
+/// Accepted magnitudes of positions (`p*_k`, `max_zmp_error`), m.
+pub const POSITION_RANGE: RangeInclusive<f64> = -1e6..=1e6;
 
 /// Settings of [`SqdTracker`]: control cycle, feedback gains (eqs 11–12) and
 /// the guards of the real-time loop. Plain data; `Default` gives the values
 /// documented on each field.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackerSettings {
-    /// Control cycle `T` (s), `> 0`. Default 0.002 (the paper's 2 ms).
+    /// Control cycle `T` (s), in [`DT_RANGE`]. Default 0.002 (the paper's 2 ms).
     pub dt: f64,
-    /// Speed feedback gain `K_v` of eq 11 (dimensionless), finite. Default 0
+    /// Speed feedback gain `K_v` of eq 11 (dimensionless), in [`GAIN_RANGE`]. Default 0
     /// (the paper's experiment uses −0.03).
     pub kv: f64,
-    /// ZMP feedback gain `K_zmp` of eq 12 (dimensionless), finite. Default 0
+    /// ZMP feedback gain `K_zmp` of eq 12 (dimensionless), in [`GAIN_RANGE`]. Default 0
     /// (the paper's experiment uses −1.5).
     pub kzmp: f64,
     /// Saturation of the speed error `|v_sens − v*_k|` used in eq 11 (m/s),
@@ -113,11 +123,13 @@ impl Default for TrackerSettings {
 impl TrackerSettings {
     /// Checks every field against the range documented on it.
     pub fn validate(&self) -> Result<(), Error> {
-        Error::check_positive("dt", self.dt)?;
-        Error::check_finite("kv", self.kv)?;
-        Error::check_finite("kzmp", self.kzmp)?;
+        Error::check_range("dt", self.dt, &DT_RANGE)?;
+        Error::check_range("kv", self.kv, &GAIN_RANGE)?;
+        Error::check_range("kzmp", self.kzmp, &GAIN_RANGE)?;
         Error::check_positive("max_speed_error", self.max_speed_error)?;
+        Error::check_range("max_speed_error", self.max_speed_error, &SPEED_RANGE)?;
         Error::check_positive("max_zmp_error", self.max_zmp_error)?;
+        Error::check_range("max_zmp_error", self.max_zmp_error, &POSITION_RANGE)?;
         if self.max_iterations == 0 {
             return Err(Error::OutOfRange {
                 name: "max_iterations",
@@ -241,8 +253,8 @@ impl SqdTracker {
     /// - `settings`: control cycle and gains, checked by
     ///   [`TrackerSettings::validate`];
     /// - `v_star`: reference speed `v*_k` (m/s), length `N + 1`, `N >= 1`,
-    ///   finite and `> 0`;
-    /// - `p_star`: reference ZMP `p*_k` (m), length `N + 1`, finite.
+    ///   `> 0` and in [`SPEED_RANGE`];
+    /// - `p_star`: reference ZMP `p*_k` (m), length `N + 1`, in [`POSITION_RANGE`].
     pub fn new(
         sqd: Sqd,
         settings: TrackerSettings,
@@ -258,8 +270,8 @@ impl SqdTracker {
             });
         }
         Error::check_len("p_star", v_star.len(), p_star.len())?;
-        Error::check_all_finite("v_star", v_star)?;
-        Error::check_all_finite("p_star", p_star)?;
+        Error::check_all_in("v_star", v_star, &SPEED_RANGE)?;
+        Error::check_all_in("p_star", p_star, &POSITION_RANGE)?;
         if let Some(index) = v_star.iter().position(|&v| v <= 0.0) {
             return Err(Error::OutOfRange {
                 name: "v_star",
