@@ -2,11 +2,18 @@
 //!
 //! One iteration = 1 s of simulated time (500 control cycles of 2 ms, 1000 physics
 //! steps of 1 ms), so the real-time factor is `1 s / median`. Issue 5 asks for ≥ 20×.
+//!
+//! `bare_rapier_18dof` is the floor under both: rapier alone, no sqd code, on a
+//! humanoid of the same structure (floating base + two 6-joint legs = 13 bodies,
+//! 18 DoF, implicit spring servos, box feet on the ground, one solver iteration,
+//! 1 ms), standing for 1 s. The gap between it and `sensing_only` is what the
+//! simulator adds (sensing, contact sums, servo torques).
 //! Run: `cargo bench --bench sim -- --warm-up-time 1 --measurement-time 3`.
 
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use rapier3d::prelude::*;
 use sqd_sim::log::{LogSetup, SimLog};
 use sqd_sim::sim::{RobotDescription, SimConfig, Simulator};
 
@@ -42,5 +49,107 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// The bare-rapier humanoid: pelvis box, per leg hip yaw/roll/pitch at the hip,
+/// knee and ankle pitch 0.4 m apart, ankle roll, a 0.22 x 0.12 m foot box
+/// resting on the ground; every joint an implicit spring (kp 1e4, kd 100).
+fn bare_rapier_humanoid() -> (PhysicsWorld, RigidBodyHandle) {
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::new(0.0, 0.0, -9.81);
+    world.integration_parameters.dt = 0.001;
+    world.integration_parameters.num_solver_iterations = 1;
+    let ground = world
+        .bodies
+        .insert(RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, -1.0)));
+    world.colliders.insert_with_parent(
+        ColliderBuilder::cuboid(100.0, 100.0, 1.0),
+        ground,
+        &mut world.bodies,
+    );
+    let hip_height = 0.9;
+    let body = |z: f32, y: f32| {
+        RigidBodyBuilder::dynamic()
+            .can_sleep(false)
+            .translation(Vector::new(0.0, y, z))
+    };
+    let pelvis = world.bodies.insert(body(hip_height, 0.0));
+    world.colliders.insert_with_parent(
+        ColliderBuilder::cuboid(0.1, 0.15, 0.1).density(500.0),
+        pelvis,
+        &mut world.bodies,
+    );
+    let axes = [
+        Vector::Z,
+        Vector::X,
+        Vector::Y,
+        Vector::Y,
+        Vector::Y,
+        Vector::X,
+    ];
+    let drops = [0.0, 0.0, 0.0, 0.4, 0.4, 0.0];
+    for side in [-0.1f32, 0.1] {
+        let (mut parent, mut z) = (pelvis, hip_height);
+        for (i, (axis, drop)) in axes.iter().zip(drops).enumerate() {
+            z -= drop;
+            let link = world.bodies.insert(body(z, side));
+            let shape = if i == 5 {
+                ColliderBuilder::cuboid(0.11, 0.06, 0.02).translation(Vector::new(0.0, 0.0, -0.08))
+            } else {
+                ColliderBuilder::ball(0.03)
+            };
+            world
+                .colliders
+                .insert_with_parent(shape.density(1000.0), link, &mut world.bodies);
+            let anchor = if i == 0 {
+                Vector::new(0.0, side, 0.0)
+            } else {
+                Vector::new(0.0, 0.0, -drop)
+            };
+            let joint = RevoluteJointBuilder::new(*axis)
+                .local_anchor1(anchor)
+                .local_anchor2(Vector::ZERO)
+                .contacts_enabled(false);
+            let handle = world
+                .multibody_joints
+                .insert(parent, link, joint, true)
+                .expect("a tree");
+            let (mb, id) = world.multibody_joints.get_mut(handle).expect("inserted");
+            if let Some(l) = mb.link_mut(id) {
+                l.joint.set_spring(3, 1.0e4, 0.0);
+            }
+            parent = link;
+        }
+    }
+    let mb_handle = world
+        .multibody_joints
+        .rigid_body_link(pelvis)
+        .expect("pelvis in the multibody")
+        .multibody;
+    let mb = world
+        .multibody_joints
+        .get_multibody_mut(mb_handle)
+        .expect("multibody");
+    for (dof, d) in mb.damping_mut().iter_mut().enumerate() {
+        *d = if dof < 6 { 0.0 } else { 100.0 };
+    }
+    (world, pelvis)
+}
+
+fn bare_rapier(c: &mut Criterion) {
+    let (mut world, pelvis) = bare_rapier_humanoid();
+    c.bench_function("sim_standing_1s/bare_rapier_18dof", |b| {
+        b.iter(|| {
+            for _ in 0..1000 {
+                world.step();
+            }
+        })
+    });
+    // A fallen robot has other contacts and costs: the baseline must have stood.
+    let z = world.bodies[pelvis].translation().z;
+    assert!(
+        (z - 0.9).abs() < 0.01,
+        "the bare-rapier humanoid fell: pelvis z = {z}"
+    );
+}
+
+criterion_group!(benches, bench, bare_rapier);
 criterion_main!(benches);
