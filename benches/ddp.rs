@@ -2,18 +2,15 @@
 //! default start (the local optimisation), with a workspace allocated once.
 //! Target: median <= 0.5 ms.
 
+#[path = "common/fig4.rs"]
+mod fig4;
+
 use criterion::{criterion_group, criterion_main, Criterion};
-use sqd::core::commands::StepPlan;
 use sqd::core::ddp::{optimize_pattern, DdpSettings, DdpStatus, DdpWorkspace};
-use sqd::core::sqd::Sqd;
 
 fn ddp_fig4(c: &mut Criterion) {
-    let plan = StepPlan::default();
-    let len = plan.node_len().expect("Fig. 4 plan");
-    let (mut x, mut p_cmd, mut v_cmd) = (vec![0.0; len], vec![0.0; len], vec![0.0; len]);
-    plan.commands(&mut x, &mut p_cmd, &mut v_cmd)
-        .expect("commands");
-    let sqd = Sqd::new(plan.dx, 0.8, 1.0, plan.eps, 9.81).expect("model");
+    let (sqd, p_cmd, v_cmd) = fig4::fig4_commands();
+    let len = v_cmd.len();
     let n = len - 1;
     let mut buffer = vec![0.0; DdpWorkspace::required_len(n)];
     let settings = DdpSettings::default();

@@ -72,16 +72,7 @@ impl StepPlan {
         Error::check_positive("step_length", self.step_length)?;
         Error::check_positive("dx", self.dx)?;
         Error::check_positive("eps", self.eps)?;
-        Error::check_finite("v_max", self.v_max)?;
-        if self.v_max < self.eps {
-            return Err(Error::OutOfRange {
-                name: "v_max",
-                value: self.v_max,
-                min: self.eps,
-                max: f64::INFINITY,
-                strict: false,
-            });
-        }
+        Error::check_at_least("v_max", self.v_max, self.eps)?;
         let distance = self.n_steps as f64 * self.step_length;
         let n = node_count(distance, self.dx)?;
         if n < 1 {

@@ -61,7 +61,7 @@
 //! whose speeds always satisfy the bound; its ZMP is then recovered by eq 6
 //! inverted, so the start is feasible for eq 9 by construction.
 
-use crate::local_optimization::local_optimization;
+use crate::local_optimization::{check_commands, local_optimization};
 use crate::sqd::Sqd;
 use crate::Error;
 
@@ -109,27 +109,9 @@ impl Default for DdpSettings {
 impl DdpSettings {
     fn validate(&self) -> Result<(), Error> {
         Error::check_positive("tol", self.tol)?;
-        Error::check_finite("mu_init", self.mu_init)?;
-        if self.mu_init < 0.0 {
-            return Err(Error::OutOfRange {
-                name: "mu_init",
-                value: self.mu_init,
-                min: 0.0,
-                max: f64::INFINITY,
-                strict: false,
-            });
-        }
+        Error::check_at_least("mu_init", self.mu_init, 0.0)?;
         Error::check_positive("mu_min", self.mu_min)?;
-        Error::check_finite("mu_max", self.mu_max)?;
-        if self.mu_max < self.mu_min {
-            return Err(Error::OutOfRange {
-                name: "mu_max",
-                value: self.mu_max,
-                min: self.mu_min,
-                max: f64::INFINITY,
-                strict: false,
-            });
-        }
+        Error::check_at_least("mu_max", self.mu_max, self.mu_min)?;
         Error::check_finite("mu_factor", self.mu_factor)?;
         if self.mu_factor <= 1.0 {
             return Err(Error::OutOfRange {
@@ -564,18 +546,8 @@ pub fn optimize_pattern_observed<F: FnMut(&DdpIteration<'_>)>(
     ws: &mut DdpWorkspace<'_>,
     mut observer: F,
 ) -> Result<DdpResult, Error> {
-    let len = v_cmd.len();
-    if len < 2 {
-        return Err(Error::TooFewNodes {
-            name: "v_cmd",
-            min: 2,
-            got: len,
-        });
-    }
-    Error::check_len("p_cmd", len, p_cmd.len())?;
+    let len = check_commands(p_cmd, v_cmd)?;
     Error::check_len("workspace intervals", len - 1, ws.intervals())?;
-    Error::check_all_finite("p_cmd", p_cmd)?;
-    Error::check_all_finite("v_cmd", v_cmd)?;
     settings.validate()?;
     let c = sqd.omega2() * sqd.dx();
     let problem = Problem {

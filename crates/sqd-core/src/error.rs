@@ -145,6 +145,11 @@ impl Error {
         }
     }
 
+    /// `value` must be finite and `>= min`.
+    pub(crate) fn check_at_least(name: &'static str, value: f64, min: f64) -> Result<(), Error> {
+        Error::check_range(name, value, &(min..=f64::INFINITY))
+    }
+
     /// Every element of `values` must be finite and lie in `range`.
     pub(crate) fn check_all_in(
         name: &'static str,

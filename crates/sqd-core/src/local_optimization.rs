@@ -10,6 +10,23 @@
 use crate::sqd::{SpeedFloor, Sqd};
 use crate::Error;
 
+/// Checks the commands of eqs 7–9 (`p_cmd`, `v_cmd`: equal lengths `N + 1 >= 2`,
+/// finite) and returns `N + 1`.
+pub(crate) fn check_commands(p_cmd: &[f64], v_cmd: &[f64]) -> Result<usize, Error> {
+    let len = v_cmd.len();
+    if len < 2 {
+        return Err(Error::TooFewNodes {
+            name: "v_cmd",
+            min: 2,
+            got: len,
+        });
+    }
+    Error::check_len("p_cmd", len, p_cmd.len())?;
+    Error::check_all_finite("p_cmd", p_cmd)?;
+    Error::check_all_finite("v_cmd", v_cmd)?;
+    Ok(len)
+}
+
 /// Runs the local optimisation over the grid `k = 0..N`.
 ///
 /// - `p_cmd`: commanded ZMP, length `N + 1` (m); `p_cmd_N` is not used but keeps
@@ -28,19 +45,9 @@ pub fn local_optimization(
     v: &mut [f64],
     p: &mut [f64],
 ) -> Result<(), Error> {
-    let len = v_cmd.len();
-    if len < 2 {
-        return Err(Error::TooFewNodes {
-            name: "v_cmd",
-            min: 2,
-            got: len,
-        });
-    }
-    Error::check_len("p_cmd", len, p_cmd.len())?;
+    let len = check_commands(p_cmd, v_cmd)?;
     Error::check_len("v", len, v.len())?;
     Error::check_len("p", len - 1, p.len())?;
-    Error::check_all_finite("p_cmd", p_cmd)?;
-    Error::check_all_finite("v_cmd", v_cmd)?;
     let mut speed = sqd.eps();
     v[0] = speed;
     for (k, ((pk, vnext), (&vc, &pc))) in p

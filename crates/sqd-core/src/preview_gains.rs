@@ -76,16 +76,7 @@ impl PreviewParams {
 /// `L > u32::MAX`.
 pub fn preview_len(dt: f64, horizon: f64) -> Result<usize, Error> {
     Error::check_positive("dt", dt)?;
-    Error::check_finite("horizon", horizon)?;
-    if horizon < 0.0 {
-        return Err(Error::OutOfRange {
-            name: "horizon",
-            value: horizon,
-            min: 0.0,
-            max: f64::INFINITY,
-            strict: false,
-        });
-    }
+    Error::check_at_least("horizon", horizon, 0.0)?;
     let l = libm::floor(horizon / dt + 1e-9);
     if l > u32::MAX as f64 {
         return Err(Error::OutOfRange {

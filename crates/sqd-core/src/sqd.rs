@@ -31,16 +31,7 @@ pub const DEFAULT_BETA: f64 = 1.0;
 /// Errors: `distance` not finite or negative, `dx` not finite or not positive.
 pub fn node_count(distance: f64, dx: f64) -> Result<usize, Error> {
     Error::check_positive("dx", dx)?;
-    Error::check_finite("distance", distance)?;
-    if distance < 0.0 {
-        return Err(Error::OutOfRange {
-            name: "distance",
-            value: distance,
-            min: 0.0,
-            max: f64::INFINITY,
-            strict: false,
-        });
-    }
+    Error::check_at_least("distance", distance, 0.0)?;
     let n = libm::floor(distance / dx + 1e-9);
     if n > (u32::MAX as f64) {
         return Err(Error::OutOfRange {
