@@ -4,7 +4,7 @@
 //! Usage: `cargo run --release -p sqd-sim --example walk_debug`; settings from
 //! the environment: `STEP` (step length, m), `NSTEPS`, `VMAX` (m/s), `KV`,
 //! `KZMP`, `STAB` (0/1), `KP`, `KD` (servo gains), `EVERY` (print period,
-//! cycles), `MU` (friction), `HEEL`, `TOE` (heel-strike and toe-off angles,
+//! cycles), `MU` (friction), `ANKLEKP`, `ANKLEKD` (ankle servo gains), `HEEL`, `TOE` (heel-strike and toe-off angles,
 //! rad), `SWING` (swing height, m), `DS` (double support, m), `TMAX` (s), `PDT`
 //! (physics step, s), `SUB` (substeps), `ADP` (stabilizer ankle
 //! damping, N·m·s/rad), `DCM` (stabilizer DCM pole, rad/s).
@@ -71,6 +71,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(v) = env("DCM") {
         s.stabilizer_settings.dcm_pole = v;
     }
+    if let Some(v) = env("ANKLEKP") {
+        let kd = env("ANKLEKD").unwrap_or(v / 100.0);
+        for leg in ["L", "R"] {
+            for j in ["ANKLE_P", "ANKLE_R"] {
+                s.sim.joint_gains.insert(format!("{leg}_{j}"), (v, kd));
+            }
+        }
+    }
     if let Some(v) = env("MU") {
         s.sim.friction = v;
     }
@@ -99,7 +107,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let rpy = rec.base_rpy[i];
         let d = rec.com_offset[i];
         println!(
-            "{:6.3} {:5} {:.3}/{:.3} {:+6.2} {:+6.2} | {:+.3} {:+.3} | {:+.3} {:+.3} | {:+.3} {:+.3} | {:+.3} {:+.3} | {}{} {:5.0} {:5.0} | {:5.1} {:5.1} | {:+.3} | {:+.3} {:+.3} | yaw {:+.1} fL {:+.3} {:+.3} fR {:+.3} {:+.3}",
+            "{:6.3} {:5} {:.3}/{:.3} {:+6.2} {:+6.2} | {:+.3} {:+.3} | {:+.3} {:+.3} | {:+.3} {:+.3} | {:+.3} {:+.3} | {}{} {:5.0} {:5.0} | {:5.1} {:5.1} | {:+.3} | {:+.3} {:+.3} | yaw {:+.1} fL {:+.3} {:+.3} fR {:+.3} {:+.3} | fyaw {:+.1} {:+.1} pts {} {} | fp {:+.2} {:+.2}",
             rec.t[i],
             rec.k[i],
             b[2],
@@ -128,6 +136,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             rec.foot_position[i][0][1],
             rec.foot_position[i][1][0],
             rec.foot_position[i][1][1],
+            rec.foot_yaw[i][0].to_degrees(),
+            rec.foot_yaw[i][1].to_degrees(),
+            rec.contact_points[i][0],
+            rec.contact_points[i][1],
+            rec.foot_pitch[i][0].to_degrees(),
+            rec.foot_pitch[i][1].to_degrees(),
         );
     }
     println!("{:#?}", r.summary);

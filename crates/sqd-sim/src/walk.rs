@@ -19,7 +19,7 @@ use sqd_core::controller::{
 use sqd_core::kinematics::IkStatus;
 use sqd_core::nalgebra::{Isometry3, Vector3};
 use sqd_core::stabilizer::StabilizerSettings;
-use sqd_core::walking_pattern::{Contact, FootPose, PatternNode};
+use sqd_core::walking_pattern::{Contact, FootPose, PatternNode, SoleGeometry};
 
 use crate::log::{LogSetup, SimLog};
 use crate::robot_model::RobotModel;
@@ -133,13 +133,20 @@ pub struct WalkRecord {
     pub foot_pitch: Vec<[f64; 2]>,
     /// Measured sole-link origin of each foot (m).
     pub foot_position: Vec<[[f64; 3]; 2]>,
+    /// Measured yaw of each sole link (rad; 0 = along x).
+    pub foot_yaw: Vec<[f64; 2]>,
+    /// Contact points carrying normal force in the cycle's last physics
+    /// step, per foot (diagnostics: a flat loaded sole shows 3–4).
+    pub contact_points: Vec<[usize; 2]>,
     /// Pattern contact of each foot at the node (0 swing, 1 flat, 2 heel, 3 toe).
     pub contact: Vec<[u8; 2]>,
-    /// Bounding box of the measured support polygon `[x_min, x_max, y_min,
-    /// y_max]` (m; NaN without contact).
+    /// Bounding box of the measured support polygon (see [`support_polygon`])
+    /// `[x_min, x_max, y_min, y_max]` (m; NaN without contact).
     pub support: Vec<[f64; 4]>,
     /// Signed distance of the measured ZMP inside the measured support
-    /// polygon (m; negative outside, NaN without contact).
+    /// polygon ([`support_margin`]; m; > 0 strictly inside, <= 0 on or outside
+    /// the boundary or with a polygon reduced to an edge or a corner; NaN
+    /// when no foot is loaded).
     pub zmp_margin: Vec<f64>,
     /// Measured root link position (m).
     pub base_position: Vec<[f64; 3]>,
@@ -176,11 +183,16 @@ pub struct WalkSummary {
     pub final_com_speed_mps: f64,
     /// Largest measured support-knee angle in single support (degrees).
     pub max_support_knee_deg: f64,
-    /// Fraction of cycles with the measured ZMP inside the measured support
-    /// polygon (cycles without contact count as outside).
+    /// Fraction of the cycles with a measured ZMP (some foot loaded above the
+    /// simulator's contact threshold) in which the ZMP is strictly inside the
+    /// measured support polygon ([`support_polygon`], [`support_margin`] > 0).
     pub zmp_inside_ratio: f64,
-    /// Smallest signed ZMP margin over the cycles with contact (m).
+    /// Smallest signed ZMP margin over the cycles with a measured ZMP (m).
     pub min_zmp_margin_m: f64,
+    /// Cycles with a measured ZMP (the denominator of `zmp_inside_ratio`).
+    pub zmp_cycles: usize,
+    /// Cycles with no foot loaded (both feet off the ground: no ZMP exists).
+    pub airborne_cycles: usize,
     /// Largest horizontal slip of a flat loaded sole during one stance (m).
     pub max_foot_slip_m: f64,
     /// Foot pitch at each touchdown (rad, < 0 = heel strike), in order.
@@ -303,6 +315,66 @@ pub fn pattern_nodes(
     Ok(nodes)
 }
 
+/// A sole corner counts as touching the ground when it is at most this high
+/// (m): 1 mm, the order of the contact solver's allowed penetration and
+/// speculative margin; a sole pitched by 0.5° already lifts its far edge 2 mm.
+pub const SOLE_CONTACT_TOLERANCE: f64 = 1e-3;
+
+/// The measured support polygon: the convex hull (counter-clockwise) of the
+/// bottom corners `(+toe | −heel, ±half_width, 0)` (sole frame) of every
+/// loaded sole (`loaded[i]`: its normal force is above the contact
+/// threshold) that are within [`SOLE_CONTACT_TOLERANCE`] of the ground
+/// `z = 0`. A flat sole gives its four corners; a sole rolling on its heel
+/// or toe edge gives that edge's two corners (heel strike, toe-off), a sole
+/// on a corner one point. `soles[i]`: world pose of sole `i`.
+pub fn support_polygon(
+    soles: &[Isometry3<f64>; 2],
+    loaded: [bool; 2],
+    sole: &SoleGeometry,
+    half_width: f64,
+) -> Vec<[f64; 2]> {
+    let mut pts = Vec::with_capacity(8);
+    for (pose, _) in soles.iter().zip(loaded).filter(|(_, l)| *l) {
+        for x in [sole.toe, -sole.heel] {
+            for y in [half_width, -half_width] {
+                let c = pose * sqd_core::nalgebra::Point3::new(x, y, 0.0);
+                if c.z <= SOLE_CONTACT_TOLERANCE {
+                    pts.push([c.x, c.y]);
+                }
+            }
+        }
+    }
+    crate::sim::convex_hull(&pts)
+}
+
+/// Signed distance of `p` inside the support polygon `hull` (a
+/// counter-clockwise convex hull as [`crate::sim::convex_hull`] returns it):
+/// [`polygon_margin`] for three or more vertices; for a polygon reduced to an
+/// edge or a point, minus the distance to it (never positive: a ZMP on an
+/// edge means the foot is rotating about it). NaN for an empty hull or a
+/// non-finite `p`.
+pub fn support_margin(hull: &[[f64; 2]], p: [f64; 2]) -> f64 {
+    if !(p[0].is_finite() && p[1].is_finite()) {
+        return f64::NAN;
+    }
+    match hull {
+        [] => f64::NAN,
+        [a] => -((p[0] - a[0]).powi(2) + (p[1] - a[1]).powi(2)).sqrt(),
+        [a, b] => {
+            let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+            let l2 = ex * ex + ey * ey;
+            let t = if l2 > 0.0 {
+                (((p[0] - a[0]) * ex + (p[1] - a[1]) * ey) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let (dx, dy) = (p[0] - a[0] - t * ex, p[1] - a[1] - t * ey);
+            -(dx * dx + dy * dy).sqrt()
+        }
+        _ => polygon_margin(hull, p),
+    }
+}
+
 /// Signed distance of `p` inside the convex polygon `poly` (counter-clockwise;
 /// negative outside). NaN for fewer than 3 vertices or a non-finite `p`.
 pub fn polygon_margin(poly: &[[f64; 2]], p: [f64; 2]) -> f64 {
@@ -330,6 +402,13 @@ fn pitch_of(q: &[f64; 4]) -> f64 {
         sqd_core::nalgebra::Quaternion::new(q[3], q[0], q[1], q[2]),
     );
     r.euler_angles().1
+}
+
+fn yaw_of(q: &[f64; 4]) -> f64 {
+    let r = sqd_core::nalgebra::UnitQuaternion::from_quaternion(
+        sqd_core::nalgebra::Quaternion::new(q[3], q[0], q[1], q[2]),
+    );
+    r.euler_angles().2
 }
 
 fn tilt_of(q: &[f64; 4]) -> f64 {
@@ -400,6 +479,7 @@ pub fn walk(
         n_joints: nj,
         sole,
     };
+    let half_width = gait.sole_half_width;
     let sizes = WorkspaceSizes::new(n_nodes, gait.tracker.dt, gait.preview_horizon)?;
     let mut gp = vec![0.0; sizes.preview_gains];
     let mut window = vec![0.0; sizes.previewed_zmp];
@@ -544,11 +624,33 @@ pub fn walk(
         let position = |name: &str| sim.link_pose(name).map(|(p, _)| p).unwrap_or([f64::NAN; 3]);
         rec.foot_position
             .push([position(&foot_links[0]), position(&foot_links[1])]);
+        let yaw = |name: &str| {
+            sim.link_pose(name)
+                .map(|(_, q)| yaw_of(&q))
+                .unwrap_or(f64::NAN)
+        };
+        rec.foot_yaw
+            .push([yaw(&foot_links[0]), yaw(&foot_links[1])]);
+        rec.contact_points
+            .push([s.feet[0].points.len(), s.feet[1].points.len()]);
         rec.contact.push([
             contact_code(node.feet[0].contact),
             contact_code(node.feet[1].contact),
         ]);
-        let hull = &s.support_polygon;
+        let sole_pose = |name: &str| {
+            sim.link_pose(name).map(|(p, q)| {
+                Isometry3::from_parts(
+                    sqd_core::nalgebra::Translation3::new(p[0], p[1], p[2]),
+                    sqd_core::nalgebra::UnitQuaternion::from_quaternion(
+                        sqd_core::nalgebra::Quaternion::new(q[3], q[0], q[1], q[2]),
+                    ),
+                )
+            })
+        };
+        let hull = match (sole_pose(&foot_links[0]), sole_pose(&foot_links[1])) {
+            (Some(l), Some(r)) => support_polygon(&[l, r], s.foot_contact, &sole, half_width),
+            _ => Vec::new(),
+        };
         let bbox = if hull.is_empty() {
             [f64::NAN; 4]
         } else {
@@ -558,7 +660,7 @@ pub fn walk(
                 f64::INFINITY,
                 f64::NEG_INFINITY,
             ];
-            for p in hull {
+            for p in &hull {
                 b[0] = b[0].min(p[0]);
                 b[1] = b[1].max(p[0]);
                 b[2] = b[2].min(p[1]);
@@ -567,7 +669,7 @@ pub fn walk(
             b
         };
         rec.support.push(bbox);
-        rec.zmp_margin.push(polygon_margin(hull, s.zmp));
+        rec.zmp_margin.push(support_margin(&hull, s.zmp));
         rec.base_position.push(s.base_position);
         let bq = s.base_orientation;
         let (roll, pitch, yaw) = sqd_core::nalgebra::UnitQuaternion::from_quaternion(
@@ -683,8 +785,12 @@ fn summarize(
         }
     }
     s.max_support_knee_deg = knee_max.to_degrees();
-    let inside = rec.zmp_margin.iter().filter(|m| **m >= 0.0).count();
-    s.zmp_inside_ratio = inside as f64 / n as f64;
+    // The margin is finite exactly in the cycles with a measured ZMP (a
+    // loaded foot and a finite ZMP).
+    s.zmp_cycles = rec.zmp_margin.iter().filter(|m| m.is_finite()).count();
+    s.airborne_cycles = n - s.zmp_cycles;
+    let inside = rec.zmp_margin.iter().filter(|m| **m > 0.0).count();
+    s.zmp_inside_ratio = inside as f64 / s.zmp_cycles.max(1) as f64;
     s.min_zmp_margin_m = rec
         .zmp_margin
         .iter()
