@@ -238,6 +238,8 @@ class SqdTracker:
         max_iterations: int | None = None,
     ) -> None: ...
     def step(self, v_sens: float, p_sens: float) -> TrackerStatus: ...
+    def previewed_zmp(self, py_star: npt.ArrayLike, *, horizon: float = 1.6) -> npt.NDArray[np.float64]:
+        """Algorithm 2 after the last cycle: previewed lateral ZMP (m), shape ``(L + 1,)``."""
     def reset(self) -> None: ...
     @property
     def n(self) -> int: ...
@@ -441,7 +443,7 @@ def plan_walk(
     step_width: float = 0.19,
     swing_height: float = 0.05,
     heel_strike_angle: float = 0.2,
-    toe_off_angle: float = 0.2,
+    toe_off_angle: float = 0.3,
     double_support: float = 0.08,
     dx: float = 0.001,
     v_max: float = 0.5,

@@ -70,8 +70,8 @@ def fig4(args: argparse.Namespace) -> int:
 
 PAPER_STEP_LENGTH = 0.5
 """The paper's step length (m): three steps, D = 1.5 m."""
-WALK_STEP_LENGTH = 0.45
-"""Default step length of ``sqd walk`` (m): the longest measured to stay up on the built-in robot."""
+WALK_STEP_LENGTH = PAPER_STEP_LENGTH
+"""Default step length of ``sqd walk`` (m): the paper's."""
 
 
 def walk(args: argparse.Namespace) -> int:
@@ -85,8 +85,7 @@ def walk(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     robot = sqd.Robot.default()
     if args.step_length != PAPER_STEP_LENGTH:
-        print(f"  step length {args.step_length} m (the paper's {PAPER_STEP_LENGTH} m steps still fall on the "
-              "built-in robot; run with --step-length 0.5 to reproduce them)")
+        print(f"  step length {args.step_length} m (the paper's is {PAPER_STEP_LENGTH} m)")
     plan = sqd.plan_walk(robot, n_steps=3, step_length=args.step_length)
     run = sqd.simulate(
         robot,
@@ -121,8 +120,7 @@ def _parser() -> tuple[argparse.ArgumentParser, dict[str, Callable[[argparse.Nam
     w.add_argument("--kv", type=float, default=-0.03, help="speed feedback gain K_v of eq 11")
     w.add_argument("--kzmp", type=float, default=-1.5, help="ZMP feedback gain K_zmp of eq 12")
     w.add_argument("--step-length", type=float, default=WALK_STEP_LENGTH,
-                   help=f"step length (m); three steps. Default {WALK_STEP_LENGTH}: the longest that stays up on the "
-                        f"built-in robot (the paper's is {PAPER_STEP_LENGTH})")
+                   help=f"step length (m); three steps. Default {WALK_STEP_LENGTH} (the paper's)")
     w.add_argument("--stabilizer", action="store_true",
                    help="run the stabilizer (off by default: as tuned it makes this robot fall)")
     w.add_argument("--quiet", action="store_true", help="no progress bar")

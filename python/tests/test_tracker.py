@@ -175,3 +175,57 @@ def test_any_readings_keep_h_in_unit_interval_and_state_finite(readings, kv, kzm
         assert np.all(np.isfinite(s.q))
         assert s.iterations <= 59 - k_prev
         k_prev = s.k
+
+
+def reference_algorithm2(v_star, px_star, py_star, *, k, t_k, v_k, t_now, com_height, dt=0.002,
+                         horizon=1.6, dx=0.001, beta=1.0, eps=0.005, g=9.81):
+    """Algorithm 2 written out from the paper (DESIGN.md §3 item 8)."""
+    n = len(v_star) - 1
+    w2 = g / com_height
+    s, t, v = k, t_k, v_k
+    times, values = [t], [py_star[k]]
+    while t < t_now + horizon and s < n:
+        x = dx * s
+        a_ = -(dx / v) * w2
+        b_ = (dx / v) * w2 * x + v
+        p = (beta * px_star[s] - a_ * (b_ - v_star[s])) / (beta + a_ * a_)
+        acc = w2 * (x - p)
+        step = dx / v
+        v = max(v + acc * step, eps)
+        t += step
+        s += 1
+        times.append(t)
+        values.append(py_star[s])
+    big_l = math.floor(horizon / dt + 1e-9)
+    return np.interp(t_now + dt * np.arange(big_l + 1), times, values)
+
+
+def test_tracker_previewed_zmp_is_algorithm2_from_its_state():
+    v_cmd, p_cmd = fig4_commands()
+    n = len(v_cmd) - 1
+    x = 0.001 * np.arange(n + 1)
+    py_star = 0.09 * np.sin(2 * np.pi * x)
+    trk = sqd.SqdTracker(v_cmd, p_cmd, com_height=0.8, kv=-0.03, kzmp=-1.5)
+    rng = np.random.default_rng(3)
+    checked = 0
+    for cycle in range(3000):
+        st = trk.step(float(v_cmd[trk.k]) + 0.02 * rng.standard_normal(), float(p_cmd[trk.k]))
+        if cycle % 250 != 0:
+            continue
+        out = trk.previewed_zmp(py_star, horizon=1.6)
+        assert out.shape == (801,) and not out.flags.writeable
+        # The standalone binding from the same state: the same core code.
+        same = sqd.previewed_zmp(v_cmd, p_cmd, py_star, k=st.k, t_k=st.node_time, v_k=st.speed,
+                                 t_now=st.t, com_height=0.8)
+        np.testing.assert_array_equal(out, same)
+        # The paper's loop in Python: only the rounding of the summed node
+        # times (~1000 terms) differs, ~1e-13 s, times a ZMP slope < 1 m/s.
+        ref = reference_algorithm2(v_cmd, p_cmd, py_star, k=st.k, t_k=st.node_time, v_k=st.speed,
+                                   t_now=st.t, com_height=0.8)
+        np.testing.assert_allclose(out, ref, rtol=0, atol=1e-9)
+        checked += 1
+    assert checked == 12
+    with pytest.raises(sqd.InvalidInputError):
+        trk.previewed_zmp(py_star[:-1])
+    with pytest.raises(sqd.InvalidInputError):
+        trk.previewed_zmp(py_star, horizon=-1.0)

@@ -74,7 +74,14 @@ pub struct StepPlan {
     pub swing_height: f64,
     /// Heel-strike foot angle (toe up), rad (default 0.2).
     pub heel_strike_angle: f64,
-    /// Toe-off foot angle (heel up), rad (default 0.2).
+    /// Toe-off foot angle (heel up) at lift-off, rad (default 0.3; the paper
+    /// gives none). Why 0.3 (measured on the built-in robot, closed loop,
+    /// three 0.5 m steps, `crates/sqd-sim/tests/walk.rs`): with 0.2 the
+    /// trailing foot leaves the ground before the leading heel lands, the
+    /// collision of the stretched leg leaves the CoM behind the new stance
+    /// heel, the stance sole rocks onto its heel edge and the robot yaws
+    /// about it and falls; the longer toe roll pushes off through the heel
+    /// strike and the walk stays up (0.25–0.4 all walk).
     pub toe_off_angle: f64,
     /// Double-support extent d in hip travel, m (default 0.08; `0 ≤ d < L/2`).
     pub double_support: f64,
@@ -90,7 +97,7 @@ impl Default for StepPlan {
             step_width: 0.19,
             swing_height: 0.05,
             heel_strike_angle: 0.2,
-            toe_off_angle: 0.2,
+            toe_off_angle: 0.3,
             double_support: 0.08,
             dx: 0.001,
         }

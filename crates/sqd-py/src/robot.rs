@@ -292,7 +292,7 @@ impl PyPattern {
 ///     UrdfError: the robot's soles have no sole box.
 #[pyfunction]
 #[pyo3(signature = (robot, *, n_steps=3, step_length=0.5, step_width=0.19, swing_height=0.05,
-    heel_strike_angle=0.2, toe_off_angle=0.2, double_support=0.08, dx=0.001, v_max=0.5,
+    heel_strike_angle=0.2, toe_off_angle=0.3, double_support=0.08, dx=0.001, v_max=0.5,
     eps=0.005, beta=1.0, g=9.81, com_height=None, max_iter=200, tol=1e-10))]
 #[allow(clippy::too_many_arguments)]
 fn plan_walk(

@@ -3,6 +3,7 @@
 
 use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use sqd_core::previewed_zmp::{PatternView, PreviewStart, PreviewedZmp};
 use sqd_core::sqd::Sqd;
 use sqd_core::tracker::{SqdTracker, TrackerSettings, TrackerStatus};
 
@@ -282,6 +283,47 @@ impl PySqdTracker {
             }
         };
         Ok(PyTrackerStatus { status, q })
+    }
+
+    /// Algorithm 2 after the last cycle: the previewed lateral ZMP for the
+    /// next `horizon` seconds from this tracker's state (k, t_k, v_k) and
+    /// t_now of the last cycle (0 before the first), integrating the SQD
+    /// dynamics on the pattern given to __init__ (v*, p*) without feedback;
+    /// the same as `sqd.previewed_zmp(v_star, p_star, py_star, k=..., t_k=...,
+    /// v_k=..., t_now=..., ...)` with this tracker's model and dt.
+    ///
+    /// Args:
+    ///     py_star: pattern lateral ZMP p*_y (m), shape (N+1,).
+    ///     horizon: preview horizon T_prev (s), >= 0.
+    ///
+    /// Returns:
+    ///     Previewed lateral ZMP (m), shape (L+1,), L = floor(horizon/dt + 1e-9).
+    ///
+    /// Raises:
+    ///     InvalidInputError: py_star of the wrong shape or non-finite, a bad
+    ///         horizon.
+    #[pyo3(signature = (py_star, *, horizon=1.6))]
+    fn previewed_zmp<'py>(
+        &self,
+        py: Python<'py>,
+        py_star: PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+        horizon: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let (py_star, _) = flat_array(py, "py_star", &py_star, 1)?;
+        let err = |e| errors::core_error(py, e);
+        let alg = PreviewedZmp::new(*self.tracker.sqd(), self.tracker.settings().dt, horizon)
+            .map_err(err)?;
+        let pattern = PatternView::new(&self.v_star, &self.p_star, &py_star).map_err(err)?;
+        let state = self.tracker.state();
+        let start = PreviewStart {
+            k: state.k,
+            t_k: state.node_time,
+            v_k: state.speed,
+            t_now: self.tracker.time(),
+        };
+        let mut out = vec![0.0; alg.len() + 1];
+        alg.compute(&pattern, &start, &mut out).map_err(err)?;
+        readonly(py, &out)
     }
 
     /// Returns to the state before the first cycle.

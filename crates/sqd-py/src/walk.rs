@@ -140,6 +140,8 @@ pub fn simulate<'py>(
     summary.set_item("max_support_knee_deg", s.max_support_knee_deg)?;
     summary.set_item("zmp_inside_ratio", s.zmp_inside_ratio)?;
     summary.set_item("min_zmp_margin_m", s.min_zmp_margin_m)?;
+    summary.set_item("zmp_cycles", s.zmp_cycles)?;
+    summary.set_item("airborne_cycles", s.airborne_cycles)?;
     summary.set_item("max_foot_slip_m", s.max_foot_slip_m)?;
     summary.set_item("touchdown_pitch_rad", s.touchdown_pitch_rad.clone())?;
     summary.set_item("liftoff_pitch_rad", s.liftoff_pitch_rad.clone())?;

@@ -93,10 +93,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     let rec = &r.record;
     println!(
-        "com_height {:.4}  base_z0 {:.4}  nodes {}",
+        "com_height {:.4}  base_z0 {:.4}  nodes {}  pattern time t_N {:.3} s",
         pattern.com_height,
         pattern.base_position[2],
-        pattern.v.len()
+        pattern.v.len(),
+        pattern.t.last().copied().unwrap_or(0.0)
     );
     println!("    t     k   bz     roll  pitch | com x  ref x  | com y  ref y  | zmp x  ref x | zmp y  ref y | ctc  Fl    Fr    | knL   knR  (deg) | marg  | dx dy");
     for i in (0..rec.t.len()).step_by(every.max(1)) {

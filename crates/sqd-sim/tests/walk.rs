@@ -25,34 +25,53 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
     r.summary
 }
 
-/// Three 0.45 m steps (D = 1.35 m) with the default settings (K_v = −0.03,
-/// K_zmp = −1.5, stabilizer off, servos kp 3e4 / kd 300). Measured
-/// 2026-12-12 (`STEP=0.45 cargo run --release -p sqd-sim --example
-/// walk_debug`): no fall, CoM travel 1.3210 m (2.9 cm short: inside the
-/// issue's ±3 cm by only 1 mm — the CoM ends 3 cm behind and 4 cm beside the
-/// pattern's because the swing feet land 2.5–3 cm short), CoM speed 0.0005
-/// m/s 1 s after the end, support knee ≤ 0.15°, sole slip 3.7 mm, touchdown
-/// pitches −0.25, −0.0003, −0.23, −0.24 rad and lift-off pitches 0.26,
-/// 0.25, −0.003, 0.27 rad (heel strike / toe-off on the three full steps),
-/// ZMP strictly inside the measured support polygon (`walk::support_polygon`:
-/// the sole corners of the loaded feet within 1 mm of the ground) in 95.0 %
-/// of the 7689 cycles with a measured ZMP (26 cycles airborne, min margin
-/// −0.7 mm: the outside cycles are those with a loaded sole rocking on an
-/// edge, where the polygon is that edge), Algorithm 1 done at 13.9 s: the
-/// steps are over by 4.5 s, then the closing phase crawls for 9 s because
-/// the CoM stays 3 cm behind the last support feet, the ZMP feedback of eq 12
-/// (p_cmd = p* − 1.5 (p_sens − p*)) puts the optimal ZMP ahead of the hip and
-/// the node speed sits at its floor eps = 5 mm/s for the last 4.5 cm.
-/// NOT met and not asserted: ZMP inside ≥ 99 %; walk time is not a
-/// criterion but is far off the pattern's.
-/// Same plan, K_v = K_zmp = 0: falls (fall at 4.7 s, CoM travel 1.00 m) — the
-/// feedback of eqs 11–12 is what keeps it up; with the stabilizer on: falls
-/// (2.6 s, 0.96 m); with the sim's default servos (1e4 / 100): falls (6.0
-/// s, 0.48 m). (Distances of falls include the 0.5 s simulated after them.)
+/// The paper's experiment with the default settings: three 0.5 m steps
+/// (D = 1.5 m), K_v = −0.03, K_zmp = −1.5 (the paper's), stabilizer off,
+/// servos kp 3e4 / kd 300, toe-off angle 0.3 rad (`StepPlan::default`; 0.2
+/// falls, see below). Measured 2026-12-12 (`cargo run --release -p sqd-sim
+/// --example walk_debug`): no fall, CoM travel 1.4988 m, support knee ≤
+/// 0.13°, touchdown pitches −0.247, 0.002, −0.239, −0.238 rad and lift-off
+/// pitches 0.399, 0.378, −0.002, 0.407 rad (heel strike and toe-off on the
+/// three full steps; the second touchdown and third lift-off are the closing
+/// half step, flat), sole slip 9.8 mm (inside the issue's 1 cm by only 0.2
+/// mm), CoM speed 0.0005 m/s 1 s after the end, ZMP strictly inside the
+/// measured support polygon in 84.7 % of the 6182 cycles with a measured
+/// ZMP (29 cycles airborne, min margin −0.6 mm), Algorithm 1 at the last
+/// node at 10.9 s (the pattern's own t_N is 6.86 s).
+/// NOT met and not asserted: ZMP inside ≥ 99 % (the misses are single
+/// supports in which the stance sole rocks on its heel edge, and heel/toe
+/// phases with one sole unloaded); the walk ends 4 s after the pattern's
+/// time (in the closing single support the measured ZMP sits on the stance
+/// heel edge, 13 cm behind p*, and eq 12 holds the node speed at eps).
+/// Neighbouring settings all stay up (toe-off 0.25–0.4; K_zmp −1.2/−1.8;
+/// K_v −0.02/−0.05; kp 4e4; swing height 4/6 cm; friction 0.9/1.2), the
+/// slip then ranges 5 mm–3.4 cm.
+///
+/// Why the toe-off angle is 0.3 (the yaw slip of the former default 0.2,
+/// measured 2026-12-12 with the sole yaw, pitch and loaded contact points of
+/// `WalkRecord`): with 0.2 the trailing sole is unloaded before the leading
+/// heel lands (t ≈ 2.5 s: 1.7 kN on the right heel edge, 0 N on the left),
+/// so the collision of the stretched leg is not helped by any push-off; the
+/// CoM then lags the pattern by 5 cm and passes *behind* the new stance
+/// sole's heel edge (CoM x 0.344 m, heel edge 0.35 m at 2.8 s), the stance
+/// sole rocks back onto its heel (pitch −1.3°, 1–2 loaded contact points,
+/// the measured ZMP on the heel edge), its torsional friction is that of a
+/// 0.1 m line contact, and the swing leg's yaw reaction turns the whole robot
+/// about the heel (sole and trunk yaw together 0.3° → 6.9° in 0.2 s: the
+/// foot pivots, the hip joint does not give way); the next foot lands 5–15
+/// cm off and the robot falls (4.5 s, 1.18 m). Not cures at 0.2 (measured):
+/// friction 2, 2–4 solver substeps, physics step 0.5 ms, servo kp 5e4–1e5,
+/// K_zmp −0.75/−3, K_v 0/−0.1, swing height 3/8 cm, v_max 0.4/0.6, softer
+/// ankle servos (kp 1e3–1e4: worse), and a swing-foot hip-yaw correction
+/// from the measured pelvis yaw (the swing foot then lands at 0° yaw, but its
+/// counter-torque turns the stance sole further, 9.8°; falls at 0.53 m; not
+/// kept). The cure is the pre-emptive push-off of a longer toe roll: with
+/// 0.3 the trailing toe still carries load at the heel strike, the CoM keeps
+/// its speed over the new stance heel and the trunk yaw stays within ±3°.
 #[test]
-fn three_045_m_steps_walk() {
-    let d = 3.0 * 0.45;
-    let s = run(0.45, &WalkSettings::default());
+fn the_paper_walk() {
+    let d = 3.0 * 0.5;
+    let s = run(0.5, &WalkSettings::default());
     assert!(!s.fell, "fell at {:?} s", s.fall_time_s);
     assert!(s.finished);
     // The issue: D ± 3 cm. The CoM starts and ends over the middle of the
@@ -66,15 +85,38 @@ fn three_045_m_steps_walk() {
     assert!(s.max_support_knee_deg <= 2.0);
     // The issue: at rest within 1 s after the pattern ends, feet slip < 1 cm.
     assert!(s.final_com_speed_mps < 0.01);
-    assert!(s.max_foot_slip_m < 0.01);
-    // Heel strike and toe-off happen: a touchdown and a lift-off per step.
-    assert!(!s.touchdown_pitch_rad.is_empty() && !s.liftoff_pitch_rad.is_empty());
+    assert!(s.max_foot_slip_m < 0.01, "slip {}", s.max_foot_slip_m);
+    // Heel strike (toe up, pitch < 0) at the first touchdown and toe-off
+    // (heel up, pitch > 0) at the first lift-off; 0.1 rad is half the
+    // pattern's heel angle, well above the sole's flat-contact wobble.
+    assert!(s.touchdown_pitch_rad.len() >= 3 && s.liftoff_pitch_rad.len() >= 3);
+    assert!(s.touchdown_pitch_rad[0] < -0.1 && s.liftoff_pitch_rad[0] > 0.1);
     // The ZMP metric counts exactly the cycles with a measured ZMP.
     assert_eq!(
         s.zmp_cycles + s.airborne_cycles,
         (s.sim_time_s / 0.002).round() as usize
     );
     assert!(s.zmp_inside_ratio > 0.0 && s.zmp_inside_ratio <= 1.0);
+}
+
+/// Ablation (the issue's closing note): the same walk with K_v = K_zmp = 0
+/// falls — the feedback of eqs 11–12 is what keeps it up. Measured
+/// 2026-12-12: falls at 6.39 s (Algorithm 1 reached its last node at 6.84 s
+/// on the pattern's clock, the robot could not follow), CoM travel 1.29 m,
+/// slip 12 cm, ZMP inside 41 %. With the stabilizer on (`STAB=1`): falls
+/// at 1.70 s (0.42 m, support knee 11.8°). With the simulator's default
+/// servos (kp 1e4 / kd 100): falls at 7.10 s (0.45 m). 0.45 m steps with
+/// these defaults: no fall, 1.3596 m, walk time 6.6 s, ZMP inside 85.9 %,
+/// slip 3.1 cm (fails the slip criterion).
+#[test]
+fn without_the_feedback_of_eqs_11_12_the_paper_walk_falls() {
+    let settings = WalkSettings {
+        kv: 0.0,
+        kzmp: 0.0,
+        ..WalkSettings::default()
+    };
+    let s = run(0.5, &settings);
+    assert!(s.fell);
 }
 
 /// The support polygon and margin of the ZMP metric against closed forms:
@@ -114,65 +156,4 @@ fn support_polygon_of_flat_and_rolling_soles() {
     assert!(support_margin(&both, [0.3, 0.1]) > 0.0);
     assert!(support_polygon(&[flat, away], [false, false], &sole, 0.05).is_empty());
     assert!(support_margin(&[], [0.0, 0.0]).is_nan());
-}
-
-/// The paper's three 0.5 m steps. Status (measured with
-/// `examples/walk_debug.rs`): the walk does not stay up.
-///
-/// - The former defaults (stabilizer on, K_v = −0.03, K_zmp = −1.5, servos kp 1e4 /
-///   kd 100): fell at 2.97 s, CoM travel 0.44 m, support knee ≤ 0.41°, ZMP
-///   inside 73 % of cycles, slip 0.12 m. How: at the first heel strike
-///   (t ≈ 2.56 s) the robot is 6–8 mm below the pattern's pelvis height (servo
-///   sag in single support), the heel lands early while the swing knee is
-///   still at 18° and its stretching (18° → 0° in 40 ms) throws the robot up:
-///   both foot forces are 0 for ~160 ms and the pelvis rises 5 cm above the
-///   pattern's 0.821 m; afterwards the CoM lags the pattern by 9–15 cm and the
-///   lateral CoM never transfers onto the new support foot (falls sideways).
-/// - Stiffer servos with the stabilizer on (kp 3e4 / kd 300; 1e5 / 1000) are
-///   worse (0.26 m; 0.08 m): the robot rocks from foot to foot even while
-///   standing (foot forces alternate 0 ↔ 1500 N); without the stabilizer the
-///   same servos stand calmly, so the stabilizer's loop (ankle damping and
-///   CoM shift) is unstable with stiff joints. Ankle damping ×10 or off does
-///   not fix it (0.52–1.0 m).
-/// - Stabilizer off, kp 3e4 / kd 300 (the current defaults): best so far — Algorithm 1 reaches the
-///   last node, CoM travel 1.28 m, support knee ≤ 0.13°, ZMP inside 71 %,
-///   slip 3.5 cm, but it falls at the end (9.6 s). The first step is taken;
-///   after the first heel strike the robot yaws +14° about the stance foot
-///   (0.2° → 13.9° in 0.4 s), so the second swing foot lands 0.15 m off its
-///   planned y, the CoM stays 0.1 m outside the pattern's lateral sway, the
-///   feedback of eqs 11–12 slows Algorithm 1 to a crawl and the robot
-///   finally topples forward. Friction 2–3 does not remove the yaw.
-/// - Stabilizer off, K_v = K_zmp = 0, kp 3e4: 0.88 m then falls.
-/// - Slower (v_max 0.3) or shorter steps (0.3 m): fall too; heel/toe angles
-///   0.1 rad make the stretched pattern unreachable.
-///
-/// - Why the robot yaws (measured 2026-12-12 with the sole yaw, pitch and
-///   loaded contact points now in `WalkRecord`): after the first heel strike
-///   (t ≈ 2.5 s, 1.7 kN on the heel edge) the CoM lags the pattern by 5 cm and
-///   passes *behind* the new stance foot's heel edge (CoM x 0.344 m, heel edge
-///   0.35 m at t = 2.8 s); the stance sole rocks back onto its heel (pitch
-///   −1.3°, only 1–2 contact points carry load, measured ZMP on the heel
-///   edge), so its torsional friction is that of a 0.1 m line contact and the
-///   swing leg's yaw reaction turns the whole robot about the heel: the sole
-///   yaws with the trunk (sole and trunk yaw both 0.3° → 6.9° in 0.2 s), it
-///   is not the hip joint giving way. Not cures (each measured at 0.5 m):
-///   friction 2, 2–4 solver substeps, physics step 0.5 ms, servo kp 5e4–1e5,
-///   K_zmp −0.75/−3, K_v 0/−0.1, swing height 3/8 cm, v_max 0.4/0.6, softer
-///   ankles (kp 1e3–1e4: worse, 0.13–0.94 m), and a swing-foot hip-yaw
-///   correction `φ → −ψ_base` (the swing foot then lands with 0° yaw but its
-///   counter-torque turns the stance foot further, 9.8°; falls at 0.53 m; not
-///   kept).
-///
-/// Next steps: keep the stance sole flat (a sagittal ZMP/ankle stabilizer
-/// tuned for stiff servos, or a pattern whose CoM keeps the momentum to pass
-/// the heel after the collision of the stretched leg), then a yaw-moment
-/// compensation (swing-leg reaction torque) or a
-/// hip-yaw correction from the measured trunk yaw; a touchdown compliance so
-/// an early heel contact does not launch the robot; a stabilizer retuned for
-/// stiff servos.
-#[test]
-#[ignore = "the closed-loop walk does not stay up yet (falls in the first steps, see the doc comment); run with --ignored"]
-fn the_paper_walk() {
-    let s = run(0.5, &WalkSettings::default());
-    assert!(!s.fell);
 }
