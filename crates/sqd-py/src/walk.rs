@@ -59,8 +59,9 @@ fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
 /// Returns:
 ///     dict with "summary" (dict of the walk metrics: fell, distance_m,
 ///     walk_time_s, final_com_speed_mps, max_support_knee_deg,
-///     zmp_inside_ratio, min_zmp_margin_m, max_foot_slip_m,
-///     max_sqd_iterations, sim_realtime_factor, max_cycle_us, ...) and
+///     zmp_inside_ratio, min_zmp_margin_m, zmp_cycles, airborne_cycles,
+///     max_foot_slip_m, max_sqd_iterations, sim_realtime_factor,
+///     max_cycle_us, ...) and
 ///     "record" (dict of per-cycle float64 arrays: t (n,), k, iterations,
 ///     speed, speed_ref, zmp_sqd, zmp_ref_x, com (n, 3), com_velocity (n, 3),
 ///     zmp (n, 2), com_ref (n, 3), zmp_preview_y, foot_force (n, 2), knee
