@@ -45,7 +45,10 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 /// heel edge, 13 cm behind p*, and eq 12 holds the node speed at eps).
 /// Neighbouring settings all stay up (toe-off 0.25–0.4; K_zmp −1.2/−1.8;
 /// K_v −0.02/−0.05; kp 4e4; swing height 4/6 cm; friction 0.9/1.2), the
-/// slip then ranges 5 mm–3.4 cm.
+/// slip then ranges 5 mm–3.4 cm. Fragile to the simulator's numerics: with
+/// a 0.5 ms physics step or 2 solver substeps the same walk falls in the
+/// closing phase (5.8 s, 6.0 s; also with toe-off 0.25–0.4), and four steps
+/// fall; a change inside `sim/` can break this test.
 ///
 /// Why the toe-off angle is 0.3 (the yaw slip of the former default 0.2,
 /// measured 2026-12-12 with the sole yaw, pitch and loaded contact points of
