@@ -47,7 +47,8 @@ fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
 ///     log: path of the MCAP log to write, or None.
 ///     progress: print a progress bar on stderr.
 ///     kv: speed feedback gain K_v of eq 11 (the paper's -0.03).
-///     kzmp: ZMP feedback gain K_zmp of eq 12 (the paper's -1.5).
+///     kzmp: ZMP feedback gain K_zmp of eq 12 (default -0.9, the walk's
+///         measured best on the built-in robot; the paper's is -1.5).
 ///     stabilizer: run the stabilizer. Off by default: with the stiff servos
 ///         the built-in robot needs (kp 3e4), the stabilizer as tuned makes
 ///         the walk fall (measured; see crates/sqd-sim/tests/walk.rs).
@@ -73,7 +74,7 @@ fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
 ///     SimulationError: the pattern does not match the robot, or the simulation diverged.
 ///     LogError: the log cannot be written.
 #[pyfunction]
-#[pyo3(signature = (robot, plan, *, log=None, progress=true, kv=-0.03, kzmp=-1.5,
+#[pyo3(signature = (robot, plan, *, log=None, progress=true, kv=-0.03, kzmp=-0.9,
                     stabilizer=false, settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(

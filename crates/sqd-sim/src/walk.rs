@@ -44,9 +44,10 @@ pub enum WalkError {
     Mismatch(String),
 }
 
-/// Settings of the walk. `Default` is the paper's experiment (gains, T,
-/// physics step) with the best measured configuration of this robot: the
-/// stabilizer off and stiffer servos (kp 3e4 N·m/rad, kd 300 N·m·s/rad). Why
+/// Settings of the walk. `Default` is the paper's experiment (K_v, T,
+/// physics step) with the best measured configuration of this robot: K_zmp
+/// −0.9 instead of −1.5 (see the field), the stabilizer off and stiffer
+/// servos (kp 3e4 N·m/rad, kd 300 N·m·s/rad). Why
 /// (measured, see `tests/walk.rs`): with the stabilizer on the robot falls in
 /// the first step at any servo stiffness tried (1e4–1e5), and with stiff
 /// servos it even rocks from foot to foot while standing; with the default
@@ -56,7 +57,13 @@ pub enum WalkError {
 pub struct WalkSettings {
     /// Speed feedback gain `K_v` of eq 11. Default −0.03 (the paper's).
     pub kv: f64,
-    /// ZMP feedback gain `K_zmp` of eq 12. Default −1.5 (the paper's).
+    /// ZMP feedback gain `K_zmp` of eq 12. Default −0.9 (the paper's is
+    /// −1.5). Why (measured on the built-in robot, three 0.5 m steps,
+    /// `tests/walk.rs`): with −1.5 the walk stays up only at the 1 ms /
+    /// 1-substep physics (slip 9.8 mm, at the 1 cm limit) and falls with a
+    /// 0.5 ms step or 2 substeps; with −0.9 it stays up with all three and
+    /// with friction 0.9–1.2 (slip 4.3–5.0 mm). The feedback itself is
+    /// needed: K_zmp = K_v = 0 falls.
     pub kzmp: f64,
     /// Run the stabilizer. Default `false` (see the type's docs).
     pub stabilizer: bool,
@@ -79,7 +86,7 @@ impl Default for WalkSettings {
     fn default() -> Self {
         Self {
             kv: -0.03,
-            kzmp: -1.5,
+            kzmp: -0.9,
             stabilizer: false,
             stabilizer_settings: StabilizerSettings::default(),
             sim: SimConfig {

@@ -26,29 +26,34 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 }
 
 /// The paper's experiment with the default settings: three 0.5 m steps
-/// (D = 1.5 m), K_v = −0.03, K_zmp = −1.5 (the paper's), stabilizer off,
-/// servos kp 3e4 / kd 300, toe-off angle 0.3 rad (`StepPlan::default`; 0.2
-/// falls, see below). Measured 2026-12-12 (`cargo run --release -p sqd-sim
-/// --example walk_debug`): no fall, CoM travel 1.4988 m, support knee ≤
-/// 0.13°, touchdown pitches −0.247, 0.002, −0.239, −0.238 rad and lift-off
-/// pitches 0.399, 0.378, −0.002, 0.407 rad (heel strike and toe-off on the
-/// three full steps; the second touchdown and third lift-off are the closing
-/// half step, flat), sole slip 9.8 mm (inside the 1 cm by only 0.2
-/// mm), CoM speed 0.0005 m/s 1 s after the end, ZMP strictly inside the
-/// measured support polygon in 84.7 % of the 6182 cycles with a measured
-/// ZMP (29 cycles airborne, min margin −0.6 mm), Algorithm 1 at the last
-/// node at 10.9 s (the pattern's own t_N is 6.86 s).
-/// NOT met and not asserted: ZMP inside ≥ 99 % (the misses are single
-/// supports in which the stance sole rocks on its heel edge, and heel/toe
-/// phases with one sole unloaded); the walk ends 4 s after the pattern's
-/// time (in the closing single support the measured ZMP sits on the stance
-/// heel edge, 13 cm behind p*, and eq 12 holds the node speed at eps).
-/// Neighbouring settings all stay up (toe-off 0.25–0.4; K_zmp −1.2/−1.8;
-/// K_v −0.02/−0.05; kp 4e4; swing height 4/6 cm; friction 0.9/1.2), the
-/// slip then ranges 5 mm–3.4 cm. Fragile to the simulator's numerics: with
-/// a 0.5 ms physics step or 2 solver substeps the same walk falls in the
-/// closing phase (5.8 s, 6.0 s; also with toe-off 0.25–0.4), and four steps
-/// fall; a change inside `sim/` can break this test.
+/// (D = 1.5 m), K_v = −0.03 (the paper's), K_zmp = −0.9 (the paper's −1.5
+/// is fragile here, below), stabilizer off, servos kp 3e4 / kd 300, toe-off
+/// angle 0.3 rad (`StepPlan::default`; 0.2 falls, below). Measured
+/// 2026-12-12 (`cargo run --release -p sqd-sim --example walk_debug`): no
+/// fall, CoM travel 1.4897 m, support knee ≤ 0.11°, touchdown pitches
+/// −0.238, 0.002, −0.233, −0.238 rad and lift-off pitches 0.401, 0.372,
+/// −0.002, 0.405 rad (heel strike and toe-off on the three full steps; the
+/// second touchdown and third lift-off are the closing half step, flat),
+/// sole slip 4.3 mm, CoM speed 0.0005 m/s 1 s after the end, ZMP strictly
+/// inside the measured support polygon in 87.6 % of the 5990 cycles with a
+/// measured ZMP (31 cycles airborne, min margin −1.2 mm), Algorithm 1 at the
+/// last node at 10.5 s (the pattern's own t_N is 6.86 s).
+/// NOT met and not asserted: ZMP inside ≥ 99 % (the misses are in the
+/// stepping phase, 2.4–5.6 s: single supports in which the stance sole rocks
+/// on its heel edge with the ZMP on that edge, and heel/toe phases with one
+/// sole unloaded; the closing phase is 100 % inside); the walk ends ~4 s
+/// after the pattern's time (the pattern brakes with p* on the last feet
+/// while the CoM is still 2–5 cm behind; the robot, nearly at rest, has its
+/// ZMP under its CoM, so eq 12 moves p_cmd further ahead and holds the node
+/// speed near eps).
+/// Robustness (all measured, all stay up and meet the asserted criteria):
+/// physics step 0.5 ms (1.484 m, slip 4.4 mm, ZMP 92 %), 2 solver substeps
+/// (1.485 m, 4.3 mm, 90 %), friction 0.9 and 1.2, toe-off 0.35; kp 4e4
+/// stays up but slips 1.3 cm; four steps fall. With K_zmp = −1.5 (the
+/// paper's) the walk stays up only at the default numerics (1.4988 m, slip
+/// 9.8 mm — 0.2 mm inside the limit, ZMP 84.7 %) and falls with a 0.5 ms
+/// physics step or 2 substeps (5.8 s, 6.0 s); K_zmp −0.5 is as robust (ZMP
+/// 91 %, slip 4–11 mm).
 ///
 /// Why the toe-off angle is 0.3 (the yaw slip of the former default 0.2,
 /// measured 2026-12-12 with the sole yaw, pitch and loaded contact points of
@@ -107,10 +112,9 @@ fn the_paper_walk() {
 /// 2026-12-12: falls at 6.39 s (Algorithm 1 reached its last node at 6.84 s
 /// on the pattern's clock, the robot could not follow), CoM travel 1.29 m,
 /// slip 12 cm, ZMP inside 41 %. With the stabilizer on (`STAB=1`): falls
-/// at 1.70 s (0.42 m, support knee 11.8°). With the simulator's default
-/// servos (kp 1e4 / kd 100): falls at 7.10 s (0.45 m). 0.45 m steps with
-/// these defaults: no fall, 1.3596 m, walk time 6.6 s, ZMP inside 85.9 %,
-/// slip 3.1 cm (fails the slip criterion).
+/// at 2.44 s (0.22 m). With the simulator's default servos (kp 1e4 / kd
+/// 100): falls at 5.96 s (0.62 m). (Distances of falls include the 0.5 s
+/// simulated after them.)
 #[test]
 fn without_the_feedback_of_eqs_11_12_the_paper_walk_falls() {
     let settings = WalkSettings {
