@@ -238,6 +238,8 @@ class SqdTracker:
         max_iterations: int | None = None,
     ) -> None: ...
     def step(self, v_sens: float, p_sens: float) -> TrackerStatus: ...
+    def previewed_zmp(self, py_star: npt.ArrayLike, *, horizon: float = 1.6) -> npt.NDArray[np.float64]:
+        """Algorithm 2 after the last cycle: previewed lateral ZMP (m), shape ``(L + 1,)``."""
     def reset(self) -> None: ...
     @property
     def n(self) -> int: ...
@@ -441,7 +443,7 @@ def plan_walk(
     step_width: float = 0.19,
     swing_height: float = 0.05,
     heel_strike_angle: float = 0.2,
-    toe_off_angle: float = 0.2,
+    toe_off_angle: float = 0.3,
     double_support: float = 0.08,
     dx: float = 0.001,
     v_max: float = 0.5,
@@ -460,8 +462,8 @@ def simulate(
     log: str | None = None,
     progress: bool = True,
     kv: float = -0.03,
-    kzmp: float = -1.5,
-    stabilizer: bool = True,
+    kzmp: float = -0.9,
+    stabilizer: bool = False,
     settle_time: float = 1.5,
     max_time: float = 30.0,
     dt: float = 0.002,

@@ -6,7 +6,8 @@ three 0.5 m steps at 0.5 m/s (CoM height 0.8 m), prints a summary and writes
 ``DIR/fig4.png``.
 
 ``sqd walk --out DIR`` runs the paper's closed-loop walk (three 0.5 m steps,
-K_zmp = -1.5, K_v = -0.03) on the built-in robot in simulation and writes
+K_v = -0.03, K_zmp = -0.9: the paper's -1.5 is fragile on this robot) on the
+built-in robot in simulation and writes
 ``DIR/walk.mcap``, ``DIR/summary.json`` and ``DIR/figures/*.png``.
 """
 
@@ -70,8 +71,8 @@ def fig4(args: argparse.Namespace) -> int:
 
 PAPER_STEP_LENGTH = 0.5
 """The paper's step length (m): three steps, D = 1.5 m."""
-WALK_STEP_LENGTH = 0.45
-"""Default step length of ``sqd walk`` (m): the longest measured to stay up on the built-in robot."""
+WALK_STEP_LENGTH = PAPER_STEP_LENGTH
+"""Default step length of ``sqd walk`` (m): the paper's."""
 
 
 def walk(args: argparse.Namespace) -> int:
@@ -85,8 +86,7 @@ def walk(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     robot = sqd.Robot.default()
     if args.step_length != PAPER_STEP_LENGTH:
-        print(f"  step length {args.step_length} m (the paper's {PAPER_STEP_LENGTH} m steps still fall on the "
-              "built-in robot; run with --step-length 0.5 to reproduce them)")
+        print(f"  step length {args.step_length} m (the paper's is {PAPER_STEP_LENGTH} m)")
     plan = sqd.plan_walk(robot, n_steps=3, step_length=args.step_length)
     run = sqd.simulate(
         robot,
@@ -119,10 +119,10 @@ def _parser() -> tuple[argparse.ArgumentParser, dict[str, Callable[[argparse.Nam
     w = sub.add_parser("walk", help="the paper's closed-loop walk in simulation (writes DIR/walk.mcap, summary.json, figures/)")
     w.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
     w.add_argument("--kv", type=float, default=-0.03, help="speed feedback gain K_v of eq 11")
-    w.add_argument("--kzmp", type=float, default=-1.5, help="ZMP feedback gain K_zmp of eq 12")
+    w.add_argument("--kzmp", type=float, default=-0.9,
+                   help="ZMP feedback gain K_zmp of eq 12 (the paper's is -1.5; -0.9 is robust on the built-in robot)")
     w.add_argument("--step-length", type=float, default=WALK_STEP_LENGTH,
-                   help=f"step length (m); three steps. Default {WALK_STEP_LENGTH}: the longest that stays up on the "
-                        f"built-in robot (the paper's is {PAPER_STEP_LENGTH})")
+                   help=f"step length (m); three steps. Default {WALK_STEP_LENGTH} (the paper's)")
     w.add_argument("--stabilizer", action="store_true",
                    help="run the stabilizer (off by default: as tuned it makes this robot fall)")
     w.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -47,7 +47,8 @@ fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
 ///     log: path of the MCAP log to write, or None.
 ///     progress: print a progress bar on stderr.
 ///     kv: speed feedback gain K_v of eq 11 (the paper's -0.03).
-///     kzmp: ZMP feedback gain K_zmp of eq 12 (the paper's -1.5).
+///     kzmp: ZMP feedback gain K_zmp of eq 12 (default -0.9, the walk's
+///         measured best on the built-in robot; the paper's is -1.5).
 ///     stabilizer: run the stabilizer. Off by default: with the stiff servos
 ///         the built-in robot needs (kp 3e4), the stabilizer as tuned makes
 ///         the walk fall (measured; see crates/sqd-sim/tests/walk.rs).
@@ -59,8 +60,9 @@ fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
 /// Returns:
 ///     dict with "summary" (dict of the walk metrics: fell, distance_m,
 ///     walk_time_s, final_com_speed_mps, max_support_knee_deg,
-///     zmp_inside_ratio, min_zmp_margin_m, max_foot_slip_m,
-///     max_sqd_iterations, sim_realtime_factor, max_cycle_us, ...) and
+///     zmp_inside_ratio, min_zmp_margin_m, zmp_cycles, airborne_cycles,
+///     max_foot_slip_m, max_sqd_iterations, sim_realtime_factor,
+///     max_cycle_us, ...) and
 ///     "record" (dict of per-cycle float64 arrays: t (n,), k, iterations,
 ///     speed, speed_ref, zmp_sqd, zmp_ref_x, com (n, 3), com_velocity (n, 3),
 ///     zmp (n, 2), com_ref (n, 3), zmp_preview_y, foot_force (n, 2), knee
@@ -72,7 +74,7 @@ fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
 ///     SimulationError: the pattern does not match the robot, or the simulation diverged.
 ///     LogError: the log cannot be written.
 #[pyfunction]
-#[pyo3(signature = (robot, plan, *, log=None, progress=true, kv=-0.03, kzmp=-1.5,
+#[pyo3(signature = (robot, plan, *, log=None, progress=true, kv=-0.03, kzmp=-0.9,
                     stabilizer=false, settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
@@ -140,6 +142,8 @@ pub fn simulate<'py>(
     summary.set_item("max_support_knee_deg", s.max_support_knee_deg)?;
     summary.set_item("zmp_inside_ratio", s.zmp_inside_ratio)?;
     summary.set_item("min_zmp_margin_m", s.min_zmp_margin_m)?;
+    summary.set_item("zmp_cycles", s.zmp_cycles)?;
+    summary.set_item("airborne_cycles", s.airborne_cycles)?;
     summary.set_item("max_foot_slip_m", s.max_foot_slip_m)?;
     summary.set_item("touchdown_pitch_rad", s.touchdown_pitch_rad.clone())?;
     summary.set_item("liftoff_pitch_rad", s.liftoff_pitch_rad.clone())?;

@@ -25,29 +25,61 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
     r.summary
 }
 
-/// Three 0.45 m steps (D = 1.35 m) with the default settings (K_v = −0.03,
-/// K_zmp = −1.5, stabilizer off, servos kp 3e4 / kd 300). Measured
-/// 2026-12-12 (`STEP=0.45 cargo run --release -p sqd-sim --example
-/// walk_debug`): no fall, CoM travel 1.3202 m (2.98 cm short: inside the
-/// issue's ±3 cm by only 0.2 mm — the CoM ends 3 cm behind and 3 cm beside the
-/// pattern's), CoM speed 0.0005 m/s 1 s after the end, support knee ≤ 0.14°,
-/// sole slip 3.7 mm, touchdown pitches −0.25, −0.001, −0.23, −0.25 rad and
-/// lift-off pitches 0.26, 0.24, −0.003, 0.27 rad (heel strike / toe-off on
-/// the three full steps), ZMP inside 84 % of cycles (min margin −6 mm),
-/// Algorithm 1 done at 13.9 s: the steps are over by 4.5 s, then the closing
-/// phase crawls for 9 s because the CoM stays 3 cm behind and 5 cm inside the
-/// last support foot and the ZMP feedback of eq 12 slows the node clock.
-/// NOT met and not asserted: ZMP inside ≥ 99 %; walk time is not a
-/// criterion but is far off the pattern's.
-/// Same plan, K_v = K_zmp = 0: falls (1.00 m) — the feedback of eqs 11–12 is
-/// what keeps it up; with the stabilizer on: falls (0.74 m); with the sim's
-/// default servos (1e4 / 100): falls (0.46 m). 0.4 m steps also walk
-/// (1.210 m, ZMP inside 72 %, slip 3.8 cm) and with K_v = K_zmp = 0 (1.170 m,
-/// 64 %), not with the stabilizer on (0.35 m).
+/// The paper's experiment with the default settings: three 0.5 m steps
+/// (D = 1.5 m), K_v = −0.03 (the paper's), K_zmp = −0.9 (the paper's −1.5
+/// is fragile here, below), stabilizer off, servos kp 3e4 / kd 300, toe-off
+/// angle 0.3 rad (`StepPlan::default`; 0.2 falls, below). Measured
+/// 2026-12-12 (`cargo run --release -p sqd-sim --example walk_debug`): no
+/// fall, CoM travel 1.4897 m, support knee ≤ 0.11°, touchdown pitches
+/// −0.238, 0.002, −0.233, −0.238 rad and lift-off pitches 0.401, 0.372,
+/// −0.002, 0.405 rad (heel strike and toe-off on the three full steps; the
+/// second touchdown and third lift-off are the closing half step, flat),
+/// sole slip 4.3 mm, CoM speed 0.0005 m/s 1 s after the end, ZMP strictly
+/// inside the measured support polygon in 87.6 % of the 5990 cycles with a
+/// measured ZMP (31 cycles airborne, min margin −1.2 mm), Algorithm 1 at the
+/// last node at 10.5 s (the pattern's own t_N is 6.86 s).
+/// NOT met and not asserted: ZMP inside ≥ 99 % (the misses are in the
+/// stepping phase, 2.4–5.6 s: single supports in which the stance sole rocks
+/// on its heel edge with the ZMP on that edge, and heel/toe phases with one
+/// sole unloaded; the closing phase is 100 % inside); the walk ends ~4 s
+/// after the pattern's time (the pattern brakes with p* on the last feet
+/// while the CoM is still 2–5 cm behind; the robot, nearly at rest, has its
+/// ZMP under its CoM, so eq 12 moves p_cmd further ahead and holds the node
+/// speed near eps).
+/// Robustness (all measured, all stay up and meet the asserted criteria):
+/// physics step 0.5 ms (1.484 m, slip 4.4 mm, ZMP 92 %), 2 solver substeps
+/// (1.485 m, 4.3 mm, 90 %), friction 0.9 and 1.2, toe-off 0.35; kp 4e4
+/// stays up but slips 1.3 cm; four steps fall. With K_zmp = −1.5 (the
+/// paper's) the walk stays up only at the default numerics (1.4988 m, slip
+/// 9.8 mm — 0.2 mm inside the limit, ZMP 84.7 %) and falls with a 0.5 ms
+/// physics step or 2 substeps (5.8 s, 6.0 s); K_zmp −0.5 is as robust (ZMP
+/// 91 %, slip 4–11 mm).
+///
+/// Why the toe-off angle is 0.3 (the yaw slip of the former default 0.2,
+/// measured 2026-12-12 with the sole yaw, pitch and loaded contact points of
+/// `WalkRecord`): with 0.2 the trailing sole is unloaded before the leading
+/// heel lands (t ≈ 2.5 s: 1.7 kN on the right heel edge, 0 N on the left),
+/// so the collision of the stretched leg is not helped by any push-off; the
+/// CoM then lags the pattern by 5 cm and passes *behind* the new stance
+/// sole's heel edge (CoM x 0.344 m, heel edge 0.35 m at 2.8 s), the stance
+/// sole rocks back onto its heel (pitch −1.3°, 1–2 loaded contact points,
+/// the measured ZMP on the heel edge), its torsional friction is that of a
+/// 0.1 m line contact, and the swing leg's yaw reaction turns the whole robot
+/// about the heel (sole and trunk yaw together 0.3° → 6.9° in 0.2 s: the
+/// foot pivots, the hip joint does not give way); the next foot lands 5–15
+/// cm off and the robot falls (4.5 s, 1.18 m). Not cures at 0.2 (measured):
+/// friction 2, 2–4 solver substeps, physics step 0.5 ms, servo kp 5e4–1e5,
+/// K_zmp −0.75/−3, K_v 0/−0.1, swing height 3/8 cm, v_max 0.4/0.6, softer
+/// ankle servos (kp 1e3–1e4: worse), and a swing-foot hip-yaw correction
+/// from the measured pelvis yaw (the swing foot then lands at 0° yaw, but its
+/// counter-torque turns the stance sole further, 9.8°; falls at 0.53 m; not
+/// kept). The cure is the pre-emptive push-off of a longer toe roll: with
+/// 0.3 the trailing toe still carries load at the heel strike, the CoM keeps
+/// its speed over the new stance heel and the trunk yaw stays within ±3°.
 #[test]
-fn three_045_m_steps_walk() {
-    let d = 3.0 * 0.45;
-    let s = run(0.45, &WalkSettings::default());
+fn the_paper_walk() {
+    let d = 3.0 * 0.5;
+    let s = run(0.5, &WalkSettings::default());
     assert!(!s.fell, "fell at {:?} s", s.fall_time_s);
     assert!(s.finished);
     // The issue: D ± 3 cm. The CoM starts and ends over the middle of the
@@ -61,48 +93,74 @@ fn three_045_m_steps_walk() {
     assert!(s.max_support_knee_deg <= 2.0);
     // The issue: at rest within 1 s after the pattern ends, feet slip < 1 cm.
     assert!(s.final_com_speed_mps < 0.01);
-    assert!(s.max_foot_slip_m < 0.01);
-    // Heel strike and toe-off happen: a touchdown and a lift-off per step.
-    assert!(!s.touchdown_pitch_rad.is_empty() && !s.liftoff_pitch_rad.is_empty());
+    assert!(s.max_foot_slip_m < 0.01, "slip {}", s.max_foot_slip_m);
+    // Heel strike (toe up, pitch < 0) at the first touchdown and toe-off
+    // (heel up, pitch > 0) at the first lift-off; 0.1 rad is half the
+    // pattern's heel angle, well above the sole's flat-contact wobble.
+    assert!(s.touchdown_pitch_rad.len() >= 3 && s.liftoff_pitch_rad.len() >= 3);
+    assert!(s.touchdown_pitch_rad[0] < -0.1 && s.liftoff_pitch_rad[0] > 0.1);
+    // The ZMP metric counts exactly the cycles with a measured ZMP.
+    assert_eq!(
+        s.zmp_cycles + s.airborne_cycles,
+        (s.sim_time_s / 0.002).round() as usize
+    );
+    assert!(s.zmp_inside_ratio > 0.0 && s.zmp_inside_ratio <= 1.0);
 }
 
-/// The paper's three 0.5 m steps. Status (measured with
-/// `examples/walk_debug.rs`): the walk does not stay up.
-///
-/// - The former defaults (stabilizer on, K_v = −0.03, K_zmp = −1.5, servos kp 1e4 /
-///   kd 100): fell at 2.97 s, CoM travel 0.44 m, support knee ≤ 0.41°, ZMP
-///   inside 73 % of cycles, slip 0.12 m. How: at the first heel strike
-///   (t ≈ 2.56 s) the robot is 6–8 mm below the pattern's pelvis height (servo
-///   sag in single support), the heel lands early while the swing knee is
-///   still at 18° and its stretching (18° → 0° in 40 ms) throws the robot up:
-///   both foot forces are 0 for ~160 ms and the pelvis rises 5 cm above the
-///   pattern's 0.821 m; afterwards the CoM lags the pattern by 9–15 cm and the
-///   lateral CoM never transfers onto the new support foot (falls sideways).
-/// - Stiffer servos with the stabilizer on (kp 3e4 / kd 300; 1e5 / 1000) are
-///   worse (0.26 m; 0.08 m): the robot rocks from foot to foot even while
-///   standing (foot forces alternate 0 ↔ 1500 N); without the stabilizer the
-///   same servos stand calmly, so the stabilizer's loop (ankle damping and
-///   CoM shift) is unstable with stiff joints. Ankle damping ×10 or off does
-///   not fix it (0.52–1.0 m).
-/// - Stabilizer off, kp 3e4 / kd 300 (the current defaults): best so far — Algorithm 1 reaches the
-///   last node, CoM travel 1.28 m, support knee ≤ 0.13°, ZMP inside 71 %,
-///   slip 3.5 cm, but it falls at the end (9.6 s). The first step is taken;
-///   after the first heel strike the robot yaws +14° about the stance foot
-///   (0.2° → 13.9° in 0.4 s), so the second swing foot lands 0.15 m off its
-///   planned y, the CoM stays 0.1 m outside the pattern's lateral sway, the
-///   feedback of eqs 11–12 slows Algorithm 1 to a crawl and the robot
-///   finally topples forward. Friction 2–3 does not remove the yaw.
-/// - Stabilizer off, K_v = K_zmp = 0, kp 3e4: 0.88 m then falls.
-/// - Slower (v_max 0.3) or shorter steps (0.3 m): fall too; heel/toe angles
-///   0.1 rad make the stretched pattern unreachable.
-///
-/// Next steps: a yaw-moment compensation (swing-leg reaction torque) or a
-/// hip-yaw correction from the measured trunk yaw; a touchdown compliance so
-/// an early heel contact does not launch the robot; a stabilizer retuned for
-/// stiff servos.
+/// Ablation (the issue's closing note): the same walk with K_v = K_zmp = 0
+/// falls — the feedback of eqs 11–12 is what keeps it up. Measured
+/// 2026-12-12: falls at 6.39 s (Algorithm 1 reached its last node at 6.84 s
+/// on the pattern's clock, the robot could not follow), CoM travel 1.29 m,
+/// slip 12 cm, ZMP inside 41 %. With the stabilizer on (`STAB=1`): falls
+/// at 2.44 s (0.22 m). With the simulator's default servos (kp 1e4 / kd
+/// 100): falls at 5.96 s (0.62 m). (Distances of falls include the 0.5 s
+/// simulated after them.)
 #[test]
-#[ignore = "the closed-loop walk does not stay up yet (falls in the first steps, see the doc comment); run with --ignored"]
-fn the_paper_walk() {
-    let s = run(0.5, &WalkSettings::default());
-    assert!(!s.fell);
+fn without_the_feedback_of_eqs_11_12_the_paper_walk_falls() {
+    let settings = WalkSettings {
+        kv: 0.0,
+        kzmp: 0.0,
+        ..WalkSettings::default()
+    };
+    let s = run(0.5, &settings);
+    assert!(s.fell);
+}
+
+/// The support polygon and margin of the ZMP metric against closed forms:
+/// a flat sole gives its 0.25 × 0.1 m rectangle (margin at its centre = the
+/// half width), a sole rolled onto its heel edge gives that edge (a ZMP on
+/// it has margin 0, i.e. not strictly inside), an unloaded sole nothing.
+#[test]
+fn support_polygon_of_flat_and_rolling_soles() {
+    use sqd_sim::sqd_core::nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+    use sqd_sim::sqd_core::walking_pattern::SoleGeometry;
+    use sqd_sim::walk::{support_margin, support_polygon};
+    let sole = SoleGeometry {
+        toe: 0.125,
+        heel: 0.125,
+    };
+    let flat = Isometry3::translation(0.3, 0.1, 0.0);
+    let away = Isometry3::translation(0.0, -0.1, 0.05);
+    let hull = support_polygon(&[flat, away], [true, true], &sole, 0.05);
+    assert_eq!(hull.len(), 4);
+    // Rounding of the corner coordinates only.
+    assert!((support_margin(&hull, [0.3, 0.1]) - 0.05).abs() < 1e-12);
+    assert!((support_margin(&hull, [0.3, 0.2]) + 0.05).abs() < 1e-12);
+    // Rolled by 0.2 rad about the heel edge (toe up): the heel corners stay
+    // on the ground, the toe corners are 0.25 sin 0.2 = 5 cm up.
+    let heel = Vector3::new(0.3 - 0.125, 0.1, 0.0);
+    let rot = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), -0.2);
+    let rolled = Isometry3::from_parts(
+        Translation3::from(heel + rot * Vector3::new(0.125, 0.0, 0.0)),
+        rot,
+    );
+    let edge = support_polygon(&[rolled, away], [true, false], &sole, 0.05);
+    assert_eq!(edge.len(), 2);
+    assert!(support_margin(&edge, [heel.x, 0.12]).abs() < 1e-12);
+    assert!((support_margin(&edge, [heel.x + 0.01, 0.1]) + 0.01).abs() < 1e-12);
+    // Two soles: the hull spans both.
+    let both = support_polygon(&[flat, rolled], [true, true], &sole, 0.05);
+    assert!(support_margin(&both, [0.3, 0.1]) > 0.0);
+    assert!(support_polygon(&[flat, away], [false, false], &sole, 0.05).is_empty());
+    assert!(support_margin(&[], [0.0, 0.0]).is_nan());
 }
