@@ -30,6 +30,8 @@ from ._sqd import (
     preview_gains,
     previewed_zmp,
     plan_walk,
+    push_walks,
+    robustness,
     local_optimization,
     optimize_pattern,
     sagittal_commands,
@@ -70,6 +72,9 @@ __all__ = [
     "plan_walk",
     "plot",
     "simulate",
+    # robustness of the walk
+    "push_walks",
+    "robustness",
 ]
 
 

@@ -467,3 +467,16 @@ def simulate(
     dt: float = 0.002,
     physics_dt: float = 0.001,
 ) -> dict[str, Any]: ...
+
+def robustness(
+    robot: Robot,
+    plan: SpatialPattern,
+    *,
+    progress: bool = True,
+) -> dict[str, Any]: ...
+def push_walks(
+    robot: Robot,
+    plan: SpatialPattern,
+    *,
+    pushes: Sequence[tuple[str, str, float]],
+) -> list[dict[str, Any]]: ...

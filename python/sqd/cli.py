@@ -8,6 +8,10 @@ three 0.5 m steps at 0.5 m/s (CoM height 0.8 m), prints a summary and writes
 ``sqd walk --out DIR`` runs the paper's closed-loop walk (three 0.5 m steps,
 K_zmp = -1.5, K_v = -0.03) on the built-in robot in simulation and writes
 ``DIR/walk.mcap``, ``DIR/summary.json`` and ``DIR/figures/*.png``.
+
+``sqd robustness --out DIR`` measures how robust that walk is (pushes, model
+errors, sensor noise and delay, a fall) and writes ``DIR/robustness.md`` and
+``DIR/robustness.json`` (``--out docs`` regenerates ``docs/robustness.md``).
 """
 
 from __future__ import annotations
@@ -108,6 +112,17 @@ def walk(args: argparse.Namespace) -> int:
     return 1 if summary["fell"] else 0
 
 
+def robustness(args: argparse.Namespace) -> int:
+    """Measures the robustness table of the default walk; writes robustness.md and robustness.json."""
+    from sqd._robustness import write_robustness
+
+    out = Path(args.out)
+    report = write_robustness(out, step_length=args.step_length, n_steps=3, progress=not args.quiet)
+    print(f"  {report['walks']} walks in {report['run']['cpu_s']:.0f} s CPU; "
+          f"wrote {out / 'robustness.md'} and {out / 'robustness.json'}")
+    return 0
+
+
 def _parser() -> tuple[argparse.ArgumentParser, dict[str, Callable[[argparse.Namespace], int]]]:
     parser = argparse.ArgumentParser(prog="sqd", description="Biped gait control by Spatially Quantized Dynamics.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -127,6 +142,13 @@ def _parser() -> tuple[argparse.ArgumentParser, dict[str, Callable[[argparse.Nam
                    help="run the stabilizer (off by default: as tuned it makes this robot fall)")
     w.add_argument("--quiet", action="store_true", help="no progress bar")
     commands["walk"] = walk
+    r = sub.add_parser("robustness", help="robustness of the walk: pushes, model errors, sensor noise, a fall "
+                                          "(writes DIR/robustness.md, robustness.json)")
+    r.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
+    r.add_argument("--step-length", type=float, default=WALK_STEP_LENGTH,
+                   help=f"step length (m) of the walk; default that of `sqd walk` ({WALK_STEP_LENGTH})")
+    r.add_argument("--quiet", action="store_true", help="no progress lines")
+    commands["robustness"] = robustness
     return parser, commands
 
 

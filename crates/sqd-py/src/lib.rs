@@ -9,6 +9,7 @@ use pyo3::prelude::*;
 mod errors;
 mod preview;
 mod robot;
+mod robustness;
 mod sagittal;
 mod sim;
 mod tracker;
@@ -25,5 +26,6 @@ fn _sqd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sagittal::register(m)?;
     preview::register(m)?;
     robot::register(m)?;
+    robustness::register(m)?;
     Ok(())
 }

@@ -28,7 +28,7 @@ fn readonly2<'py, const W: usize>(
     Ok(a.into_any())
 }
 
-fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
+pub(crate) fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
     match e {
         WalkError::Core(c) => errors::core_error(py, c),
         WalkError::Log(l) => errors::LogError::new_err(l.to_string()),

@@ -10,6 +10,7 @@
 pub mod log;
 pub mod offline;
 pub mod robot_model;
+pub mod robustness;
 pub mod sim;
 pub mod spatial_pattern;
 pub mod urdf;

@@ -23,7 +23,7 @@ use sqd_core::walking_pattern::{Contact, FootPose, PatternNode};
 
 use crate::log::{LogSetup, SimLog};
 use crate::robot_model::RobotModel;
-use crate::sim::{RobotDescription, SimConfig, SimError, Simulator};
+use crate::sim::{Gaussian, RobotDescription, SimConfig, SimError, Simulator};
 use crate::spatial_pattern::SpatialPattern;
 
 /// Errors of [`walk`].
@@ -73,6 +73,22 @@ pub struct WalkSettings {
     pub max_time: f64,
     /// Where to write the MCAP log (`None`: no log).
     pub log: Option<PathBuf>,
+    /// Noise on the ZMP and speed the controller reads (default: none).
+    pub input_noise: InputNoise,
+}
+
+/// Seeded zero-mean Gaussian noise added to the controller's input
+/// ([`GaitInput`]) on top of the simulator's sensors (whose
+/// [`SimConfig::noise`] covers joints, forces and the sensor delay, not the
+/// ZMP or the CoM velocity). Default: none (no draws).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct InputNoise {
+    /// Standard deviation of the measured ZMP, x and y (m).
+    pub zmp_std: f64,
+    /// Standard deviation of the measured CoM velocity, x and y (m/s).
+    pub speed_std: f64,
+    /// Seed of the generator.
+    pub seed: u64,
 }
 
 impl Default for WalkSettings {
@@ -90,6 +106,7 @@ impl Default for WalkSettings {
             settle_time: 1.5,
             max_time: 30.0,
             log: None,
+            input_noise: InputNoise::default(),
         }
     }
 }
@@ -199,6 +216,11 @@ pub struct WalkSummary {
     pub final_speed_error_mps: f64,
     /// Cycles with a degraded mode reported by the controller.
     pub degraded_cycles: usize,
+    /// Time of the first cycle in which the controller reported a fall
+    /// ([`sqd_core::controller::GaitFlags::fall_detected`]), s.
+    pub controller_fall_time_s: Option<f64>,
+    /// Cycles in which a joint target of the controller was not finite.
+    pub nonfinite_target_cycles: usize,
     /// Simulated time (s).
     pub sim_time_s: f64,
 }
@@ -458,16 +480,24 @@ pub fn walk(
     let mut finished_at: Option<usize> = None;
     let mut fall_time = None;
     let mut degraded = 0usize;
+    let mut controller_fall = None;
+    let mut nonfinite_targets = 0usize;
+    let noise = settings.input_noise;
+    let mut rng = Gaussian::new(noise.seed);
     let wall = Instant::now();
     let mut cycle = 0usize;
     while cycle < max_cycles {
         let s = sim.sensors().clone();
-        let input = GaitInput {
+        let mut input = GaitInput {
             com: s.com,
             com_velocity: s.com_velocity,
             zmp: s.zmp,
             foot_force: [s.feet[0].wrench[2], s.feet[1].wrench[2]],
         };
+        for i in 0..2 {
+            input.zmp[i] += rng.sample(noise.zmp_std);
+            input.com_velocity[i] += rng.sample(noise.speed_std);
+        }
         let mut out = GaitOutput::new(&mut q_model);
         let t0 = Instant::now();
         ctl.step(&input, &mut out);
@@ -476,6 +506,12 @@ pub fn walk(
         let f = out.flags;
         if f.sensor_invalid || f.ik_degraded || f.internal_error || f.tracker_saturated {
             degraded += 1;
+        }
+        if f.fall_detected && controller_fall.is_none() {
+            controller_fall = Some(st.t);
+        }
+        if out.q.iter().any(|v| !v.is_finite()) {
+            nonfinite_targets += 1;
         }
         let (com_ref, zmp_ref, lat, prev_y, delta) = (
             out.com_ref,
@@ -639,7 +675,9 @@ pub fn walk(
     progress(1.0);
     let wall_time = wall.elapsed().as_secs_f64();
     sim.finish_log()?;
-    let summary = summarize(&rec, finished_at, fall_time, wall_time, dt, degraded);
+    let mut summary = summarize(&rec, finished_at, fall_time, wall_time, dt, degraded);
+    summary.controller_fall_time_s = controller_fall;
+    summary.nonfinite_target_cycles = nonfinite_targets;
     Ok(WalkResult {
         summary,
         record: rec,

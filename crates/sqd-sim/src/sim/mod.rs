@@ -19,6 +19,7 @@ pub use contact::{convex_hull, zmp, FootContact};
 pub use description::{is_movable, validate, RobotDescription};
 pub use error::{LoadError, SimError};
 pub use loader::LoadReport;
+pub(crate) use noise::Gaussian;
 pub use rapier3d_urdf::urdf_rs;
 pub use sensors::Sensors;
 pub use simulator::Simulator;

@@ -1,0 +1,164 @@
+//! `sqd.robustness` and `sqd.push_walks`: the robustness experiments of the
+//! walk (sqd-sim `robustness.rs`) for Python.
+
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use sqd_sim::robustness::{
+    robustness, Direction, Experiment, Phase, Push, RobustnessOptions, Trial,
+};
+use sqd_sim::sim::RobotDescription;
+use sqd_sim::walk::WalkSettings;
+
+use crate::errors;
+use crate::robot::{PyPattern, PyRobot};
+use crate::walk::walk_error;
+
+/// Parses a JSON text into a Python object.
+fn from_json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// Runs every robustness experiment of the walk of `plan` on `robot` with
+/// the walk's default settings (those of sqd.simulate): pushes on the base
+/// (forward, backward, left, right, in single and double support; bisection
+/// on the whole-body velocity change Δv = impulse / mass, grid 0.01 m/s,
+/// bracket [0, 0.6] m/s), model errors of the simulated robot (mass ±10 %,
+/// CoM x and y ±2 cm, link inertia ±20 %, each then bisected to its largest
+/// survived value), sensor noise and delay (ZMP 5 mm, speed 0.01 m/s,
+/// 4 ms), and a 1.0 m/s sideways push that must make it fall. About 120
+/// walks (minutes of CPU).
+///
+/// Args:
+///     robot: the sqd.Robot (model of the controller and, with the model
+///         errors applied, the simulated robot).
+///     plan: the sqd.SpatialPattern to walk (sqd.plan_walk).
+///     progress: print one line per finished search on stderr.
+///
+/// Returns:
+///     dict with "report" (the measurements as a JSON-compatible dict: SI
+///     units; keys nominal, instants, pushes, model_errors, sensor_errors,
+///     fall_push, walks) and "markdown" (str: the tables).
+///
+/// Raises:
+///     InvalidInputError: a pattern the controller rejects.
+///     SimulationError: the pattern does not match the robot, has no single
+///         support followed by a double support, or a simulation diverged.
+#[pyfunction]
+#[pyo3(name = "robustness", signature = (robot, plan, *, progress=true))]
+pub fn robustness_report<'py>(
+    py: Python<'py>,
+    robot: PyRef<'py, PyRobot>,
+    plan: PyRef<'py, PyPattern>,
+    progress: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let model = robot.model.clone();
+    let pattern = plan.inner.clone();
+    let result = py.detach(move || {
+        robustness(
+            &model,
+            RobotDescription::from_model(&model),
+            &pattern,
+            &WalkSettings::default(),
+            &RobustnessOptions::default(),
+            |line| {
+                if progress {
+                    eprintln!("sqd robustness: {line}");
+                }
+            },
+        )
+        .map(|r| (r.to_json().to_string(), r.markdown()))
+    });
+    let (json, markdown) = result.map_err(|e| walk_error(py, e))?;
+    let out = PyDict::new(py);
+    out.set_item("report", from_json(py, &json)?)?;
+    out.set_item("markdown", markdown)?;
+    Ok(out)
+}
+
+/// Walks `plan` once unpushed (to find the push instants), then once per
+/// push, with the walk's default settings.
+///
+/// Args:
+///     robot: the sqd.Robot.
+///     plan: the sqd.SpatialPattern to walk.
+///     pushes: list of (direction, phase, dv): direction "forward",
+///         "backward", "left" or "right"; phase "single_support" (middle of
+///         the pattern's middle single support) or "double_support" (the
+///         double support after it); dv the whole-body velocity change
+///         impulse / mass, m/s, >= 0.
+///
+/// Returns:
+///     list of dicts, one per push: survived (no fall and Algorithm 1
+///     finished), fell, fall_time_s, controller_fall_time_s (first cycle with
+///     the controller's fall flag), nonfinite_target_cycles, finished,
+///     distance_m, walk_time_s, push_time_s, impulse_ns ([x, y, z], N·s).
+///
+/// Raises:
+///     InvalidInputError: an unknown direction or phase, a negative or
+///         non-finite dv.
+///     SimulationError: as sqd.robustness.
+#[pyfunction]
+#[pyo3(signature = (robot, plan, *, pushes))]
+pub fn push_walks<'py>(
+    py: Python<'py>,
+    robot: PyRef<'py, PyRobot>,
+    plan: PyRef<'py, PyPattern>,
+    pushes: Vec<(String, String, f64)>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let mut parsed = Vec::with_capacity(pushes.len());
+    for (d, p, dv) in &pushes {
+        let direction = Direction::ALL
+            .into_iter()
+            .find(|x| x.name() == d)
+            .ok_or_else(|| {
+                errors::invalid_input(
+                    py,
+                    format!("`direction` = {d:?} is not forward, backward, left or right"),
+                )
+            })?;
+        let phase = match p.as_str() {
+            "single_support" => Phase::SingleSupport,
+            "double_support" => Phase::DoubleSupport,
+            _ => {
+                return Err(errors::invalid_input(
+                    py,
+                    format!("`phase` = {p:?} is not single_support or double_support"),
+                ))
+            }
+        };
+        parsed.push(Push {
+            direction,
+            phase,
+            dv: *dv,
+        });
+    }
+    let model = robot.model.clone();
+    let pattern = plan.inner.clone();
+    let result = py.detach(move || {
+        let ex = Experiment::new(
+            &model,
+            RobotDescription::from_model(&model),
+            &pattern,
+            &WalkSettings::default(),
+        )?;
+        parsed
+            .iter()
+            .map(|p| {
+                ex.run(&Trial {
+                    push: Some(*p),
+                    ..Trial::default()
+                })
+                .map(|o| o.to_json())
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map(|v| serde_json::Value::Array(v).to_string())
+    });
+    let json = result.map_err(|e| walk_error(py, e))?;
+    from_json(py, &json)
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(robustness_report, m)?)?;
+    m.add_function(wrap_pyfunction!(push_walks, m)?)?;
+    Ok(())
+}

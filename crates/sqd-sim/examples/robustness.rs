@@ -1,0 +1,35 @@
+//! Runs the robustness experiments of `sqd_sim::robustness` on the built-in
+//! robot and prints the markdown tables (stdout) and the JSON report
+//! (`$OUT`, if set). `sqd robustness` is the supported command; this is
+//! its Rust-only twin for development without the Python extension.
+//!
+//! Usage: `STEP=0.45 cargo run --release -p sqd-sim --example robustness`
+//! (`STEP`: step length, m; default the planner's).
+use sqd_sim::robot_model::RobotModel;
+use sqd_sim::robustness::{robustness, RobustnessOptions};
+use sqd_sim::sim::RobotDescription;
+use sqd_sim::spatial_pattern::{plan_walk, WalkOptions};
+use sqd_sim::walk::WalkSettings;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let model = RobotModel::builtin()?;
+    let mut opts = WalkOptions::default();
+    if let Some(v) = std::env::var("STEP").ok().and_then(|s| s.parse().ok()) {
+        opts.plan.step_length = v;
+    }
+    let pattern = plan_walk(&model, &opts)?;
+    let t0 = std::time::Instant::now();
+    let report = robustness(
+        &model,
+        RobotDescription::from_model(&model),
+        &pattern,
+        &WalkSettings::default(),
+        &RobustnessOptions::default(),
+        |line| eprintln!("[{:7.1} s] {line}", t0.elapsed().as_secs_f64()),
+    )?;
+    println!("{}", report.markdown());
+    if let Ok(path) = std::env::var("OUT") {
+        std::fs::write(path, serde_json::to_string_pretty(&report.to_json())?)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,62 @@
+"""sqd.push_walks / sqd.robustness and `sqd robustness` (issue 7), reduced for CI:
+a push that must make the robot fall is detected as a fall by the walk's criterion
+and by the controller, with finite targets; a mild push is survived; bad
+arguments raise. The full table is docs/robustness.md (`sqd robustness --out docs`).
+Runs three walks of the `sqd walk` default (a few seconds in release)."""
+
+import pytest
+
+import sqd
+from sqd.cli import WALK_STEP_LENGTH
+
+#: Well under the smallest margin measured for a forward push in single support
+#: (0.38 m/s on the 0.45 m walk, docs/robustness.md).
+MILD_DV = 0.1
+
+
+@pytest.fixture(scope="module")
+def pushed():
+    robot = sqd.Robot.default()
+    plan = sqd.plan_walk(robot, n_steps=3, step_length=WALK_STEP_LENGTH)
+    return sqd.push_walks(robot, plan, pushes=[("left", "single_support", 1.0),
+                                               ("forward", "single_support", MILD_DV)])
+
+
+def test_a_hard_sideways_push_is_detected_as_a_fall(pushed):
+    fall = pushed[0]
+    assert fall["fell"] and not fall["survived"]
+    # The push lands before the fall, and the controller reports it (its CoM
+    # error > 0.15 m flag) by the time the walk's criterion fires or within
+    # the 0.5 s the walk keeps running after it.
+    assert fall["push_time_s"] < fall["fall_time_s"]
+    assert fall["controller_fall_time_s"] is not None
+    assert fall["push_time_s"] < fall["controller_fall_time_s"] <= fall["fall_time_s"] + 0.5
+    assert fall["nonfinite_target_cycles"] == 0
+    # The impulse is 1.0 m/s times the robot's mass (62.4 kg), to the left.
+    jx, jy, jz = fall["impulse_ns"]
+    assert jx == 0.0 and jz == 0.0 and jy == pytest.approx(62.4, rel=1e-3)
+
+
+def test_a_mild_push_is_survived(pushed):
+    mild = pushed[1]
+    assert mild["survived"] and not mild["fell"] and mild["finished"]
+    assert mild["controller_fall_time_s"] is None
+    assert mild["nonfinite_target_cycles"] == 0
+
+
+def test_bad_pushes_raise():
+    robot = sqd.Robot.default()
+    plan = sqd.plan_walk(robot, n_steps=3, step_length=WALK_STEP_LENGTH)
+    with pytest.raises(sqd.InvalidInputError, match="direction"):
+        sqd.push_walks(robot, plan, pushes=[("up", "single_support", 0.1)])
+    with pytest.raises(sqd.InvalidInputError, match="phase"):
+        sqd.push_walks(robot, plan, pushes=[("left", "flight", 0.1)])
+
+
+def test_the_robustness_command_is_registered():
+    from sqd.cli import _parser
+
+    parser, commands = _parser()
+    args = parser.parse_args(["robustness", "--out", "x"])
+    assert commands[args.command].__name__ == "robustness"
+    assert args.step_length == WALK_STEP_LENGTH
