@@ -697,7 +697,7 @@ impl Default for RobustnessOptions {
 }
 
 /// One push search of the report.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct PushMargin {
     /// Direction.
     pub direction: Direction,
@@ -705,10 +705,12 @@ pub struct PushMargin {
     pub phase: Phase,
     /// Search result (Δv, m/s).
     pub margin: Margin,
+    /// The run at [`Margin::smallest_failed`].
+    pub failed: Option<Outcome>,
 }
 
 /// One model-error search of the report.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct ModelMargin {
     /// What differs.
     pub kind: ModelErrorKind,
@@ -716,6 +718,8 @@ pub struct ModelMargin {
     pub sign: f64,
     /// Search result (magnitude).
     pub margin: Margin,
+    /// The run at [`Margin::smallest_failed`].
+    pub failed: Option<Outcome>,
 }
 
 /// Everything [`robustness`] measured.
@@ -741,6 +745,30 @@ pub struct RobustnessReport {
     pub walks: usize,
 }
 
+/// [`bisect`] over the trials `trial(magnitude)` of `ex`, keeping the
+/// outcome of the run at the smallest failed magnitude.
+fn search_margin(
+    ex: &Experiment<'_>,
+    (target, upper, resolution): (f64, f64, f64),
+    trial: impl Fn(f64) -> Trial,
+) -> Result<(Margin, Option<Outcome>), WalkError> {
+    let mut failed: Vec<(f64, Outcome)> = Vec::new();
+    let margin = bisect(target, upper, resolution, |m| {
+        let o = ex.run(&trial(m))?;
+        let ok = o.survived;
+        if !ok {
+            failed.push((m, o));
+        }
+        Ok::<bool, WalkError>(ok)
+    })?;
+    let at = margin.smallest_failed;
+    let run = failed
+        .into_iter()
+        .find(|(m, _)| Some(*m) == at)
+        .map(|(_, o)| o);
+    Ok((margin, run))
+}
+
 /// Runs every experiment of the module docs on `pattern` with `settings`,
 /// reporting each finished search with `progress(line)`.
 ///
@@ -764,20 +792,20 @@ pub fn robustness(
     let mut pushes = Vec::new();
     for direction in Direction::ALL {
         for phase in Phase::ALL {
-            let margin = bisect(
-                options.push_target,
-                options.push_upper,
-                options.push_resolution,
-                |dv| {
-                    ex.run(&Trial {
-                        push: Some(Push {
-                            direction,
-                            phase,
-                            dv,
-                        }),
-                        ..Trial::default()
-                    })
-                    .map(|o| o.survived)
+            let (margin, failed) = search_margin(
+                &ex,
+                (
+                    options.push_target,
+                    options.push_upper,
+                    options.push_resolution,
+                ),
+                |dv| Trial {
+                    push: Some(Push {
+                        direction,
+                        phase,
+                        dv,
+                    }),
+                    ..Trial::default()
                 },
             )?;
             walks += margin.runs;
@@ -792,22 +820,23 @@ pub fn robustness(
                 direction,
                 phase,
                 margin,
+                failed,
             });
         }
     }
     let mut model_margins = Vec::new();
     for search in &options.model {
         for sign in [1.0, -1.0] {
-            let margin = bisect(search.target, search.upper, search.resolution, |m| {
-                ex.run(&Trial {
-                    model_error: Some(ModelError {
-                        kind: search.kind,
-                        value: sign * m,
-                    }),
-                    ..Trial::default()
-                })
-                .map(|o| o.survived)
-            })?;
+            let (margin, failed) =
+                search_margin(&ex, (search.target, search.upper, search.resolution), |m| {
+                    Trial {
+                        model_error: Some(ModelError {
+                            kind: search.kind,
+                            value: sign * m,
+                        }),
+                        ..Trial::default()
+                    }
+                })?;
             walks += margin.runs;
             progress(&format!(
                 "model error {} {}: largest survived {} ({} runs)",
@@ -820,6 +849,7 @@ pub fn robustness(
                 kind: search.kind,
                 sign,
                 margin,
+                failed,
             });
         }
     }
@@ -892,6 +922,17 @@ fn fmt_opt(v: Option<f64>, digits: usize) -> String {
     v.map_or_else(|| "—".to_owned(), |x| format!("{x:.digits$}"))
 }
 
+/// How a failed run failed: its fall time, or "did not finish".
+fn failure(o: Option<&Outcome>) -> String {
+    match o {
+        None => "—".to_owned(),
+        Some(o) => match o.summary.fall_time_s {
+            Some(t) => format!("{t:.2}"),
+            None => "did not finish".to_owned(),
+        },
+    }
+}
+
 fn yes(b: bool) -> &'static str {
     if b {
         "yes"
@@ -928,12 +969,14 @@ impl RobustnessReport {
                 "phase": p.phase.name(),
                 "dv_mps": margin_json(&p.margin),
                 "largest_impulse_ns": p.margin.largest_survived * self.mass,
+                "failed_run": p.failed.as_ref().map(Outcome::to_json),
             })).collect::<Vec<_>>(),
             "model_errors": self.model.iter().map(|m| json!({
                 "kind": m.kind.name(),
                 "unit": m.kind.unit(),
                 "sign": m.sign,
                 "magnitude": margin_json(&m.margin),
+                "failed_run": m.failed.as_ref().map(Outcome::to_json),
             })).collect::<Vec<_>>(),
             "sensor_errors": self.sensors.iter().map(|(s, out)| json!({
                 "zmp_std_m": s.zmp_std,
@@ -991,15 +1034,15 @@ impl RobustnessReport {
         );
         let _ = writeln!(
             s,
-            "| direction | phase | survives {} m/s | largest survived Δv (m/s) | impulse (N·s) | smallest failed Δv (m/s) | runs |",
+            "| direction | phase | survives {} m/s | largest survived Δv (m/s) | impulse (N·s) | smallest failed Δv (m/s) | that run fell at (s) | runs |",
             o.push_target
         );
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
         for p in &self.pushes {
             let m = &p.margin;
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {:.2}{} | {:.1} | {} | {} |",
+                "| {} | {} | {} | {:.2}{} | {:.1} | {} | {} | {} |",
                 p.direction.name(),
                 p.phase.name(),
                 yes(m.target_survived),
@@ -1011,6 +1054,7 @@ impl RobustnessReport {
                 },
                 m.largest_survived * self.mass,
                 fmt_opt(m.smallest_failed, 2),
+                failure(p.failed.as_ref()),
                 m.runs
             );
         }
@@ -1020,9 +1064,9 @@ impl RobustnessReport {
         );
         let _ = writeln!(
             s,
-            "| error | sign | issue's value | survives it | largest survived | smallest failed | grid, bracket | runs |"
+            "| error | sign | issue's value | survives it | largest survived | smallest failed | that run fell at (s) | grid, bracket | runs |"
         );
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
         for m in &self.model {
             let g = &m.margin;
             let (scale, unit) = match m.kind.unit() {
@@ -1032,7 +1076,7 @@ impl RobustnessReport {
             let v = |x: f64| format!("{:.1} {unit}", x * scale);
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {} | {}{} | {} | {}, {} | {} |",
+                "| {} | {} | {} | {} | {}{} | {} | {} | {}, {} | {} |",
                 m.kind.name(),
                 if m.sign > 0.0 { "+" } else { "−" },
                 v(g.target),
@@ -1044,6 +1088,7 @@ impl RobustnessReport {
                     ""
                 },
                 g.smallest_failed.map_or_else(|| "—".to_owned(), v),
+                failure(m.failed.as_ref()),
                 v(g.resolution),
                 v(g.upper),
                 g.runs
@@ -1131,6 +1176,82 @@ mod tests {
         assert!(bisect(0.15, 0.6, 0.0, ok).is_err());
         assert!(bisect(0.7, 0.6, 0.01, ok).is_err());
         assert!(bisect(0.1, f64::NAN, 0.01, ok).is_err());
+    }
+
+    /// Every markdown table row has as many cells as its header.
+    #[test]
+    fn markdown_tables_are_rectangular() {
+        let margin = Margin {
+            target: 0.15,
+            target_survived: false,
+            largest_survived: 0.05,
+            smallest_failed: Some(0.06),
+            upper: 0.6,
+            resolution: 0.01,
+            runs: 4,
+        };
+        let outcome = Outcome {
+            survived: false,
+            push_time_s: Some(1.0),
+            impulse: Some([0.0, 62.4, 0.0]),
+            summary: WalkSummary {
+                fell: true,
+                fall_time_s: Some(1.2),
+                ..WalkSummary::default()
+            },
+        };
+        let instant = PushInstant {
+            phase: Phase::SingleSupport,
+            node: 3,
+            first_node: 1,
+            last_node: 5,
+            occurrence: 1,
+            of: 2,
+            time_s: 1.0,
+            foot_force: [600.0, 0.0],
+        };
+        let options = RobustnessOptions::default();
+        let report = RobustnessReport {
+            mass: 62.4,
+            instants: [instant; 2],
+            nominal: WalkSummary::default(),
+            pushes: vec![PushMargin {
+                direction: Direction::Left,
+                phase: Phase::DoubleSupport,
+                margin,
+                failed: Some(outcome.clone()),
+            }],
+            model: vec![ModelMargin {
+                kind: ModelErrorKind::ComX,
+                sign: -1.0,
+                margin,
+                failed: None,
+            }],
+            sensors: vec![(options.sensors[0], outcome.clone())],
+            fall: outcome,
+            walks: 7,
+            options,
+        };
+        let md = report.markdown();
+        let mut header = None;
+        let mut rows = 0;
+        for line in md.lines() {
+            if !line.starts_with('|') {
+                header = None;
+                continue;
+            }
+            let cells = line.matches('|').count();
+            match header {
+                None => header = Some(cells),
+                Some(h) => {
+                    assert_eq!(cells, h, "{line}");
+                    rows += 1;
+                }
+            }
+        }
+        // Four tables: separator + one data row each.
+        assert_eq!(rows, 8, "{md}");
+        assert!(report.to_json()["pushes"][0]["failed_run"]["fell"] == true);
     }
 
     fn builtin() -> (RobotModel, RobotDescription) {
