@@ -91,7 +91,8 @@ pub fn robustness_report<'py>(
 ///     list of dicts, one per push: survived (no fall and Algorithm 1
 ///     finished), fell, fall_time_s, controller_fall_time_s (first cycle with
 ///     the controller's fall flag), nonfinite_target_cycles, finished,
-///     distance_m, walk_time_s, push_time_s, impulse_ns ([x, y, z], N·s).
+///     distance_m, walk_time_s, push_time_s, fall_node (Algorithm 1's node at
+///     the fall), impulse_ns ([x, y, z], N·s).
 ///
 /// Raises:
 ///     InvalidInputError: an unknown direction or phase, a negative or

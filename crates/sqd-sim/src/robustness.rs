@@ -276,6 +276,8 @@ pub struct Outcome {
     pub push_time_s: Option<f64>,
     /// Impulse of the push (N·s, world `[x, y, z]`), if any.
     pub impulse: Option<[f64; 3]>,
+    /// Algorithm 1's node when the robot fell, if it fell.
+    pub fall_node: Option<usize>,
     /// The walk's metrics.
     pub summary: WalkSummary,
 }
@@ -340,6 +342,7 @@ pub struct Experiment<'a> {
     settings: WalkSettings,
     mass: f64,
     instants: [PushInstant; 2],
+    phases: Vec<(Phase, usize, usize)>,
     nominal: WalkSummary,
 }
 
@@ -414,6 +417,7 @@ impl<'a> Experiment<'a> {
             pattern,
             settings,
             instants,
+            phases: ph,
             nominal: run.summary,
         })
     }
@@ -424,6 +428,11 @@ impl<'a> Experiment<'a> {
             Phase::SingleSupport => &self.instants[0],
             Phase::DoubleSupport => &self.instants[1],
         }
+    }
+
+    /// The pattern's support phases `(phase, first node, last node)`, in order.
+    pub fn phases(&self) -> &[(Phase, usize, usize)] {
+        &self.phases
     }
 
     /// The unpushed walk's metrics.
@@ -478,10 +487,17 @@ impl<'a> Experiment<'a> {
             None => self.description.clone(),
         };
         let run = walk(self.model, description, self.pattern, &settings, |_| {})?;
+        let rec = &run.record;
+        let fall_node = run
+            .summary
+            .fall_time_s
+            .and_then(|tf| rec.t.iter().position(|&t| t >= tf))
+            .map(|i| rec.k[i]);
         Ok(Outcome {
             survived: survived(&run.summary),
             push_time_s: push_time,
             impulse,
+            fall_node,
             summary: run.summary,
         })
     }
@@ -731,6 +747,8 @@ pub struct RobustnessReport {
     pub mass: f64,
     /// The push instants (single, double support).
     pub instants: [PushInstant; 2],
+    /// The pattern's support phases `(phase, first node, last node)`.
+    pub phases: Vec<(Phase, usize, usize)>,
     /// The unpushed walk.
     pub nominal: WalkSummary,
     /// The eight push searches (direction-major).
@@ -876,6 +894,7 @@ pub fn robustness(
         options: options.clone(),
         mass: ex.mass(),
         instants: ex.instants,
+        phases: ex.phases.clone(),
         nominal: ex.nominal().clone(),
         pushes,
         model: model_margins,
@@ -913,6 +932,7 @@ impl Outcome {
         "distance_m": s.distance_m,
         "walk_time_s": s.walk_time_s,
         "push_time_s": o.push_time_s,
+        "fall_node": o.fall_node,
         "impulse_ns": o.impulse,
         })
     }
@@ -926,9 +946,10 @@ fn fmt_opt(v: Option<f64>, digits: usize) -> String {
 fn failure(o: Option<&Outcome>) -> String {
     match o {
         None => "—".to_owned(),
-        Some(o) => match o.summary.fall_time_s {
-            Some(t) => format!("{t:.2}"),
-            None => "did not finish".to_owned(),
+        Some(o) => match (o.summary.fall_time_s, o.fall_node) {
+            (Some(t), Some(k)) => format!("{t:.2} (node {k})"),
+            (Some(t), None) => format!("{t:.2}"),
+            (None, _) => "did not finish".to_owned(),
         },
     }
 }
@@ -955,6 +976,7 @@ impl RobustnessReport {
                 "walk_time_s": self.nominal.walk_time_s,
                 "fell": self.nominal.fell,
             },
+            "phases": self.phases.iter().map(|(p, a, b)| json!([p.name(), a, b])).collect::<Vec<_>>(),
             "instants": self.instants.iter().map(|i| json!({
                 "phase": i.phase.name(),
                 "node": i.node,
@@ -1009,6 +1031,23 @@ impl RobustnessReport {
             n.walk_time_s,
             self.mass
         );
+        let phases: Vec<String> = self
+            .phases
+            .iter()
+            .map(|(p, a, b)| {
+                let tag = match p {
+                    Phase::SingleSupport => "SS",
+                    Phase::DoubleSupport => "DS",
+                };
+                format!("{tag} {a}–{b}")
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "Pattern support phases (nodes; SS single, DS double support): {}; {} nodes in all.\n",
+            phases.join(", "),
+            self.phases.last().map_or(0, |p| p.2 + 1)
+        );
         for i in &self.instants {
             let _ = writeln!(
                 s,
@@ -1034,7 +1073,7 @@ impl RobustnessReport {
         );
         let _ = writeln!(
             s,
-            "| direction | phase | survives {} m/s | largest survived Δv (m/s) | impulse (N·s) | smallest failed Δv (m/s) | that run fell at (s) | runs |",
+            "| direction | phase | survives {} m/s | largest survived Δv (m/s) | impulse (N·s) | smallest failed Δv (m/s) | that run fell at (s, node) | runs |",
             o.push_target
         );
         let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
@@ -1064,7 +1103,7 @@ impl RobustnessReport {
         );
         let _ = writeln!(
             s,
-            "| error | sign | issue's value | survives it | largest survived | smallest failed | that run fell at (s) | grid, bracket | runs |"
+            "| error | sign | issue's value | survives it | largest survived | smallest failed | that run fell at (s, node) | grid, bracket | runs |"
         );
         let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
         for m in &self.model {
@@ -1194,6 +1233,7 @@ mod tests {
             survived: false,
             push_time_s: Some(1.0),
             impulse: Some([0.0, 62.4, 0.0]),
+            fall_node: Some(4),
             summary: WalkSummary {
                 fell: true,
                 fall_time_s: Some(1.2),
@@ -1214,6 +1254,7 @@ mod tests {
         let report = RobustnessReport {
             mass: 62.4,
             instants: [instant; 2],
+            phases: vec![(Phase::DoubleSupport, 0, 2), (Phase::SingleSupport, 3, 5)],
             nominal: WalkSummary::default(),
             pushes: vec![PushMargin {
                 direction: Direction::Left,
