@@ -942,18 +942,6 @@ fn fmt_opt(v: Option<f64>, digits: usize) -> String {
     v.map_or_else(|| "—".to_owned(), |x| format!("{x:.digits$}"))
 }
 
-/// How a failed run failed: its fall time, or "did not finish".
-fn failure(o: Option<&Outcome>) -> String {
-    match o {
-        None => "—".to_owned(),
-        Some(o) => match (o.summary.fall_time_s, o.fall_node) {
-            (Some(t), Some(k)) => format!("{t:.2} (node {k})"),
-            (Some(t), None) => format!("{t:.2}"),
-            (None, _) => "did not finish".to_owned(),
-        },
-    }
-}
-
 fn yes(b: bool) -> &'static str {
     if b {
         "yes"
@@ -963,6 +951,36 @@ fn yes(b: bool) -> &'static str {
 }
 
 impl RobustnessReport {
+    /// How a failed run failed: its fall time, Algorithm 1's node and the
+    /// pattern phase it is in, or "did not finish".
+    fn failure(&self, o: Option<&Outcome>) -> String {
+        let Some(o) = o else {
+            return "—".to_owned();
+        };
+        let Some(t) = o.summary.fall_time_s else {
+            return "did not finish".to_owned();
+        };
+        let Some(k) = o.fall_node else {
+            return format!("{t:.2}");
+        };
+        match self
+            .phases
+            .iter()
+            .position(|&(_, a, b)| (a..=b).contains(&k))
+        {
+            Some(i) => {
+                let (p, a, b) = self.phases[i];
+                let last = if i + 1 == self.phases.len() {
+                    ", the last"
+                } else {
+                    ""
+                };
+                format!("{t:.2} (node {k}: {} {a}–{b}{last})", p.name())
+            }
+            None => format!("{t:.2} (node {k})"),
+        }
+    }
+
     /// The report as JSON (SI units; every number the tables show, and the
     /// search settings).
     pub fn to_json(&self) -> Value {
@@ -1073,7 +1091,7 @@ impl RobustnessReport {
         );
         let _ = writeln!(
             s,
-            "| direction | phase | survives {} m/s | largest survived Δv (m/s) | impulse (N·s) | smallest failed Δv (m/s) | that run fell at (s, node) | runs |",
+            "| direction | phase | survives {} m/s | largest survived Δv (m/s) | impulse (N·s) | smallest failed Δv (m/s) | that run fell at (s, node: phase) | runs |",
             o.push_target
         );
         let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
@@ -1093,17 +1111,28 @@ impl RobustnessReport {
                 },
                 m.largest_survived * self.mass,
                 fmt_opt(m.smallest_failed, 2),
-                failure(p.failed.as_ref()),
+                self.failure(p.failed.as_ref()),
                 m.runs
             );
         }
+        let met = self
+            .pushes
+            .iter()
+            .filter(|p| p.margin.target_survived)
+            .count();
+        let _ = writeln!(
+            s,
+            "\nTarget Δv ≥ {} m/s met in {met} of {} cases.",
+            o.push_target,
+            self.pushes.len()
+        );
         let _ = writeln!(
             s,
             "\n### Model errors (simulated robot vs the controller's model)\n"
         );
         let _ = writeln!(
             s,
-            "| error | sign | issue's value | survives it | largest survived | smallest failed | that run fell at (s, node) | grid, bracket | runs |"
+            "| error | sign | issue's value | survives it | largest survived | smallest failed | that run fell at (s, node: phase) | grid, bracket | runs |"
         );
         let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
         for m in &self.model {
@@ -1127,7 +1156,7 @@ impl RobustnessReport {
                     ""
                 },
                 g.smallest_failed.map_or_else(|| "—".to_owned(), v),
-                failure(m.failed.as_ref()),
+                self.failure(m.failed.as_ref()),
                 v(g.resolution),
                 v(g.upper),
                 g.runs
