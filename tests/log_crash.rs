@@ -7,7 +7,9 @@
 //! 1. runs the child twice to completion with the same seed: the two files are
 //!    byte-identical (the log digest is a function of the seed), and a third run
 //!    with another seed differs;
-//! 2. kills the child with SIGKILL at seeded random moments (several trials):
+//! 2. kills the child with SIGKILL at seeded random moments of its progress
+//!    (when its file reaches a seeded fraction of the complete file's size;
+//!    several trials):
 //!    the complete records of every killed file are those of the complete run,
 //!    byte for byte, and both our reader
 //!    (`sqd_sim::log::read_log_bytes`) and the Python `mcap` package (if
@@ -34,7 +36,7 @@ const CHUNK_SECONDS: f64 = 0.05;
 /// Cycles of one complete child run (2 ms each: 1.2 s of simulation).
 const CYCLES: usize = 600;
 /// Number of SIGKILL trials.
-const TRIALS: u64 = 8;
+const TRIALS: u64 = 12;
 
 /// Not a test of its own: the body of the child process. Without
 /// `SQD_LOG_CRASH_CHILD` it returns at once.
@@ -181,9 +183,10 @@ fn splitmix(state: &mut u64) -> u64 {
 }
 
 #[test]
-#[ignore = "flaky: failed once in a fresh-clone CI run (trial 1: complete records of the killed log differed from the full run); passed in two others. Under investigation; run with --ignored"]
 fn killed_logs_keep_every_complete_chunk_and_runs_are_deterministic() {
+    // A fresh folder: a file left by an earlier run must not pass for this one's.
     let dir = std::env::temp_dir().join(format!("sqd-log-crash-{}", std::process::id()));
+    std::fs::remove_dir_all(&dir).ok();
     std::fs::create_dir_all(&dir).unwrap();
 
     // 1. Determinism: same seed, same bytes; another seed, other bytes.
@@ -202,24 +205,42 @@ fn killed_logs_keep_every_complete_chunk_and_runs_are_deterministic() {
     assert!(full.truncated.is_none(), "{:?}", full.truncated);
     assert!(full.len() > CYCLES / 2, "{} samples", full.len());
 
-    // 2. SIGKILL at seeded random moments within a complete run's duration.
+    // 2. SIGKILL at seeded random moments of the child's progress: once its
+    //    file has grown to a seeded fraction of the complete file. (Timing the
+    //    kill by the wall clock of the first, cold run made most kills land
+    //    after a warm child had already finished.)
     let mut rng = 0x5eed_u64;
     let mut outcomes = Vec::new();
     for trial in 0..TRIALS {
         let path = dir.join(format!("killed-{trial}.mcap"));
-        let fraction = 0.1 + 0.85 * (splitmix(&mut rng) >> 11) as f64 / (1u64 << 53) as f64;
+        let fraction = 0.05 + 0.9 * (splitmix(&mut rng) >> 11) as f64 / (1u64 << 53) as f64;
+        let kill_at = (fraction * full_bytes.len() as f64) as u64;
         let mut child = run_child(&path, 7);
-        std::thread::sleep(duration.mul_f64(fraction));
-        child.kill().expect("SIGKILL"); // std sends SIGKILL on Unix
+        let deadline = Instant::now() + 20 * duration + Duration::from_secs(10);
+        while std::fs::metadata(&path).map_or(0, |m| m.len()) < kill_at
+            && child.try_wait().expect("child status").is_none()
+            && Instant::now() < deadline
+        {
+            std::thread::sleep(Duration::from_micros(200));
+        }
+        child.kill().ok(); // std sends SIGKILL on Unix; Err if it already exited
         let status = child.wait().expect("wait");
         let bytes = std::fs::read(&path).unwrap_or_default();
         // The complete records are those of the complete run, bit for bit (the
         // record being written at the kill has a placeholder header).
         let (chunk_end, complete) = complete_records(&bytes);
-        assert!(
-            full_bytes.len() >= complete && full_bytes[..complete] == bytes[..complete],
-            "trial {trial}: the complete records of the killed log differ from the complete run's"
-        );
+        if !(full_bytes.len() >= complete && full_bytes[..complete] == bytes[..complete]) {
+            let first = full_bytes.iter().zip(&bytes).position(|(a, b)| a != b);
+            panic!(
+                "trial {trial}: the complete records of the killed log differ from the complete \
+                 run's: {} complete of {} bytes, complete run {} bytes, first difference at byte \
+                 {first:?}; files kept in {}",
+                complete,
+                bytes.len(),
+                full_bytes.len(),
+                dir.display()
+            );
+        }
         // Samples in the complete chunks of this file.
         let n = chunk_end.map_or(0, |end| {
             full.t
@@ -228,7 +249,7 @@ fn killed_logs_keep_every_complete_chunk_and_runs_are_deterministic() {
                 .count()
         });
         let what = format!(
-            "trial {trial} (killed at {fraction:.2} of the run, {} bytes, {status})",
+            "trial {trial} (killed at {fraction:.2} of the file, {} bytes, {status})",
             bytes.len()
         );
         let data = read_log_bytes(&bytes).unwrap_or_else(|e| panic!("{what}: {e}"));
@@ -248,6 +269,12 @@ fn killed_logs_keep_every_complete_chunk_and_runs_are_deterministic() {
         }
         outcomes.push((fraction, bytes.len(), complete, n));
     }
+    // The kills must land mid-run, or this tests only finished files.
+    let mid_run = outcomes.iter().filter(|o| o.1 < full_bytes.len()).count();
+    assert!(
+        mid_run * 2 >= TRIALS as usize,
+        "only {mid_run} of {TRIALS} kills landed before the child finished: {outcomes:?}"
+    );
     eprintln!("complete run {duration:?}, {} samples; kills (fraction, bytes, complete bytes, samples kept): {outcomes:?}", full.len());
     std::fs::remove_dir_all(&dir).ok();
 }

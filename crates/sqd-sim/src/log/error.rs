@@ -31,6 +31,18 @@ pub enum LogError {
     /// A gait field was set that the log was not created with.
     #[error("unknown gait field '{0}' (declare it in LogSetup::gait_fields)")]
     UnknownGaitField(String),
+    /// A complete record of the file contradicts its own sizes (a length prefix
+    /// that overruns the record, a chunk larger than the limits): the file is
+    /// corrupt, not merely cut short.
+    #[error("corrupt MCAP {record} record at byte {offset}: {reason}")]
+    Malformed {
+        /// Byte offset of the record (in the file, or in its decompressed chunk).
+        offset: u64,
+        /// The kind of record (`channel`, `chunk`, ...).
+        record: &'static str,
+        /// Which length is wrong, and by how much.
+        reason: String,
+    },
 }
 
 impl From<mcap::McapError> for LogError {

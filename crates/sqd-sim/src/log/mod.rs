@@ -10,14 +10,17 @@
 
 mod cdr;
 mod error;
+mod framing;
 mod gait;
 mod reader;
 mod scene;
+mod staged_file;
 mod tf;
 mod writer;
 
 pub use cdr::{decode_string, encode_string};
 pub use error::LogError;
+pub use framing::{MAX_CHUNK_BYTES, MAX_COMPRESSION_RATIO};
 pub use gait::{GaitRow, SIM_GAIT_FIELDS};
 pub use reader::{read_log, read_log_bytes, LogData};
 pub use tf::{joint_transform, quaternion_mul, robot_frames, rotate, rpy_to_quaternion};

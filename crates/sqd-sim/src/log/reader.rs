@@ -1,6 +1,7 @@
 //! Reading an sqd simulation log back into arrays, including logs cut short by a crash.
 //!
-//! Records are read front to back ([`mcap::read::ChunkFlattener`]), so no summary
+//! Records are read front to back (`framing::for_each_record`, which bounds every
+//! length read from the file before the `mcap` parser sees a record), so no summary
 //! section is needed. A file whose writer was killed ends inside a chunk (whose
 //! length field the writer has not patched yet): everything before that chunk is
 //! returned, i.e. the data up to the last complete chunk, and [`LogData::truncated`]
@@ -13,11 +14,11 @@ use std::path::Path;
 
 use foxglove::schemas::{FrameTransforms, JointStates};
 use foxglove::Decode;
-use mcap::read::{ChunkFlattener, Options};
 use mcap::records::Record;
 
 use super::cdr;
 use super::error::LogError;
+use super::framing::for_each_record;
 use super::writer::topics;
 
 /// The arrays of one simulation log. Per-cycle series share the sample index `i`
@@ -98,29 +99,17 @@ fn decode_err(topic: &str, reason: impl ToString) -> LogError {
 /// Reads a log from memory; see [`read_log`]. An empty result (no joint names) is not an error here.
 ///
 /// # Errors
-/// [`LogError::Decode`] for a message that does not decode.
+/// [`LogError::Decode`] for a message that does not decode, [`LogError::Malformed`]
+/// for a complete record whose lengths contradict the file (memory stays bounded by
+/// a multiple of `bytes.len()`: see [`super::MAX_COMPRESSION_RATIO`]).
 pub fn read_log_bytes(bytes: &[u8]) -> Result<LogData, LogError> {
     let mut out = LogData::default();
-    let reader = match ChunkFlattener::new_with_options(bytes, Options::IgnoreEndMagic.into()) {
-        Ok(r) => r,
-        Err(e) => {
-            out.truncated = Some(e.to_string());
-            return Ok(out);
-        }
-    };
     let mut topics_by_id: HashMap<u16, String> = HashMap::new();
     let mut tf_t: Vec<f64> = Vec::new();
     let mut gait_rows: Vec<serde_json::Map<String, serde_json::Value>> = Vec::new();
     let mut target_rows = 0usize;
     let mut finished = false;
-    for rec in reader {
-        let rec = match rec {
-            Ok(r) => r,
-            Err(e) => {
-                out.truncated = Some(e.to_string());
-                break;
-            }
-        };
+    let stopped = for_each_record(bytes, |rec| {
         match rec {
             Record::Channel(c) => {
                 topics_by_id.insert(c.id, c.topic);
@@ -131,7 +120,7 @@ pub fn read_log_bytes(bytes: &[u8]) -> Result<LogData, LogError> {
             Record::DataEnd(_) | Record::Footer(_) => finished = true,
             Record::Message { header, data } => {
                 let Some(topic) = topics_by_id.get(&header.channel_id) else {
-                    continue;
+                    return Ok(());
                 };
                 let t = header.log_time as f64 * 1e-9;
                 match topic.as_str() {
@@ -187,7 +176,9 @@ pub fn read_log_bytes(bytes: &[u8]) -> Result<LogData, LogError> {
             }
             _ => {}
         }
-    }
+        Ok(())
+    })?;
+    out.truncated = stopped;
     if !finished && out.truncated.is_none() {
         out.truncated =
             Some("the file ends without a data-end record (its writer did not finish)".into());

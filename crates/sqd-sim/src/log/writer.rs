@@ -2,7 +2,7 @@
 
 use std::collections::BTreeMap;
 use std::fs::File;
-use std::io::BufWriter;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use foxglove::schemas::{FrameTransforms, JointState, JointStates, SceneUpdate, Timestamp};
@@ -15,6 +15,7 @@ use super::cdr;
 use super::error::LogError;
 use super::gait::{GaitRow, GAIT_SCHEMA_NAME};
 use super::scene::scene;
+use super::staged_file::StagedFile;
 use super::tf::robot_frames;
 use crate::sim::{is_movable, Sensors, Simulator};
 
@@ -77,7 +78,7 @@ struct Channels {
 /// An open MCAP log of one simulation. Created with [`SimLog::create`] and handed to
 /// [`Simulator::attach_log`]; the simulator writes one sample per control cycle.
 pub struct SimLog {
-    writer: Writer<BufWriter<File>>,
+    writer: Writer<StagedFile>,
     path: PathBuf,
     ch: Channels,
     seq: u32,
@@ -129,8 +130,12 @@ impl SimLog {
             .profile("")
             .library(concat!("sqd-sim ", env!("CARGO_PKG_VERSION")))
             // Chunks are closed by time (`chunk_seconds`); this is only a size cap.
-            .chunk_size(Some(64 * 1024 * 1024));
-        let mut writer = options.create(BufWriter::new(file))?;
+            .chunk_size(Some(64 * 1024 * 1024))
+            // Single-threaded zstd (the crate's default is one worker thread per
+            // physical core): chunks of `chunk_seconds` are far too small for
+            // worker threads to pay off, and the compression stays on this thread.
+            .compression_threads(0);
+        let mut writer = options.create(StagedFile::new(file))?;
         let no_meta = BTreeMap::new();
         let proto = |w: &mut Writer<_>,
                      s: Option<foxglove::Schema>,
@@ -405,7 +410,11 @@ impl SimLog {
     /// [`LogError::Mcap`] on a write error.
     pub fn finish(mut self) -> Result<(), LogError> {
         self.writer.finish()?;
-        Ok(())
+        let path = self.path.clone();
+        self.writer
+            .into_inner()
+            .flush()
+            .map_err(|source| LogError::Io { path, source })
     }
 }
 
