@@ -4,6 +4,26 @@ Python interface to the Rust core (``sqd._sqd``). Units are SI throughout
 (metres, seconds, radians); arrays are float64 numpy arrays whose shapes are
 given in each docstring. Every error raised by sqd derives from
 :class:`SqdError`.
+
+Bad arguments, one policy at every entry point (the bindings convert through
+``crates/sqd-py/src/convert.rs``):
+
+- a wrong *value* raises :class:`InvalidInputError` (also a ``ValueError``)
+  whose message names the parameter and what it got: an array that numpy
+  cannot turn into float64 or has the wrong shape or length, a non-finite or
+  out-of-range number, an integer of the wrong sign or too large (a Python
+  int of any size, e.g. ``n_steps=10**30``, is range-checked, never an
+  ``OverflowError``);
+- a wrong *type* for a scalar (a float or a string where an int is expected,
+  a string where a float is) raises ``TypeError`` naming the argument, as
+  Python's own functions do; so do calling errors (a keyword-only option
+  passed by position, an unknown keyword);
+- array arguments accept any array-like (lists, integer arrays): they are
+  converted to float64, never rejected for their dtype alone;
+- files: :class:`UrdfError`, :class:`PatternFileError`, :class:`LogError`;
+  the numerics: :class:`RiccatiError`, :class:`SimulationError`.
+
+No Rust panic reaches Python.
 """
 
 from ._sqd import (

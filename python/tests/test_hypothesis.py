@@ -135,13 +135,13 @@ def test_integer_options_out_of_range_are_invalid_input():
         sqd.optimize_pattern(np.zeros(3), np.full(3, 0.1), com_height=0.8, max_iter=-1)
 
 
-@pytest.mark.xfail(strict=True, raises=OverflowError,
-                   reason="pyo3 extracts these as i64/usize and raises OverflowError before the "
-                          "binding can raise InvalidInputError (reported to the integrator)")
 @pytest.mark.parametrize("call_", [
     lambda: sqd.sagittal_commands(n_steps=2**70),
+    lambda: sqd.sagittal_commands(n_steps=10**30),
     lambda: sqd.SqdTracker(np.full(3, 0.1), np.zeros(3), com_height=0.8, max_iterations=-1),
-], ids=["n_steps_2**70", "tracker_max_iterations_-1"])
+], ids=["n_steps_2**70", "n_steps_10**30", "tracker_max_iterations_-1"])
 def test_integer_overflow_is_invalid_input(call_):
-    with pytest.raises(sqd.InvalidInputError):
+    """A Python int of any size reaches the binding's range check (convert.rs
+    `Int`), which names the parameter; no OverflowError."""
+    with pytest.raises(sqd.InvalidInputError, match="n_steps|max_iterations"):
         call_()

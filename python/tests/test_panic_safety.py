@@ -1,12 +1,13 @@
 """No Rust panic crosses into Python as an abort: pyo3 turns a panic inside a
 binding into ``pyo3_runtime.PanicException`` and the interpreter carries on.
 
-The one panic the bindings can reach from Python (found by review, reported):
-``errors::invalid_input`` in crates/sqd-py/src/errors.rs ``expect``s that
-``sqd._sqd.InvalidInputError`` is a type. Rebinding that attribute and then
-passing a bad value makes the binding panic. Run in a subprocess so that, if a
-panic ever did abort (e.g. ``panic = "abort"`` in a Cargo profile), this test
-fails instead of killing pytest.
+The one panic the bindings could reach from Python (found by review, fixed):
+``errors::invalid_input`` in crates/sqd-py/src/errors.rs looked up
+``sqd._sqd.InvalidInputError`` and ``expect``ed a type, so rebinding that
+attribute and passing a bad value made the binding panic. It now keeps the
+class it created, so the error is still ``sqd.InvalidInputError``. Run in a
+subprocess so that, if a panic ever did abort (e.g. ``panic = "abort"`` in a
+Cargo profile), this test fails instead of killing pytest.
 """
 
 import subprocess
@@ -41,7 +42,7 @@ def test_a_panic_in_a_binding_does_not_abort_the_interpreter():
     assert out.returncode == 0, f"interpreter died (code {out.returncode}): {out.stderr[-2000:]}"
     lines = out.stdout.split("\n")
     assert lines[0].startswith("raised "), out.stdout
-    # Today it is a PanicException (a bug: it should be a TypeError or similar);
-    # after a fix any exception is fine, as long as the interpreter survives.
+    # The binding raises the class it created, whatever the attribute holds.
+    assert lines[0] == "raised InvalidInputError", out.stdout
     assert lines[1] == "recovered", out.stdout
     assert lines[2] == "len 1501", out.stdout

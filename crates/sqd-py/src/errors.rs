@@ -13,6 +13,12 @@
 use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyValueError};
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::PyType;
+
+/// The `InvalidInputError` class built by [`register`], kept here so raising it
+/// does not depend on the module attribute (which user code can rebind).
+static INVALID_INPUT: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 
 create_exception!(
     _sqd,
@@ -72,7 +78,11 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "An argument is out of range, non-finite, or has the wrong shape. Also a ValueError.",
     )?;
     doc.set_item("__module__", "sqd")?;
-    let invalid = type_fn.call1(("InvalidInputError", bases, doc))?;
+    let invalid = type_fn
+        .call1(("InvalidInputError", bases, doc))?
+        .cast_into::<PyType>()?;
+    // A second import (sub-interpreter) keeps the first class.
+    let _ = INVALID_INPUT.set(py, invalid.clone().unbind());
     m.add("InvalidInputError", invalid)?;
     m.add("UrdfError", py.get_type::<UrdfError>())?;
     m.add("RiccatiError", py.get_type::<RiccatiError>())?;
@@ -82,17 +92,12 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
-/// Raises `sqd.InvalidInputError` with `message`.
+/// Raises `sqd.InvalidInputError` with `message` (a plain `ValueError` before
+/// the module is initialised, which cannot happen from Python).
 pub fn invalid_input(py: Python<'_>, message: String) -> PyErr {
-    match py
-        .import("sqd._sqd")
-        .and_then(|m| m.getattr("InvalidInputError"))
-    {
-        Ok(cls) => PyErr::from_type(
-            cls.cast_into().expect("InvalidInputError is a type"),
-            message,
-        ),
-        Err(e) => e,
+    match INVALID_INPUT.get(py) {
+        Some(cls) => PyErr::from_type(cls.bind(py).clone(), message),
+        None => PyValueError::new_err(message),
     }
 }
 

@@ -6,6 +6,7 @@
 
 use pyo3::prelude::*;
 
+mod convert;
 mod errors;
 mod preview;
 mod robot;

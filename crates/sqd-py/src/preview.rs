@@ -2,9 +2,8 @@
 //! (`sqd.preview_gains`), the cart-table preview controller
 //! (`sqd.PreviewController`) and Algorithm 2 (`sqd.previewed_zmp`).
 
-use numpy::{AllowTypeChange, IxDyn, PyArray1, PyArray2, PyArrayLike, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 
 use sqd_core::preview::PreviewController as CoreController;
 use sqd_core::preview_gains::{
@@ -13,6 +12,7 @@ use sqd_core::preview_gains::{
 use sqd_core::previewed_zmp::{PatternView, PreviewStart, PreviewedZmp};
 use sqd_core::sqd::Sqd;
 
+use crate::convert::{self, readonly1, readonly2, Int};
 use crate::errors;
 
 /// Largest preview length `L` the bindings allocate for (10 million samples,
@@ -41,35 +41,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
-/// A read-only float64 copy of `values` with shape `(len,)`.
-fn readonly1<'py>(py: Python<'py>, values: &[f64]) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let array = PyArray1::from_slice(py, values);
-    set_readonly(py, array.as_any())?;
-    Ok(array)
-}
-
-fn set_readonly(py: Python<'_>, array: &Bound<'_, PyAny>) -> PyResult<()> {
-    let kwargs = PyDict::new(py);
-    kwargs.set_item("write", false)?;
-    array.call_method("setflags", (), Some(&kwargs))?;
-    Ok(())
-}
-
-/// `value` as a 1-D float64 vector, or `sqd.InvalidInputError` naming it.
-fn vector(py: Python<'_>, name: &str, value: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
-    let array: PyArrayLike<'_, f64, IxDyn, AllowTypeChange> = value.extract().map_err(|_| {
-        errors::invalid_input(py, format!("`{name}` must be a 1-D array of floats"))
-    })?;
-    let shape = array.shape().to_vec();
-    if shape.len() != 1 {
-        return Err(errors::invalid_input(
-            py,
-            format!("`{name}` must be 1-D, got shape {shape:?}"),
-        ));
-    }
-    Ok(array.as_array().iter().copied().collect())
-}
-
 /// The gains of the ZMP preview servo (Kajita 2003, DESIGN.md §3 item 9), as
 /// returned by `sqd.preview_gains`. Control law for the cart-table state
 /// `y = [y, ẏ, ÿ]` and the previewed ZMP `p_ref[0..=L]`:
@@ -92,25 +63,21 @@ impl PreviewGains {
     /// State gain G_x on [y, ẏ, ÿ], shape (3,) (the paper's K).
     #[getter]
     fn gx<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        readonly1(py, &self.core.gx)
+        readonly1(py, self.core.gx.to_vec())
     }
 
     /// Preview gains G_p(j), j = 1..L, shape (L,) (the paper's g_j = -gp[j-1]).
     #[getter]
     fn gp<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        readonly1(py, &self.gp)
+        readonly1(py, self.gp.clone())
     }
 
     /// Stabilising DARE solution P of the augmented system [e; Δy], shape (4, 4).
     #[getter]
     fn p<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let rows: Vec<Vec<f64>> = (0..4)
-            .map(|i| (0..4).map(|j| self.core.p[(i, j)]).collect())
-            .collect();
-        let array =
-            PyArray2::from_vec2(py, &rows).map_err(|e| errors::invalid_input(py, e.to_string()))?;
-        set_readonly(py, array.as_any())?;
-        Ok(array)
+        let rows = (0..4).flat_map(|i| (0..4).map(move |j| (i, j)));
+        let data = rows.map(|(i, j)| self.core.p[(i, j)]).collect();
+        Ok(readonly2(py, data, 4)?.cast_into::<PyArray2<f64>>()?)
     }
 
     /// Preview length L = floor(horizon / dt + 1e-9) (int).
@@ -309,12 +276,12 @@ impl PreviewController {
         py: Python<'py>,
         p_ref: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let window = vector(py, "p_ref", p_ref)?;
+        let window = convert::vector(p_ref, "p_ref")?;
         let step = self
             .core
             .step(&window)
             .map_err(|e| errors::core_error(py, e))?;
-        readonly1(py, &step.state)
+        readonly1(py, step.state.to_vec())
     }
 
     /// Puts the controller at state `y` (default zeros), shape (3,), and clears
@@ -325,12 +292,7 @@ impl PreviewController {
     #[pyo3(signature = (y=None))]
     fn reset(&mut self, py: Python<'_>, y: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
         let y = match y {
-            Some(y) => {
-                let v = vector(py, "y", y)?;
-                <[f64; 3]>::try_from(v.as_slice()).map_err(|_| {
-                    errors::invalid_input(py, format!("`y` must have 3 entries, got {}", v.len()))
-                })?
-            }
+            Some(y) => convert::fixed::<3>(y, "y")?,
             None => [0.0; 3],
         };
         self.core.reset(y).map_err(|e| errors::core_error(py, e))
@@ -339,7 +301,7 @@ impl PreviewController {
     /// State y = [y, ẏ, ÿ] (m, m/s, m/s²), shape (3,).
     #[getter]
     fn y<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        readonly1(py, &self.core.state())
+        readonly1(py, self.core.state().to_vec())
     }
 
     /// ZMP c y of the current state (m).
@@ -398,7 +360,7 @@ fn previewed_zmp<'py>(
     v_star: &Bound<'py, PyAny>,
     px_star: &Bound<'py, PyAny>,
     py_star: &Bound<'py, PyAny>,
-    k: i64,
+    k: Int,
     t_k: f64,
     v_k: f64,
     t_now: f64,
@@ -410,12 +372,11 @@ fn previewed_zmp<'py>(
     dt: f64,
     horizon: f64,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let k = usize::try_from(k)
-        .map_err(|_| errors::invalid_input(py, format!("`k` = {k} must be >= 0")))?;
+    let k = k.count(py, "k", 0, usize::MAX)?;
     checked_len(py, dt, horizon)?;
-    let v_star = vector(py, "v_star", v_star)?;
-    let px_star = vector(py, "px_star", px_star)?;
-    let py_star = vector(py, "py_star", py_star)?;
+    let v_star = convert::vector(v_star, "v_star")?;
+    let px_star = convert::vector(px_star, "px_star")?;
+    let py_star = convert::vector(py_star, "py_star")?;
     let err = |e| errors::core_error(py, e);
     let sqd = Sqd::new(dx, com_height, beta, eps, g).map_err(err)?;
     let alg = PreviewedZmp::new(sqd, dt, horizon).map_err(err)?;
@@ -423,5 +384,5 @@ fn previewed_zmp<'py>(
     let start = PreviewStart { k, t_k, v_k, t_now };
     let mut out = vec![0.0; alg.len() + 1];
     alg.compute(&pattern, &start, &mut out).map_err(err)?;
-    readonly1(py, &out)
+    readonly1(py, out)
 }

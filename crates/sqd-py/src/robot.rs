@@ -4,7 +4,6 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use sqd_core::ddp::DdpSettings;
@@ -12,24 +11,20 @@ use sqd_core::walking_pattern::StepPlan;
 use sqd_sim::robot_model::{LoadOptions, RobotModel};
 use sqd_sim::spatial_pattern::{plan_walk as plan, PlanError, SpatialPattern, WalkOptions};
 
+use crate::convert::{self, Int};
 use crate::errors;
 
-/// Marks a fresh numpy array read-only (`arr.flags.writeable = False`).
-fn readonly<'py, T>(arr: Bound<'py, T>) -> PyResult<Bound<'py, PyAny>> {
-    let any = arr.into_any();
-    any.getattr("flags")?.setattr("writeable", false)?;
-    Ok(any)
-}
-
 fn vec1<'py>(py: Python<'py>, v: &[f64]) -> PyResult<Bound<'py, PyAny>> {
-    readonly(PyArray1::from_slice(py, v))
+    Ok(convert::readonly1(py, v.to_vec())?.into_any())
 }
 
 fn mat<'py>(py: Python<'py>, v: &[f64], cols: usize) -> PyResult<Bound<'py, PyAny>> {
-    let rows = v.len().checked_div(cols).unwrap_or(0);
-    let a = PyArray1::from_slice(py, v).reshape([rows, cols])?;
-    readonly::<PyArray2<f64>>(a)
+    convert::readonly2(py, v.to_vec(), cols)
 }
+
+/// Largest `n_steps` of a step plan (10^5 steps, 50 km at 0.5 m): the plan
+/// allocates per step, so an absurd count is an error, not an out-of-memory abort.
+pub const MAX_STEPS: usize = 100_000;
 
 /// A humanoid robot model loaded from a URDF (root link = floating base).
 #[pyclass(name = "Robot", module = "sqd._sqd", frozen)]
@@ -212,8 +207,9 @@ impl PyPattern {
     #[getter]
     fn leg_points<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let n = self.inner.x.len();
-        let a = PyArray1::from_slice(py, &self.inner.leg_points).reshape([n, 2, 4, 3])?;
-        readonly(a)
+        let a = mat(py, &self.inner.leg_points, 3)?.call_method1("reshape", ((n, 2, 4, 3),))?;
+        convert::set_readonly(&a)?;
+        Ok(a)
     }
     /// CoM height z of eq 3 used for v* and p*_x, m.
     #[getter]
@@ -291,14 +287,15 @@ impl PyPattern {
 ///     InvalidInputError: a parameter is out of range or the plan is out of reach.
 ///     UrdfError: the robot's soles have no sole box.
 #[pyfunction]
-#[pyo3(signature = (robot, *, n_steps=3, step_length=0.5, step_width=0.19, swing_height=0.05,
+#[pyo3(signature = (robot, *, n_steps=Int::new(3), step_length=0.5, step_width=0.19, swing_height=0.05,
     heel_strike_angle=0.2, toe_off_angle=0.2, double_support=0.08, dx=0.001, v_max=0.5,
-    eps=0.005, beta=1.0, g=9.81, com_height=None, max_iter=200, tol=1e-10))]
+    eps=0.005, beta=1.0, g=9.81, com_height=None, max_iter=Int::new(200), tol=1e-10),
+    text_signature = "(robot, *, n_steps=3, step_length=0.5, step_width=0.19, swing_height=0.05, heel_strike_angle=0.2, toe_off_angle=0.2, double_support=0.08, dx=0.001, v_max=0.5, eps=0.005, beta=1.0, g=9.81, com_height=None, max_iter=200, tol=1e-10)")]
 #[allow(clippy::too_many_arguments)]
 fn plan_walk(
     py: Python<'_>,
     robot: PyRef<'_, PyRobot>,
-    n_steps: usize,
+    n_steps: Int,
     step_length: f64,
     step_width: f64,
     swing_height: f64,
@@ -311,9 +308,11 @@ fn plan_walk(
     beta: f64,
     g: f64,
     com_height: Option<f64>,
-    max_iter: usize,
+    max_iter: Int,
     tol: f64,
 ) -> PyResult<PyPattern> {
+    let n_steps = n_steps.count(py, "n_steps", 1, MAX_STEPS)?;
+    let max_iter = max_iter.count(py, "max_iter", 0, usize::MAX)?;
     let options = WalkOptions {
         plan: StepPlan {
             n_steps,

@@ -1,7 +1,6 @@
 //! Python bindings of the offline sagittal planning (DESIGN.md §4):
 //! `sqd.sagittal_commands`, `sqd.local_optimization` and `sqd.optimize_pattern`.
 
-use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use sqd_core::commands::StepPlan;
@@ -9,7 +8,9 @@ use sqd_core::ddp::{DdpSettings, DdpStatus};
 use sqd_core::sqd::Sqd;
 use sqd_sim::offline::{self, OfflineError, PatternOptimizer};
 
+use crate::convert::{readonly1 as output, vector, Int};
 use crate::errors;
+use crate::robot::MAX_STEPS;
 
 /// Maps an offline error onto the exception tree.
 fn offline_error(py: Python<'_>, err: OfflineError) -> PyErr {
@@ -20,54 +21,6 @@ fn offline_error(py: Python<'_>, err: OfflineError) -> PyErr {
         )),
         other => errors::invalid_input(py, other.to_string()),
     }
-}
-
-/// Converts an array-like to a 1-D float64 vector, raising `InvalidInputError`
-/// for anything that is not a 1-D array of numbers.
-fn vector(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
-    let py = obj.py();
-    let kwargs = PyDict::new(py);
-    kwargs.set_item("dtype", "float64")?;
-    let arr = py
-        .import("numpy")?
-        .getattr("asarray")?
-        .call((obj,), Some(&kwargs))
-        .map_err(|e| {
-            errors::invalid_input(
-                py,
-                format!("`{name}` must be an array of numbers: {}", e.value(py)),
-            )
-        })?;
-    let arr = arr.cast_into::<PyArray1<f64>>().map_err(|_| {
-        let shape = obj
-            .getattr("shape")
-            .map(|s| s.to_string())
-            .unwrap_or_else(|_| "()".to_string());
-        errors::invalid_input(py, format!("`{name}` must be 1-D, got shape {shape}"))
-    })?;
-    let ro = arr.readonly();
-    Ok(ro.as_array().to_vec())
-}
-
-/// A read-only float64 numpy array owning `data`.
-fn output<'py>(py: Python<'py>, data: Vec<f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let arr = PyArray1::from_vec(py, data);
-    let kwargs = PyDict::new(py);
-    kwargs.set_item("write", false)?;
-    arr.call_method("setflags", (), Some(&kwargs))?;
-    Ok(arr)
-}
-
-/// A non-negative integer option, raising `InvalidInputError` otherwise.
-fn count(py: Python<'_>, value: i64, name: &'static str, min: i64) -> PyResult<usize> {
-    if value < min {
-        return Err(errors::invalid_input(
-            py,
-            format!("`{name}` = {value} must be at least {min}"),
-        ));
-    }
-    usize::try_from(value)
-        .map_err(|_| errors::invalid_input(py, format!("`{name}` = {value} is too large")))
 }
 
 fn model(py: Python<'_>, dx: f64, com_height: f64, beta: f64, eps: f64, g: f64) -> PyResult<Sqd> {
@@ -85,7 +38,7 @@ fn model(py: Python<'_>, dx: f64, com_height: f64, beta: f64, eps: f64, g: f64) 
 ///
 /// Args:
 ///     step_length: step length (m), > 0.
-///     n_steps: number of steps, >= 1.
+///     n_steps: number of steps, 1..=100000.
 ///     v_max: top commanded speed (m/s), >= eps.
 ///     dx: grid size (m), > 0.
 ///     eps: lowest speed (m/s), > 0.
@@ -98,17 +51,18 @@ fn model(py: Python<'_>, dx: f64, com_height: f64, beta: f64, eps: f64, g: f64) 
 ///     InvalidInputError: a parameter is non-finite or out of range, or the grid
 ///         has fewer than 2 nodes.
 #[pyfunction]
-#[pyo3(signature = (*, step_length=0.5, n_steps=3, v_max=0.5, dx=0.001, eps=0.005))]
+#[pyo3(signature = (*, step_length=0.5, n_steps=Int::new(3), v_max=0.5, dx=0.001, eps=0.005),
+       text_signature = "(*, step_length=0.5, n_steps=3, v_max=0.5, dx=0.001, eps=0.005)")]
 fn sagittal_commands<'py>(
     py: Python<'py>,
     step_length: f64,
-    n_steps: i64,
+    n_steps: Int,
     v_max: f64,
     dx: f64,
     eps: f64,
 ) -> PyResult<Bound<'py, PyTuple>> {
     let plan = StepPlan {
-        n_steps: count(py, n_steps, "n_steps", 1)?,
+        n_steps: n_steps.count(py, "n_steps", 1, MAX_STEPS)?,
         step_length,
         v_max,
         dx,
@@ -208,7 +162,8 @@ fn status_name(status: DdpStatus) -> &'static str {
 ///         rollout violates ``v >= eps`` or overflows.
 #[pyfunction]
 #[pyo3(signature = (p_cmd, v_cmd, *, com_height, dx=0.001, beta=1.0, eps=0.005, g=9.81,
-                    p_init=None, max_iter=200, tol=1e-10))]
+                    p_init=None, max_iter=Int::new(200), tol=1e-10),
+       text_signature = "(p_cmd, v_cmd, *, com_height, dx=0.001, beta=1.0, eps=0.005, g=9.81, p_init=None, max_iter=200, tol=1e-10)")]
 #[allow(clippy::too_many_arguments)]
 fn optimize_pattern<'py>(
     py: Python<'py>,
@@ -220,14 +175,14 @@ fn optimize_pattern<'py>(
     eps: f64,
     g: f64,
     p_init: Option<&Bound<'py, PyAny>>,
-    max_iter: i64,
+    max_iter: Int,
     tol: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
     let sqd = model(py, dx, com_height, beta, eps, g)?;
     let (p_cmd, v_cmd) = (vector(p_cmd, "p_cmd")?, vector(v_cmd, "v_cmd")?);
     let p_init = p_init.map(|p| vector(p, "p_init")).transpose()?;
     let settings = DdpSettings {
-        max_iter: count(py, max_iter, "max_iter", 0)?,
+        max_iter: max_iter.count(py, "max_iter", 0, usize::MAX)?,
         tol,
         ..DdpSettings::default()
     };

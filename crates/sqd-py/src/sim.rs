@@ -9,8 +9,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::Mutex;
 
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::IntoPyArray;
 use pyo3::exceptions::PyUserWarning;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -20,6 +19,7 @@ use sqd_sim::sim::{
     Disturbance, LoadError, RobotDescription, SensorNoise, Sensors, SimConfig, SimError, Simulator,
 };
 
+use crate::convert::{self, Int};
 use crate::errors;
 use crate::robot::PyRobot;
 
@@ -46,37 +46,33 @@ fn sim_error(py: Python<'_>, e: SimError) -> PyErr {
     }
 }
 
+/// Largest `n_cycles` of `Simulator.run` (10^7 cycles, 5.6 h at 2 ms): its
+/// records are allocated up front, so an absurd count must be an error, not an
+/// out-of-memory abort.
+const MAX_RUN_CYCLES: usize = 10_000_000;
+
+/// Largest sensor delay, cycles (10^5, 200 s at 2 ms): a buffer of that many
+/// cycles is allocated.
+const MAX_DELAY_CYCLES: usize = 100_000;
+
 fn log_error(e: sqd_sim::log::LogError) -> PyErr {
     errors::LogError::new_err(e.to_string())
 }
 
 /// A read-only float64 array of shape `(n,)`.
-fn ro1<'py>(py: Python<'py>, v: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
-    let a = v.into_pyarray(py).into_any();
-    set_readonly(&a)?;
-    Ok(a)
+fn ro1(py: Python<'_>, v: Vec<f64>) -> PyResult<Bound<'_, PyAny>> {
+    Ok(convert::readonly1(py, v)?.into_any())
 }
 
 /// A read-only float64 array of shape `(rows, cols)` from row-major data.
-fn ro2<'py>(py: Python<'py>, rows: usize, cols: usize, v: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
-    let arr = Array2::from_shape_vec((rows, cols), v)
-        .map_err(|e| errors::invalid_input(py, format!("array shape: {e}")))?;
-    let a = arr.into_pyarray(py).into_any();
-    set_readonly(&a)?;
-    Ok(a)
+fn ro2(py: Python<'_>, _rows: usize, cols: usize, v: Vec<f64>) -> PyResult<Bound<'_, PyAny>> {
+    convert::readonly2(py, v, cols)
 }
 
 fn ro_bool<'py>(py: Python<'py>, v: Vec<bool>) -> PyResult<Bound<'py, PyAny>> {
     let a = v.into_pyarray(py).into_any();
-    set_readonly(&a)?;
+    convert::set_readonly(&a)?;
     Ok(a)
-}
-
-fn set_readonly(a: &Bound<'_, PyAny>) -> PyResult<()> {
-    let kw = PyDict::new(a.py());
-    kw.set_item("write", false)?;
-    a.call_method("setflags", (), Some(&kw))?;
-    Ok(())
 }
 
 /// Builds the robot description from the `robot` argument (see the module doc).
@@ -114,11 +110,17 @@ fn noise_from_dict(py: Python<'_>, d: Option<&Bound<'_, PyDict>>) -> PyResult<Se
     for (k, v) in d.iter() {
         let key: String = k.extract()?;
         match key.as_str() {
-            "q_std" => n.q_std = v.extract()?,
-            "qd_std" => n.qd_std = v.extract()?,
-            "force_std" => n.force_std = v.extract()?,
-            "gyro_std" => n.gyro_std = v.extract()?,
-            "delay_cycles" => n.delay_cycles = v.extract()?,
+            "q_std" => n.q_std = convert::float(&v, "noise['q_std']")?,
+            "qd_std" => n.qd_std = convert::float(&v, "noise['qd_std']")?,
+            "force_std" => n.force_std = convert::float(&v, "noise['force_std']")?,
+            "gyro_std" => n.gyro_std = convert::float(&v, "noise['gyro_std']")?,
+            "delay_cycles" => {
+                let name = "noise['delay_cycles']";
+                let cycles: Int = v.extract().map_err(|_| {
+                    pyo3::exceptions::PyTypeError::new_err(format!("`{name}` must be an integer"))
+                })?;
+                n.delay_cycles = cycles.count(py, name, 0, MAX_DELAY_CYCLES)?;
+            }
             _ => {
                 return Err(errors::invalid_input(
                     py,
@@ -142,24 +144,21 @@ fn disturbances_from_list(
         })?;
         let get = |k: &str| d.get_item(k);
         if let Some(j) = get("impulse")? {
-            let time: f64 = get("time")?
-                .ok_or_else(|| errors::invalid_input(py, "impulse needs 'time'".into()))?
-                .extract()?;
+            let time = get("time")?
+                .ok_or_else(|| errors::invalid_input(py, "impulse needs 'time'".into()))?;
             out.push(Disturbance::Impulse {
-                time,
-                impulse: j.extract()?,
+                time: convert::float(&time, "disturbance 'time'")?,
+                impulse: convert::fixed::<3>(&j, "disturbance 'impulse'")?,
             });
         } else if let Some(f) = get("force")? {
-            let start: f64 = get("start")?
-                .ok_or_else(|| errors::invalid_input(py, "force needs 'start'".into()))?
-                .extract()?;
-            let duration: f64 = get("duration")?
-                .ok_or_else(|| errors::invalid_input(py, "force needs 'duration'".into()))?
-                .extract()?;
+            let start = get("start")?
+                .ok_or_else(|| errors::invalid_input(py, "force needs 'start'".into()))?;
+            let duration = get("duration")?
+                .ok_or_else(|| errors::invalid_input(py, "force needs 'duration'".into()))?;
             out.push(Disturbance::Force {
-                start,
-                duration,
-                force: f.extract()?,
+                start: convert::float(&start, "disturbance 'start'")?,
+                duration: convert::float(&duration, "disturbance 'duration'")?,
+                force: convert::fixed::<3>(&f, "disturbance 'force'")?,
             });
         } else {
             return Err(errors::invalid_input(
@@ -300,22 +299,6 @@ impl PySimulator {
         })?;
         f(&mut g).map_err(|e| sim_error(py, e))
     }
-
-    fn vector(
-        py: Python<'_>,
-        a: PyReadonlyArray1<'_, f64>,
-        n: usize,
-        name: &str,
-    ) -> PyResult<Vec<f64>> {
-        let v = a.as_array().to_vec();
-        if v.len() != n {
-            return Err(errors::invalid_input(
-                py,
-                format!("{name} has length {}, expected {n}", v.len()),
-            ));
-        }
-        Ok(v)
-    }
 }
 
 #[pymethods]
@@ -344,16 +327,17 @@ impl PySimulator {
     ///     sqd.InvalidInputError: a parameter is out of range.
     ///     sqd.LogError: the log cannot be created.
     #[new]
-    #[pyo3(signature = (robot=None, *, dt=0.002, physics_dt=0.001, seed=0, kp=1.0e4, kd=100.0,
+    #[pyo3(signature = (robot=None, *, dt=0.002, physics_dt=0.001, seed=Int::new(0), kp=1.0e4, kd=100.0,
         joint_gains=None, friction=1.0, contact_threshold=10.0, noise=None, disturbances=None,
-        package_dirs=None, log=None, gait_fields=Vec::new(), log_metadata=None))]
+        package_dirs=None, log=None, gait_fields=Vec::new(), log_metadata=None),
+        text_signature = "(robot=None, *, dt=0.002, physics_dt=0.001, seed=0, kp=10000.0, kd=100.0, joint_gains=None, friction=1.0, contact_threshold=10.0, noise=None, disturbances=None, package_dirs=None, log=None, gait_fields=[], log_metadata=None)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         robot: Option<&Bound<'_, PyAny>>,
         dt: f64,
         physics_dt: f64,
-        seed: u64,
+        seed: Int,
         kp: f64,
         kd: f64,
         joint_gains: Option<BTreeMap<String, (f64, f64)>>,
@@ -366,6 +350,7 @@ impl PySimulator {
         gait_fields: Vec<String>,
         log_metadata: Option<BTreeMap<String, BTreeMap<String, String>>>,
     ) -> PyResult<Self> {
+        let seed = seed.seed(py, "seed")?;
         let desc = description_from_py(py, robot, package_dirs)?;
         let cfg = SimConfig {
             dt,
@@ -463,16 +448,22 @@ impl PySimulator {
     fn reset(
         &self,
         py: Python<'_>,
-        q0: Option<PyReadonlyArray1<'_, f64>>,
-        base_position: Option<[f64; 3]>,
-        base_orientation: Option<[f64; 4]>,
+        q0: Option<&Bound<'_, PyAny>>,
+        base_position: Option<&Bound<'_, PyAny>>,
+        base_orientation: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PySensors> {
         let n = self.with(py, |s| Ok(s.joint_names().len()))?;
         let q = match q0 {
-            Some(a) => Self::vector(py, a, n, "q0")?,
+            Some(a) => convert::vector_of_len(a, "q0", n)?,
             None => vec![0.0; n],
         };
-        let rot = base_orientation.unwrap_or([0.0, 0.0, 0.0, 1.0]);
+        let base_position = base_position
+            .map(|p| convert::fixed::<3>(p, "base_position"))
+            .transpose()?;
+        let rot = match base_orientation {
+            Some(r) => convert::fixed::<4>(r, "base_orientation")?,
+            None => [0.0, 0.0, 0.0, 1.0],
+        };
         let s = py
             .detach(|| {
                 let mut g = self
@@ -494,14 +485,14 @@ impl PySimulator {
     fn set_targets(
         &self,
         py: Python<'_>,
-        q_target: PyReadonlyArray1<'_, f64>,
-        qd_target: Option<PyReadonlyArray1<'_, f64>>,
+        q_target: &Bound<'_, PyAny>,
+        qd_target: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let n = self.with(py, |s| Ok(s.joint_names().len()))?;
-        let q = Self::vector(py, q_target, n, "q_target")?;
+        let q = convert::vector_of_len(q_target, "q_target", n)?;
         match qd_target {
             Some(v) => {
-                let qd = Self::vector(py, v, n, "qd_target")?;
+                let qd = convert::vector_of_len(v, "qd_target", n)?;
                 self.with(py, |s| s.set_targets_with_velocity(&q, &qd))
             }
             None => self.with(py, |s| s.set_targets(&q)),
@@ -516,11 +507,7 @@ impl PySimulator {
     ///     sqd.SimulationError: the simulation diverged.
     ///     sqd.LogError: writing the log failed.
     #[pyo3(signature = (q_target=None))]
-    fn step(
-        &self,
-        py: Python<'_>,
-        q_target: Option<PyReadonlyArray1<'_, f64>>,
-    ) -> PyResult<PySensors> {
+    fn step(&self, py: Python<'_>, q_target: Option<&Bound<'_, PyAny>>) -> PyResult<PySensors> {
         if let Some(q) = q_target {
             self.set_targets(py, q, None)?;
         }
@@ -579,10 +566,11 @@ impl PySimulator {
     fn run(
         &self,
         py: Python<'_>,
-        n_cycles: usize,
+        n_cycles: Int,
         targets: Option<&Bound<'_, PyAny>>,
         progress: bool,
     ) -> PyResult<PySimRun> {
+        let n_cycles = n_cycles.count(py, "n_cycles", 0, MAX_RUN_CYCLES)?;
         let n = self.with(py, |s| Ok(s.joint_names().len()))?;
         let bar = if progress && n_cycles > 0 {
             match py.import("tqdm") {
@@ -609,20 +597,8 @@ impl PySimulator {
             Some(t) if t.is_none() => Targets::Hold,
             Some(t) if t.is_callable() => Targets::Call(t.clone().unbind()),
             Some(t) => {
-                let a: PyReadonlyArray2<'_, f64> = t.extract().map_err(|_| {
-                    errors::invalid_input(
-                        py,
-                        "targets must be None, a (n_cycles, n_joints) array or a callable".into(),
-                    )
-                })?;
-                let shape = a.as_array().shape().to_vec();
-                if shape != [n_cycles, n] {
-                    return Err(errors::invalid_input(
-                        py,
-                        format!("targets has shape {shape:?}, expected [{n_cycles}, {n}]"),
-                    ));
-                }
-                Targets::Table(a.as_array().iter().copied().collect())
+                let (table, _) = convert::matrix(t, "targets", Some(n_cycles), Some(n))?;
+                Targets::Table(table)
             }
         };
         let mut rec = Vec::with_capacity(n_cycles);
@@ -634,9 +610,8 @@ impl PySimulator {
                 Targets::Call(f) => {
                     for k in i..end {
                         let s = self.with(py, |s| Ok(s.sensors().clone()))?;
-                        let q: PyReadonlyArray1<'_, f64> =
-                            f.call1(py, (k, PySensors { s }))?.extract(py)?;
-                        let q = Self::vector(py, q, n, "targets(i, sensors)")?;
+                        let q = f.call1(py, (k, PySensors { s }))?;
+                        let q = convert::vector_of_len(q.bind(py), "targets(i, sensors)", n)?;
                         let truth = py
                             .detach(|| {
                                 let mut g = self
@@ -706,15 +681,9 @@ impl PySimulator {
     /// Raises:
     ///     sqd.LogError: no log is attached.
     ///     sqd.InvalidInputError: wrong shape.
-    fn set_footsteps(&self, py: Python<'_>, footsteps: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
-        let a = footsteps.as_array();
-        if a.ncols() != 3 {
-            return Err(errors::invalid_input(
-                py,
-                "footsteps must have shape (k, 3)".into(),
-            ));
-        }
-        let steps: Vec<[f64; 3]> = a.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
+    fn set_footsteps(&self, py: Python<'_>, footsteps: &Bound<'_, PyAny>) -> PyResult<()> {
+        let (flat, _) = convert::matrix(footsteps, "footsteps", None, Some(3))?;
+        let steps: Vec<[f64; 3]> = flat.chunks_exact(3).map(|r| [r[0], r[1], r[2]]).collect();
         let ok = self.with(py, |s| {
             Ok(s.log_mut().map(|l| l.set_footsteps(&steps)).is_some())
         })?;

@@ -1,42 +1,13 @@
 //! `sqd.SqdTracker`: Algorithm 1 (with the feedback of eqs 11–12), one control
 //! cycle per `step`, over a spatial walking pattern owned by the Python object.
 
-use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyUntypedArrayMethods};
+use numpy::PyArray1;
 use pyo3::prelude::*;
 use sqd_core::sqd::Sqd;
 use sqd_core::tracker::{SqdTracker, TrackerSettings, TrackerStatus};
 
+use crate::convert::{self, readonly1, Int};
 use crate::errors;
-
-/// Copies an array-like of any dimension into a flat row-major `Vec`, checking
-/// its number of dimensions; returns the data and the shape.
-fn flat_array(
-    py: Python<'_>,
-    name: &str,
-    array: &PyArrayLikeDyn<'_, f64, AllowTypeChange>,
-    ndim: usize,
-) -> PyResult<(Vec<f64>, Vec<usize>)> {
-    if array.ndim() != ndim {
-        return Err(errors::invalid_input(
-            py,
-            format!(
-                "`{name}` must have {ndim} dimension(s), got shape {:?}",
-                array.shape()
-            ),
-        ));
-    }
-    Ok((
-        array.as_array().iter().copied().collect(),
-        array.shape().to_vec(),
-    ))
-}
-
-/// A read-only float64 numpy copy of `values`.
-fn readonly<'py>(py: Python<'py>, values: &[f64]) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let array = PyArray1::from_slice(py, values);
-    array.call_method1("setflags", (false,))?;
-    Ok(array)
-}
 
 /// Algorithm 1 of the paper ("SQD gait control") with the speed and ZMP
 /// feedback of eqs 11-12, stepped one control cycle at a time.
@@ -189,8 +160,8 @@ impl PySqdTracker {
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
-        v_star: PyArrayLikeDyn<'_, f64, AllowTypeChange>,
-        p_star: PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+        v_star: &Bound<'_, PyAny>,
+        p_star: &Bound<'_, PyAny>,
         com_height: f64,
         dx: f64,
         beta: f64,
@@ -199,13 +170,16 @@ impl PySqdTracker {
         dt: f64,
         kv: f64,
         kzmp: f64,
-        q_star: Option<PyArrayLikeDyn<'_, f64, AllowTypeChange>>,
+        q_star: Option<&Bound<'_, PyAny>>,
         max_speed_error: f64,
         max_zmp_error: f64,
-        max_iterations: Option<usize>,
+        max_iterations: Option<Int>,
     ) -> PyResult<Self> {
-        let (v_star, _) = flat_array(py, "v_star", &v_star, 1)?;
-        let (p_star, _) = flat_array(py, "p_star", &p_star, 1)?;
+        let v_star = convert::vector(v_star, "v_star")?;
+        let p_star = convert::vector(p_star, "p_star")?;
+        let max_iterations = max_iterations
+            .map(|m| m.count(py, "max_iterations", 0, usize::MAX))
+            .transpose()?;
         let sqd = Sqd::new(dx, com_height, beta, eps, g).map_err(|e| errors::core_error(py, e))?;
         let settings = TrackerSettings {
             dt,
@@ -220,16 +194,14 @@ impl PySqdTracker {
         let q_star = match q_star {
             None => None,
             Some(q) => {
-                let (data, shape) = flat_array(py, "q_star", &q, 2)?;
-                let rows = shape.first().copied().unwrap_or(0);
-                let width = shape.get(1).copied().unwrap_or(0);
-                if rows != v_star.len() || width == 0 {
+                let (data, [_, width]) = convert::matrix(q, "q_star", Some(v_star.len()), None)?;
+                if width == 0 {
                     return Err(errors::invalid_input(
                         py,
                         format!(
-                            "`q_star` must have shape ({}, n_joints) with n_joints >= 1, got {:?}",
+                            "`q_star` must have shape ({}, n_joints) with n_joints >= 1, got ({}, 0)",
                             v_star.len(),
-                            shape
+                            v_star.len()
                         ),
                     ));
                 }
@@ -278,7 +250,7 @@ impl PySqdTracker {
                 self.tracker
                     .interpolate("q_star", table, *width, &mut q)
                     .map_err(|e| errors::core_error(py, e))?;
-                Some(readonly(py, &q)?.unbind())
+                Some(readonly1(py, q)?.unbind())
             }
         };
         Ok(PyTrackerStatus { status, q })

@@ -3,29 +3,24 @@
 use std::io::Write as _;
 use std::path::PathBuf;
 
-use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sqd_sim::sim::RobotDescription;
 use sqd_sim::walk::{walk, WalkError, WalkSettings};
 
+use crate::convert;
 use crate::errors;
 use crate::robot::{PyPattern, PyRobot};
 
 fn readonly1<'py>(py: Python<'py>, v: &[f64]) -> PyResult<Bound<'py, PyAny>> {
-    let a = PyArray1::from_slice(py, v);
-    a.call_method1("setflags", (false,))?;
-    Ok(a.into_any())
+    Ok(convert::readonly1(py, v.to_vec())?.into_any())
 }
 
 fn readonly2<'py, const W: usize>(
     py: Python<'py>,
     rows: &[[f64; W]],
 ) -> PyResult<Bound<'py, PyAny>> {
-    let flat: Vec<f64> = rows.iter().flatten().copied().collect();
-    let a = PyArray1::from_vec(py, flat).reshape([rows.len(), W])?;
-    a.call_method1("setflags", (false,))?;
-    Ok(a.into_any())
+    convert::readonly2(py, rows.as_flattened().to_vec(), W)
 }
 
 fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
@@ -187,10 +182,9 @@ pub fn simulate<'py>(
     let legs_t: Vec<f64> = r.legs.iter().map(|(t, _)| *t).collect();
     let legs: Vec<[f64; 3]> = r.legs.iter().flat_map(|(_, p)| p.iter().copied()).collect();
     rec.set_item("legs_t", readonly1(py, &legs_t)?)?;
-    let legs_arr = PyArray2::from_vec2(py, &legs.iter().map(|p| p.to_vec()).collect::<Vec<_>>())
-        .map_err(|e| errors::SimulationError::new_err(e.to_string()))?
-        .reshape([r.legs.len(), 8, 3])?;
-    legs_arr.call_method1("setflags", (false,))?;
+    let legs_arr = convert::readonly2(py, legs.as_flattened().to_vec(), 3)?
+        .call_method1("reshape", ((r.legs.len(), 8, 3),))?;
+    convert::set_readonly(&legs_arr)?;
     rec.set_item("legs", legs_arr)?;
 
     let out = PyDict::new(py);
