@@ -224,3 +224,56 @@ fn every_malformed_pattern_file_is_rejected_naming_the_problem() {
     }
     assert!(failures.is_empty(), "\n{}", failures.join("\n"));
 }
+
+/// Step plans the robot cannot walk, or that no grid can hold, are typed
+/// errors naming the parameter, returned at once (each case well under a
+/// second; unbounded, the longest would have planned 5·10^7 nodes for minutes).
+#[test]
+fn impossible_step_plans_are_rejected_naming_the_parameter() {
+    use sqd_sim::spatial_pattern::{plan_walk, PlanError, WalkOptions, MAX_PLAN_NODES};
+    let model = RobotModel::builtin().expect("built-in robot");
+    let plan = |f: &dyn Fn(&mut WalkOptions)| {
+        let mut o = WalkOptions::default();
+        f(&mut o);
+        let start = std::time::Instant::now();
+        let r = plan_walk(&model, &o);
+        assert!(
+            start.elapsed().as_secs_f64() < 5.0,
+            "took {:?}",
+            start.elapsed()
+        );
+        r
+    };
+    // Too many nodes: n_steps * step_length / dx beyond MAX_PLAN_NODES.
+    match plan(&|o| o.plan.n_steps = 100_000) {
+        Err(PlanError::Core(sqd_core::Error::OutOfRange { name, value, .. })) => {
+            assert!(name.contains("n_steps"), "{name}");
+            assert!(value > MAX_PLAN_NODES as f64);
+        }
+        other => panic!("expected OutOfRange, got {:?}", other.map(|p| p.nodes())),
+    }
+    // A step shorter than the grid.
+    match plan(&|o| {
+        o.plan.n_steps = 1_000_000_000;
+        o.plan.step_length = 1e-9;
+        o.plan.double_support = 0.0;
+    }) {
+        Err(PlanError::Core(sqd_core::Error::OutOfRange { name, .. })) => {
+            assert_eq!(name, "step_length")
+        }
+        other => panic!("expected OutOfRange, got {:?}", other.map(|p| p.nodes())),
+    }
+    // Steps beyond the legs' reach (the leg is ~0.8 m long: a 5 m step is
+    // impossible; 1.2 m is too, at this CoM height) name the step length.
+    for step_length in [5.0, 1.2] {
+        match plan(&|o| o.plan.step_length = step_length) {
+            Err(e @ PlanError::Unreachable { .. }) => {
+                assert!(e.to_string().contains("steps"), "{e}")
+            }
+            other => panic!(
+                "step_length {step_length}: expected Unreachable, got {:?}",
+                other.map(|p| p.nodes())
+            ),
+        }
+    }
+}

@@ -150,3 +150,13 @@ def test_a_non_integer_is_a_type_error(name, call_):
 
 def test_the_largest_seed_is_accepted():
     assert sqd.Simulator(seed=2**64 - 1).t == 0.0
+
+
+@pytest.mark.parametrize("kw,match", [
+    (dict(n_steps=100_000), "n_steps"),        # 5*10^7 nodes: refused at once, not planned for minutes
+    (dict(step_length=5.0), "reach"),          # beyond the legs
+    (dict(step_length=1e-9, double_support=0.0, n_steps=10), "step_length"),  # shorter than dx
+], ids=["too_many_nodes", "beyond_reach", "shorter_than_dx"])
+def test_impossible_step_plans_are_invalid_input(kw, match):
+    with pytest.raises(sqd.InvalidInputError, match=match):
+        sqd.plan_walk(sqd.Robot.default(), **kw)

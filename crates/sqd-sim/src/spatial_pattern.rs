@@ -186,13 +186,43 @@ impl SpatialPattern {
     }
 }
 
+/// Largest grid of a planned walk, nodes (10^6: 1 km at dx = 1 mm, ~5 s to plan
+/// on the dev machine at the measured 5 µs per node): a plan is computed and
+/// stored node by node, so a longer one is refused rather than left to run for
+/// minutes or exhaust memory.
+pub const MAX_PLAN_NODES: usize = 1_000_000;
+
 /// Plans the walk on `model`: the kinematic pattern (q*, base pose, CoM, p*_y)
 /// of [`sqd_core::walking_pattern::generate`], its average CoM height (eq 3's
 /// z, unless given), the sagittal commands of [`sqd_core::commands`] on the same
 /// footprints, and v*, p*_x from the DDP of eq 9 ([`sqd_core::ddp`]).
+///
+/// # Errors
+/// [`PlanError::Core`] for an invalid plan, among them one of more than
+/// [`MAX_PLAN_NODES`] nodes or with steps shorter than `dx`; [`PlanError::Unreachable`] for steps the legs cannot
+/// make; [`PlanError::NoSoleBox`], [`PlanError::Offline`].
 pub fn plan_walk(model: &RobotModel, options: &WalkOptions) -> Result<SpatialPattern, PlanError> {
     let plan = &options.plan;
     let n = plan.validate()?;
+    if plan.step_length < plan.dx {
+        // A step shorter than a grid interval has no node of its own.
+        return Err(PlanError::Core(sqd_core::Error::OutOfRange {
+            name: "step_length",
+            value: plan.step_length,
+            min: plan.dx,
+            max: f64::INFINITY,
+            strict: false,
+        }));
+    }
+    if n > MAX_PLAN_NODES {
+        return Err(PlanError::Core(sqd_core::Error::OutOfRange {
+            name: "n_steps * step_length / dx (grid nodes)",
+            value: n as f64,
+            min: 1.0,
+            max: MAX_PLAN_NODES as f64,
+            strict: false,
+        }));
+    }
     let sole = model.sole().ok_or_else(|| PlanError::NoSoleBox {
         foot: model.foot_links()[0].clone(),
     })?;
