@@ -10,7 +10,7 @@ import sqd
 from sqd.cli import WALK_STEP_LENGTH
 
 #: Well under the smallest margin measured for a forward push in single support
-#: (0.38 m/s on the 0.45 m walk, docs/robustness.md).
+#: (0.38 m/s on the default 0.5 m walk, docs/robustness.md).
 MILD_DV = 0.1
 
 

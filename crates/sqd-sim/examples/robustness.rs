@@ -3,7 +3,7 @@
 //! (`$OUT`, if set). `sqd robustness` is the supported command; this is
 //! its Rust-only twin for development without the Python extension.
 //!
-//! Usage: `STEP=0.45 cargo run --release -p sqd-sim --example robustness`
+//! Usage: `STEP=0.5 cargo run --release -p sqd-sim --example robustness`
 //! (`STEP`: step length, m; default the planner's).
 use sqd_sim::robot_model::RobotModel;
 use sqd_sim::robustness::{robustness, RobustnessOptions};
