@@ -390,16 +390,7 @@ impl<'a> GaitController<'a> {
             }
         }
         Error::check_positive("sole_half_width", s.sole_half_width)?;
-        Error::check_finite("stretched_knee_band", s.stretched_knee_band)?;
-        if s.stretched_knee_band < 0.0 {
-            return Err(Error::OutOfRange {
-                name: "stretched_knee_band",
-                value: s.stretched_knee_band,
-                min: 0.0,
-                max: f64::INFINITY,
-                strict: false,
-            });
-        }
+        Error::check_at_least("stretched_knee_band", s.stretched_knee_band, 0.0)?;
         Error::check_positive("fall_com_error", s.fall_com_error)?;
         Error::check_positive("ik_accept_error", s.ik_accept_error)?;
         Error::check_positive("sole.toe", robot.sole.toe)?;

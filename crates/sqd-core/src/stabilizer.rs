@@ -170,20 +170,6 @@ impl Default for StabilizerSettings {
 /// (SI units: m, m/s, N). Anything beyond it is a sensor fault, not a state.
 pub const PLAUSIBLE_MAGNITUDE: f64 = 1e6;
 
-fn check_nonnegative(name: &'static str, value: f64) -> Result<(), Error> {
-    Error::check_finite(name, value)?;
-    if value < 0.0 {
-        return Err(Error::OutOfRange {
-            name,
-            value,
-            min: 0.0,
-            max: f64::INFINITY,
-            strict: false,
-        });
-    }
-    Ok(())
-}
-
 impl StabilizerSettings {
     /// Checks every field against the range documented on it.
     pub fn validate(&self) -> Result<(), Error> {
@@ -196,7 +182,7 @@ impl StabilizerSettings {
         }
         Error::check_positive("dcm_pole", self.dcm_pole)?;
         Error::check_positive("zmp_pole", self.zmp_pole)?;
-        check_nonnegative("com_share", self.com_share)?;
+        Error::check_at_least("com_share", self.com_share, 0.0)?;
         if self.com_share > 1.0 {
             return Err(Error::OutOfRange {
                 name: "com_share",
@@ -212,8 +198,8 @@ impl StabilizerSettings {
         Error::check_positive("ankle_damping_roll", self.ankle_damping_roll)?;
         Error::check_positive("ankle_return_time", self.ankle_return_time)?;
         Error::check_positive("max_ankle_offset", self.max_ankle_offset)?;
-        check_nonnegative("contact_force", self.contact_force)?;
-        check_nonnegative("zmp_margin", self.zmp_margin)?;
+        Error::check_at_least("contact_force", self.contact_force, 0.0)?;
+        Error::check_at_least("zmp_margin", self.zmp_margin, 0.0)?;
         Ok(())
     }
 
