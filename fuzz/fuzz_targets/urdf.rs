@@ -16,5 +16,5 @@ fuzz_target!(|data: &[u8]| {
         // A model that validated has a positive, finite mass and two legs.
         assert!(model.total_mass().is_finite() && model.total_mass() > 0.0);
     }
-    let _ = RobotDescription::from_urdf_str(text, None, &[]);
+    let _ = RobotDescription::from_urdf_str(text, &[]);
 });
