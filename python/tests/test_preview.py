@@ -7,6 +7,7 @@ import pytest
 import scipy.linalg
 
 import sqd
+from reference_algorithm2 import reference_algorithm2
 
 G = 9.81
 
@@ -206,27 +207,6 @@ def test_previewed_zmp_errors():
         sqd.previewed_zmp(*args[:2], np.full(n + 1, np.inf), **ok)
 
 
-def reference_algorithm2(v_star, px_star, py_star, k, t_k, v_k, t_now, zc, dx, beta, eps, g, dt, horizon):
-    """Algorithm 2 as printed (lines 1-14), storing every node, then np.interp
-    (linear, holding the end values) at t_now + j*dt."""
-    n = len(py_star) - 1
-    w2 = g / zc
-    s, v, times = k, v_k, [t_k]
-    while times[-1] < t_now + horizon and s < n:
-        x = dx * s
-        a_ = -(dx / v) * w2
-        b_ = (dx / v) * w2 * x + v
-        p = (beta * px_star[s] - a_ * (b_ - v_star[s])) / (beta + a_ * a_)
-        acc = w2 * (x - p)
-        step = dx / v
-        v = max(v + acc * step, eps)
-        times.append(times[-1] + step)
-        s += 1
-    length = int(np.floor(horizon / dt + 1e-9))
-    tau = t_now + dt * np.arange(length + 1)
-    return np.interp(tau, np.array(times), py_star[k : s + 1]), s
-
-
 def consistent_pattern(n=1500, dx=0.001, zc=0.8):
     """A dynamically consistent pattern with a varying speed: the sagittal ZMP
     p*_x = x - 0.05 sin(2 pi x / 0.5) integrated by eq 6 from 0.4 m/s gives the
@@ -256,7 +236,8 @@ def test_previewed_zmp_matches_the_printed_algorithm(k, dv, lag):
     kw = dict(k=k, t_k=t_k, v_k=v_k, t_now=t_now, com_height=zc, dx=dx, beta=1.0, eps=eps)
     out = sqd.previewed_zmp(v_star, px_star, py_star, **kw)
     expected, s_end = reference_algorithm2(
-        v_star, px_star, py_star, k, t_k, v_k, t_now, zc, dx, 1.0, eps, G, 0.002, 1.6
+        v_star, px_star, py_star, k=k, t_k=t_k, v_k=v_k, t_now=t_now, com_height=zc, dx=dx,
+        beta=1.0, eps=eps, g=G, dt=0.002, horizon=1.6,
     )
     assert s_end > min(k + 400, n) - 1  # hundreds of nodes, or to the end
     assert np.ptp(out) > 0.1 or k >= 1490  # crosses at least one foot switch

@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import sqd
+from reference_algorithm2 import reference_algorithm2
 
 Z = 0.8  # CoM height (m) of these tests; any positive value will do
 DX, EPS, BETA, G, T = 0.001, 0.005, 1.0, 9.81, 0.002
@@ -177,29 +178,6 @@ def test_any_readings_keep_h_in_unit_interval_and_state_finite(readings, kv, kzm
         k_prev = s.k
 
 
-def reference_algorithm2(v_star, px_star, py_star, *, k, t_k, v_k, t_now, com_height, dt=0.002,
-                         horizon=1.6, dx=0.001, beta=1.0, eps=0.005, g=9.81):
-    """Algorithm 2 written out from the paper (DESIGN.md §3 item 8)."""
-    n = len(v_star) - 1
-    w2 = g / com_height
-    s, t, v = k, t_k, v_k
-    times, values = [t], [py_star[k]]
-    while t < t_now + horizon and s < n:
-        x = dx * s
-        a_ = -(dx / v) * w2
-        b_ = (dx / v) * w2 * x + v
-        p = (beta * px_star[s] - a_ * (b_ - v_star[s])) / (beta + a_ * a_)
-        acc = w2 * (x - p)
-        step = dx / v
-        v = max(v + acc * step, eps)
-        t += step
-        s += 1
-        times.append(t)
-        values.append(py_star[s])
-    big_l = math.floor(horizon / dt + 1e-9)
-    return np.interp(t_now + dt * np.arange(big_l + 1), times, values)
-
-
 def test_tracker_previewed_zmp_is_algorithm2_from_its_state():
     v_cmd, p_cmd = fig4_commands()
     n = len(v_cmd) - 1
@@ -220,8 +198,8 @@ def test_tracker_previewed_zmp_is_algorithm2_from_its_state():
         np.testing.assert_array_equal(out, same)
         # The paper's loop in Python: only the rounding of the summed node
         # times (~1000 terms) differs, ~1e-13 s, times a ZMP slope < 1 m/s.
-        ref = reference_algorithm2(v_cmd, p_cmd, py_star, k=st.k, t_k=st.node_time, v_k=st.speed,
-                                   t_now=st.t, com_height=0.8)
+        ref, _ = reference_algorithm2(v_cmd, p_cmd, py_star, k=st.k, t_k=st.node_time, v_k=st.speed,
+                                      t_now=st.t, com_height=0.8)
         np.testing.assert_allclose(out, ref, rtol=0, atol=1e-9)
         checked += 1
     assert checked == 12
