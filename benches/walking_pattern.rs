@@ -7,7 +7,7 @@ use std::hint::black_box;
 use criterion::{criterion_group, criterion_main, Criterion};
 use sqd_core::kinematics::IkSettings;
 use sqd_core::mass_model::MassModel;
-use sqd_core::walking_pattern::{generate, Biped, PatternNode, StepPlan};
+use sqd_core::walking_pattern::{generate, Biped, FootstepPlan, PatternNode};
 use sqd_sim::robot_model::RobotModel;
 
 fn bench(c: &mut Criterion) {
@@ -17,7 +17,7 @@ fn bench(c: &mut Criterion) {
         sole: model.sole().expect("sole box"),
         masses: MassModel::new(model.point_masses()).expect("masses"),
     };
-    let plan = StepPlan::default();
+    let plan = FootstepPlan::default();
     let mut nodes = vec![PatternNode::default(); 1501];
     let ik = IkSettings::default();
     c.bench_function("walking_pattern_1501_nodes_with_com", |b| {

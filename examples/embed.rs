@@ -18,7 +18,7 @@ use sqd::core::kinematics::{IkSettings, Leg, LegJoint};
 use sqd::core::mass_model::{MassFrame, MassModel, PointMass};
 use sqd::core::nalgebra::{Isometry3, Unit, Vector3};
 use sqd::core::sqd::Sqd;
-use sqd::core::walking_pattern::{generate, Biped, PatternNode, SoleGeometry, StepPlan};
+use sqd::core::walking_pattern::{generate, Biped, FootstepPlan, PatternNode, SoleGeometry};
 
 /// A 6-DoF leg (hip yaw-roll-pitch, knee, ankle pitch-roll): the built-in
 /// robot's geometry (thigh 0.39 m, shank 0.36 m, sole 0.108 m below the ankle).
@@ -70,7 +70,7 @@ fn main() {
         sole,
         masses: MassModel::new(&masses).expect("masses"),
     };
-    let plan = StepPlan::default();
+    let plan = FootstepPlan::default();
     let n = plan.validate().expect("plan");
     let mut nodes = vec![PatternNode::default(); n + 1];
     let summary = generate(&biped, &plan, &IkSettings::default(), &mut nodes).expect("pattern");

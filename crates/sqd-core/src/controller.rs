@@ -780,7 +780,7 @@ mod tests {
     use crate::ddp::{optimize_pattern, DdpSettings, DdpWorkspace};
     use crate::kinematics::LegJoint;
     use crate::mass_model::{MassFrame, MassModel, PointMass};
-    use crate::walking_pattern::{generate, Biped, StepPlan};
+    use crate::walking_pattern::{generate, Biped, FootstepPlan};
 
     /// The built-in humanoid's legs (crates/sqd-sim/robots/README.md):
     /// hip yaw-roll-pitch at (0, ±0.095, 0), thigh 0.39 m, shank 0.36 m,
@@ -859,7 +859,7 @@ mod tests {
             },
             masses: MassModel::new(&masses).unwrap(),
         };
-        let plan = StepPlan::default();
+        let plan = FootstepPlan::default();
         let n = plan.validate().unwrap();
         let mut nodes = vec![PatternNode::default(); n + 1];
         let summary = generate(&biped, &plan, &IkSettings::default(), &mut nodes).unwrap();

@@ -63,7 +63,7 @@ pub struct Biped<'a> {
 
 /// The straight-line step plan. Defaults reproduce the paper's example.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StepPlan {
+pub struct FootstepPlan {
     /// Number of steps n (≥ 1; default 3): footprints at `j·step_length`, j = 0..n.
     pub n_steps: usize,
     /// Step length L, m (default 0.5).
@@ -89,7 +89,7 @@ pub struct StepPlan {
     pub dx: f64,
 }
 
-impl Default for StepPlan {
+impl Default for FootstepPlan {
     fn default() -> Self {
         Self {
             n_steps: 3,
@@ -213,7 +213,7 @@ fn side_of(j: usize) -> usize {
     j % 2
 }
 
-impl StepPlan {
+impl FootstepPlan {
     /// Validates the plan (all finite; `n_steps ≥ 1`; `step_length`, `dx`,
     /// `step_width` > 0; `swing_height`, angles ≥ 0; `0 ≤ double_support <
     /// step_length/2`) and returns N (nodes − 1) by DESIGN.md §3 item 1.
@@ -295,7 +295,7 @@ enum Phase {
 }
 
 struct Geometry<'p> {
-    plan: &'p StepPlan,
+    plan: &'p FootstepPlan,
     sole: SoleGeometry,
     n: usize,
 }
@@ -504,7 +504,7 @@ impl Geometry<'_> {
 }
 
 /// Generates the kinematic walking pattern into `nodes` (length N + 1, N from
-/// [`StepPlan::validate`]).
+/// [`FootstepPlan::validate`]).
 ///
 /// Each node: the planned sole poses, the hip height from the stretched-leg
 /// geometry (module docs), the leg angles by inverse kinematics (warm-started
@@ -517,7 +517,7 @@ impl Geometry<'_> {
 /// is reported in [`PatternSummary::unreachable_nodes`].
 pub fn generate(
     biped: &Biped<'_>,
-    plan: &StepPlan,
+    plan: &FootstepPlan,
     ik: &IkSettings,
     nodes: &mut [PatternNode],
 ) -> Result<PatternSummary, Error> {
@@ -674,7 +674,7 @@ mod tests {
 
     #[test]
     fn plan_validation_and_footprints() {
-        let plan = StepPlan::default();
+        let plan = FootstepPlan::default();
         assert_eq!(plan.validate(), Ok(1500));
         let mut f = [[0.0; 3]; 4];
         plan.footprints(&mut f).unwrap();
@@ -688,17 +688,17 @@ mod tests {
             ]
         );
         assert!(plan.footprints(&mut [[0.0; 3]; 3]).is_err());
-        let bad = |p: StepPlan| p.validate().is_err();
-        assert!(bad(StepPlan { n_steps: 0, ..plan }));
-        assert!(bad(StepPlan {
+        let bad = |p: FootstepPlan| p.validate().is_err();
+        assert!(bad(FootstepPlan { n_steps: 0, ..plan }));
+        assert!(bad(FootstepPlan {
             double_support: 0.25,
             ..plan
         }));
-        assert!(bad(StepPlan {
+        assert!(bad(FootstepPlan {
             step_length: f64::NAN,
             ..plan
         }));
-        assert!(bad(StepPlan {
+        assert!(bad(FootstepPlan {
             toe_off_angle: -0.1,
             ..plan
         }));
@@ -708,7 +708,7 @@ mod tests {
     fn phases_partition_the_walk() {
         // Single support on j spans [m_{j-1} + d/2, m_j - d/2] (ends: d/2, D - d/2);
         // the double supports are d long around the midpoints.
-        let plan = StepPlan::default();
+        let plan = FootstepPlan::default();
         let geo = Geometry {
             plan: &plan,
             sole: SoleGeometry {

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use sqd_core::ddp::DdpSettings;
-use sqd_core::walking_pattern::StepPlan;
+use sqd_core::walking_pattern::FootstepPlan;
 use sqd_sim::robot_model::{LoadOptions, RobotModel};
 use sqd_sim::spatial_pattern::{plan_walk as plan, PlanError, SpatialPattern, WalkOptions};
 
@@ -314,7 +314,7 @@ fn plan_walk(
     let n_steps = n_steps.count(py, "n_steps", 1, MAX_STEPS)?;
     let max_iter = max_iter.count(py, "max_iter", 0, usize::MAX)?;
     let options = WalkOptions {
-        plan: StepPlan {
+        plan: FootstepPlan {
             n_steps,
             step_length,
             step_width,

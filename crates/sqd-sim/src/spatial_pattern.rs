@@ -26,7 +26,7 @@ use sqd_core::kinematics::IkSettings;
 use sqd_core::mass_model::MassModel;
 use sqd_core::nalgebra::{Isometry3, Point3};
 use sqd_core::sqd::{Sqd, DEFAULT_BETA, DEFAULT_EPS, DEFAULT_GRAVITY};
-use sqd_core::walking_pattern::{generate, Biped, PatternNode, StepPlan};
+use sqd_core::walking_pattern::{generate, Biped, FootstepPlan, PatternNode};
 use thiserror::Error;
 
 use crate::offline::{sagittal_commands, OfflineError, PatternOptimizer};
@@ -113,7 +113,7 @@ pub enum PatternFileError {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WalkOptions {
     /// The step plan (steps, width, swing, heel/toe angles, double support, dx).
-    pub plan: StepPlan,
+    pub plan: FootstepPlan,
     /// Top commanded speed, m/s (default 0.5; DESIGN.md §3 item 3).
     pub v_max: f64,
     /// Lowest speed eps, m/s (default 0.005).
@@ -131,7 +131,7 @@ pub struct WalkOptions {
 impl Default for WalkOptions {
     fn default() -> Self {
         Self {
-            plan: StepPlan::default(),
+            plan: FootstepPlan::default(),
             v_max: 0.5,
             eps: DEFAULT_EPS,
             beta: DEFAULT_BETA,

@@ -28,7 +28,7 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 /// The paper's experiment with the default settings: three 0.5 m steps
 /// (D = 1.5 m), K_v = −0.03 (the paper's), K_zmp = −0.9 (the paper's −1.5
 /// is fragile here, below), stabilizer off, servos kp 3e4 / kd 300, toe-off
-/// angle 0.3 rad (`StepPlan::default`; 0.2 falls, below). Measured
+/// angle 0.3 rad (`FootstepPlan::default`; 0.2 falls, below). Measured
 /// 2026-12-12 (`cargo run --release -p sqd-sim --example walk_debug`): no
 /// fall, CoM travel 1.4897 m, support knee ≤ 0.11°, touchdown pitches
 /// −0.238, 0.002, −0.233, −0.238 rad and lift-off pitches 0.401, 0.372,

@@ -10,7 +10,7 @@ use std::collections::HashMap;
 use sqd_core::kinematics::{IkSettings, IkStatus, KNEE};
 use sqd_core::mass_model::MassModel;
 use sqd_core::nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use sqd_core::walking_pattern::{generate, Biped, Contact, PatternNode, StepPlan};
+use sqd_core::walking_pattern::{generate, Biped, Contact, FootstepPlan, PatternNode};
 use sqd_sim::robot_model::{LoadOptions, RobotModel};
 use sqd_sim::urdf_rs;
 
@@ -19,7 +19,7 @@ const FOOT_TOL: f64 = 5e-4;
 
 fn pattern(
     model: &RobotModel,
-    plan: &StepPlan,
+    plan: &FootstepPlan,
 ) -> (Vec<PatternNode>, sqd_core::walking_pattern::PatternSummary) {
     let biped = Biped {
         legs: *model.legs(),
@@ -39,7 +39,7 @@ fn sole_world(model: &RobotModel, node: &PatternNode, leg: usize) -> Isometry3<f
 #[test]
 fn paper_example_has_1501_nodes_on_the_hip_grid() {
     let model = RobotModel::builtin().unwrap();
-    let (nodes, summary) = pattern(&model, &StepPlan::default());
+    let (nodes, summary) = pattern(&model, &FootstepPlan::default());
     assert_eq!(nodes.len(), 1501);
     assert_eq!(summary.unreachable_nodes, 0);
     for (k, n) in nodes.iter().enumerate() {
@@ -50,7 +50,7 @@ fn paper_example_has_1501_nodes_on_the_hip_grid() {
 #[test]
 fn feet_are_where_the_plan_says_flat_or_on_their_edges() {
     let model = RobotModel::builtin().unwrap();
-    let plan = StepPlan::default();
+    let plan = FootstepPlan::default();
     let (nodes, _) = pattern(&model, &plan);
     let sole = model.sole().unwrap();
     let footprints: Vec<f64> = (0..=plan.n_steps).map(|j| plan.footprint(j).x).collect();
@@ -103,7 +103,7 @@ fn feet_are_where_the_plan_says_flat_or_on_their_edges() {
 #[test]
 fn swing_feet_clear_the_floor() {
     let model = RobotModel::builtin().unwrap();
-    let plan = StepPlan::default();
+    let plan = FootstepPlan::default();
     let (nodes, _) = pattern(&model, &plan);
     let sole = model.sole().unwrap();
     let mut highest: f64 = 0.0;
@@ -141,7 +141,7 @@ fn swing_feet_clear_the_floor() {
 #[test]
 fn single_support_knee_is_stretched_and_hip_height_is_the_stretched_leg_height() {
     let model = RobotModel::builtin().unwrap();
-    let plan = StepPlan::default();
+    let plan = FootstepPlan::default();
     let (nodes, summary) = pattern(&model, &plan);
     let mut worst_knee: f64 = 0.0;
     let mut single = 0;
@@ -192,7 +192,7 @@ fn single_support_knee_is_stretched_and_hip_height_is_the_stretched_leg_height()
 #[test]
 fn pattern_is_continuous() {
     let model = RobotModel::builtin().unwrap();
-    let (nodes, _) = pattern(&model, &StepPlan::default());
+    let (nodes, _) = pattern(&model, &FootstepPlan::default());
     let mut worst: f64 = 0.0;
     for w in nodes.windows(2) {
         for leg in 0..2 {
@@ -257,7 +257,7 @@ fn link_poses(
 #[test]
 fn com_matches_an_independent_sum_over_the_urdf_links() {
     let model = RobotModel::builtin().unwrap();
-    let (nodes, summary) = pattern(&model, &StepPlan::default());
+    let (nodes, summary) = pattern(&model, &FootstepPlan::default());
     let robot = &model.source().robot;
     let idx = model.leg_joint_indices();
     for k in (0..nodes.len()).step_by(37) {
@@ -292,7 +292,7 @@ fn com_matches_an_independent_sum_over_the_urdf_links() {
 #[test]
 fn lateral_zmp_is_under_the_support_foot_and_moves_in_double_support() {
     let model = RobotModel::builtin().unwrap();
-    let plan = StepPlan::default();
+    let plan = FootstepPlan::default();
     let (nodes, _) = pattern(&model, &plan);
     assert_eq!(nodes[0].zmp_y, 0.0);
     assert!(nodes[nodes.len() - 1].zmp_y.abs() < 1e-12);
@@ -323,10 +323,10 @@ fn lateral_zmp_is_under_the_support_foot_and_moves_in_double_support() {
 fn an_infeasible_plan_is_reported() {
     let model = RobotModel::builtin().unwrap();
     // 0.9 m support steps (1.8 m swings) are beyond the 0.858 m legs.
-    let plan = StepPlan {
+    let plan = FootstepPlan {
         step_length: 0.9,
         n_steps: 2,
-        ..StepPlan::default()
+        ..FootstepPlan::default()
     };
     let (_, summary) = pattern(&model, &plan);
     assert!(summary.unreachable_nodes > 0);
