@@ -129,8 +129,8 @@ class Simulator:
         self,
         q0: npt.ArrayLike | None = None,
         *,
-        base_position: Sequence[float] | None = None,
-        base_orientation: Sequence[float] | None = None,
+        base_position: npt.ArrayLike | None = None,
+        base_orientation: npt.ArrayLike | None = None,
     ) -> Sensors: ...
     def set_targets(self, q_target: npt.ArrayLike, qd_target: npt.ArrayLike | None = None) -> None: ...
     def step(self, q_target: npt.ArrayLike | None = None) -> Sensors: ...
