@@ -65,10 +65,6 @@ fn ro1(py: Python<'_>, v: Vec<f64>) -> PyResult<Bound<'_, PyAny>> {
 }
 
 /// A read-only float64 array of shape `(rows, cols)` from row-major data.
-fn ro2(py: Python<'_>, _rows: usize, cols: usize, v: Vec<f64>) -> PyResult<Bound<'_, PyAny>> {
-    convert::readonly2(py, v, cols)
-}
-
 fn ro_bool<'py>(py: Python<'py>, v: Vec<bool>) -> PyResult<Bound<'py, PyAny>> {
     let a = v.into_pyarray(py).into_any();
     convert::set_readonly(&a)?;
@@ -249,12 +245,12 @@ impl PySensors {
     #[getter]
     fn foot_wrenches<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let w = self.s.foot_wrenches();
-        ro2(py, 2, 6, w.iter().flatten().copied().collect())
+        convert::readonly2(py, w.iter().flatten().copied().collect(), 6)
     }
     /// (left, right) centres of pressure, m, shape (2, 3); NaN rows without load.
     #[getter]
     fn foot_cop<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro2(py, 2, 3, self.s.feet.iter().flat_map(|f| f.cop).collect())
+        convert::readonly2(py, self.s.feet.iter().flat_map(|f| f.cop).collect(), 3)
     }
     /// (left, right) contact state (normal force above the threshold), bool (2,).
     #[getter]
@@ -265,7 +261,7 @@ impl PySensors {
     #[getter]
     fn support_polygon<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let p = &self.s.support_polygon;
-        ro2(py, p.len(), 2, p.iter().flatten().copied().collect())
+        convert::readonly2(py, p.iter().flatten().copied().collect(), 2)
     }
 
     fn __repr__(&self) -> String {
@@ -756,47 +752,47 @@ impl PySimRun {
     /// Joint positions, rad, (n, n_joints).
     #[getter]
     fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro2(py, self.n, self.nj, self.q.clone())
+        convert::readonly2(py, self.q.clone(), self.nj)
     }
     /// Joint velocities, rad/s, (n, n_joints).
     #[getter]
     fn qd<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro2(py, self.n, self.nj, self.qd.clone())
+        convert::readonly2(py, self.qd.clone(), self.nj)
     }
     /// Servo torques, N·m, (n, n_joints).
     #[getter]
     fn tau<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro2(py, self.n, self.nj, self.tau.clone())
+        convert::readonly2(py, self.tau.clone(), self.nj)
     }
     /// CoM, m, (n, 3).
     #[getter]
     fn com<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro2(py, self.n, 3, self.com.clone())
+        convert::readonly2(py, self.com.clone(), 3)
     }
     /// CoM velocity, m/s, (n, 3).
     #[getter]
     fn com_velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro2(py, self.n, 3, self.com_velocity.clone())
+        convert::readonly2(py, self.com_velocity.clone(), 3)
     }
     /// ZMP, m, (n, 2).
     #[getter]
     fn zmp<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro2(py, self.n, 2, self.zmp.clone())
+        convert::readonly2(py, self.zmp.clone(), 2)
     }
     /// Root link position, m, (n, 3).
     #[getter]
     fn base_position<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro2(py, self.n, 3, self.base_position.clone())
+        convert::readonly2(py, self.base_position.clone(), 3)
     }
     /// Root link orientation (x, y, z, w), (n, 4).
     #[getter]
     fn base_orientation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro2(py, self.n, 4, self.base_orientation.clone())
+        convert::readonly2(py, self.base_orientation.clone(), 4)
     }
     /// Foot wrenches, (n, 2, 6): [fx, fy, fz, tx, ty, tz] per foot.
     #[getter]
     fn foot_wrenches<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let a = ro2(py, self.n, 12, self.foot_wrenches.clone())?;
+        let a = convert::readonly2(py, self.foot_wrenches.clone(), 12)?;
         a.call_method1("reshape", (self.n, 2, 6))
     }
     /// Foot contact states, bool (n, 2).
@@ -832,56 +828,39 @@ impl PyLog {
     /// Joint positions, rad, (n, n_joints).
     #[getter]
     fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro2(py, self.d.len(), self.d.joint_names.len(), self.d.q.clone())
+        convert::readonly2(py, self.d.q.clone(), self.d.joint_names.len())
     }
     /// Joint velocities, rad/s, (n, n_joints).
     #[getter]
     fn qd<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro2(
-            py,
-            self.d.len(),
-            self.d.joint_names.len(),
-            self.d.qd.clone(),
-        )
+        convert::readonly2(py, self.d.qd.clone(), self.d.joint_names.len())
     }
     /// Servo torques, N·m, (n, n_joints).
     #[getter]
     fn tau<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro2(
-            py,
-            self.d.len(),
-            self.d.joint_names.len(),
-            self.d.tau.clone(),
-        )
+        convert::readonly2(py, self.d.tau.clone(), self.d.joint_names.len())
     }
     /// Joint targets, rad, (n, n_joints).
     #[getter]
     fn q_target<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro2(
-            py,
-            self.d.len(),
-            self.d.joint_names.len(),
-            self.d.q_target.clone(),
-        )
+        convert::readonly2(py, self.d.q_target.clone(), self.d.joint_names.len())
     }
     /// Root link position, m, (n, 3).
     #[getter]
     fn base_position<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro2(
+        convert::readonly2(
             py,
-            self.d.len(),
-            3,
             self.d.base_position.iter().flatten().copied().collect(),
+            3,
         )
     }
     /// Root link orientation (x, y, z, w), (n, 4).
     #[getter]
     fn base_orientation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro2(
+        convert::readonly2(
             py,
-            self.d.len(),
-            4,
             self.d.base_orientation.iter().flatten().copied().collect(),
+            4,
         )
     }
     /// ``/sqd/gait`` scalars: {field: array (n,)} (NaN where unset).
