@@ -37,13 +37,14 @@ fn a_million_cycles_allocate_nothing_and_stay_bounded() {
         let mut lcg: u64 = 1;
         for cycle in 0..1_000_000u64 {
             // Every 7th cycle a wild reading, in turn NaN, ±inf, a huge ZMP,
-            // zero speed, a fallen robot (CoM on the ground, 1 m off).
+            // zero speed, a fallen robot (CoM on the ground, 1 m off), bad
+            // forces, non-finite and implausible sole positions.
             lcg = lcg
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
             let mut sensed = input;
             let wild = cycle % 7 == 3;
-            let kind = ((lcg >> 33) % 6) as usize;
+            let kind = ((lcg >> 33) % WILD_KINDS as u64) as usize;
             if wild {
                 apply_wild(kind, &mut sensed);
             }
@@ -81,7 +82,10 @@ fn a_million_cycles_allocate_nothing_and_stay_bounded() {
     eprintln!("max iterations {max_iter}, IK {max_ik}, walks {walks}, falls {falls:?}");
 }
 
-/// Applies wild reading `kind` (0..6) to `input`.
+/// Number of kinds of wild reading of [`apply_wild`].
+const WILD_KINDS: usize = 8;
+
+/// Applies wild reading `kind` (`0..WILD_KINDS`) to `input`.
 fn apply_wild(kind: usize, input: &mut GaitInput) {
     match kind {
         0 => input.zmp = [f64::NAN, f64::NAN],
@@ -89,7 +93,13 @@ fn apply_wild(kind: usize, input: &mut GaitInput) {
         2 => input.zmp = [1e12, -1e12],
         3 => input.com_velocity = [0.0; 3],
         4 => input.com = [input.com[0] + 1.0, 0.5, 0.1],
-        _ => input.foot_force = [f64::NAN, -1e9],
+        5 => input.foot_force = [f64::NAN, -1e9],
+        6 => input.sole_position = Some([[f64::NAN, 0.1], [f64::INFINITY, -0.1]]),
+        _ => {
+            // One sole beyond any plausible reading, the other 7 m off, both loaded.
+            input.sole_position = Some([[1e300, -1e300], [0.3, 7.0]]);
+            input.foot_force = [600.0, 600.0];
+        }
     }
 }
 
@@ -126,7 +136,7 @@ fn sustained_wild_readings_stay_bounded() {
     let n_joints = fx.robot.n_joints;
     let mut ctl = fx.controller();
     let mut q = vec![0.0; n_joints];
-    for kind in 0..6 {
+    for kind in 0..WILD_KINDS {
         ctl.reset();
         // Walk ideally to the middle of the pattern's time (2000 cycles).
         let mut input = GaitInput::default();

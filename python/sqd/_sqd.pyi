@@ -464,6 +464,7 @@ def simulate(
     kv: float = -0.03,
     kzmp: float = -0.9,
     stabilizer: bool = False,
+    sole_anchor: bool = True,
     settle_time: float = 1.5,
     max_time: float = 30.0,
     dt: float = 0.002,

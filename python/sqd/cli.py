@@ -100,6 +100,7 @@ def walk(args: argparse.Namespace) -> int:
         kv=args.kv,
         kzmp=args.kzmp,
         stabilizer=args.stabilizer,
+        sole_anchor=not args.world_frame,
     )
     summary = run["summary"]
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
@@ -140,6 +141,9 @@ def _parser() -> tuple[argparse.ArgumentParser, dict[str, Callable[[argparse.Nam
                    help=f"step length (m); three steps. Default {WALK_STEP_LENGTH} (the paper's)")
     w.add_argument("--stabilizer", action="store_true",
                    help="run the stabilizer (off by default: as tuned it makes this robot fall)")
+    w.add_argument("--world-frame", action="store_true",
+                   help="compare the measured CoM and ZMP with the pattern in the world frame, "
+                        "not relative to the loaded soles (an ablation)")
     w.add_argument("--quiet", action="store_true", help="no progress bar")
     commands["walk"] = walk
     r = sub.add_parser("robustness", help="robustness of the walk: pushes, model errors, sensor noise, a fall "

@@ -2,7 +2,8 @@
 //! cycle `T`, from the sensors to the joint targets (DESIGN.md §1).
 //!
 //! ```text
-//! sensors ─► Algorithm 1 (tracker.rs; eqs 8, 6, 11, 12)  → k, h, p_k, v_k
+//! sensors ─► sole anchor (sole_anchor.rs)                → CoM, ZMP on the pattern's soles
+//!         ─► Algorithm 1 (tracker.rs; eqs 8, 6, 11, 12)  → k, h, p_k, v_k
 //!         ─► Algorithm 2 (previewed_zmp.rs)               → p_y^prev[0..=L]
 //!         ─► cart-table preview control (preview.rs)      → lateral CoM y, ẏ
 //!         ─► stabilizer (stabilizer.rs)                   → CoM offset δ, ankle offsets
@@ -49,7 +50,7 @@
 //! - Algorithm 2: at most `min(N − k, nodes within T_prev)` SQD steps plus
 //!   `L + 1` samples;
 //! - preview control: one dot product of length `L`;
-//! - stabilizer: constant;
+//! - sole anchor and stabilizer: constant;
 //! - IK: at most `4 · ik.max_iterations` Newton iterations (two stretched
 //!   solves and up to two free solves), each a 6 × 6 Jacobian and solve.
 //!
@@ -63,6 +64,7 @@ use crate::kinematics::{IkSettings, IkStatus, Leg, KNEE};
 use crate::preview::PreviewController;
 use crate::preview_gains::{preview_gains, preview_len, PreviewParams};
 use crate::previewed_zmp::{PatternView, PreviewStart, PreviewedZmp};
+use crate::sole_anchor::SoleAnchor;
 use crate::sqd::Sqd;
 use crate::stabilizer::{Stabilizer, StabilizerInput, StabilizerOutput, StabilizerSettings};
 use crate::tracker::{SqdTracker, TrackerSettings, TrackerStatus};
@@ -226,6 +228,12 @@ pub struct GaitInput {
     pub zmp: [f64; 2],
     /// Measured vertical force on the left and right sole (N).
     pub foot_force: [f64; 2],
+    /// Measured horizontal position of the left and right sole (m), in the
+    /// frame of `com` and `zmp`. When given, the CoM and ZMP are compared
+    /// with the pattern relative to the loaded soles ([`crate::sole_anchor`]),
+    /// as a robot's own force sensors and kinematics measure them; `None`
+    /// compares them in the world frame as they are.
+    pub sole_position: Option<[[f64; 2]; 2]>,
 }
 
 /// Degraded modes of one cycle. All `false` in a nominal cycle.
@@ -277,6 +285,9 @@ pub struct GaitOutput<'b> {
     pub ik_error: [f64; 2],
     /// Newton iterations of the IK this cycle (both legs).
     pub ik_iterations: usize,
+    /// The anchor `a` added to the measured CoM and ZMP (m, x and y;
+    /// [`crate::sole_anchor`]; zero without [`GaitInput::sole_position`]).
+    pub sole_anchor: [f64; 2],
     /// Degraded modes.
     pub flags: GaitFlags,
 }
@@ -298,6 +309,7 @@ impl<'b> GaitOutput<'b> {
             ik_status: [IkStatus::Converged; 2],
             ik_error: [0.0; 2],
             ik_iterations: 0,
+            sole_anchor: [0.0; 2],
             flags: GaitFlags::default(),
         }
     }
@@ -334,6 +346,15 @@ pub struct GaitController<'a> {
     py_star: &'a [f64],
     stabilizer: Stabilizer,
     q_legs: [[f64; 6]; 2],
+    anchor: SoleAnchor,
+    /// The pattern's sole positions (m, x and y) of the last cycle's targets.
+    planned_soles: [[f64; 2]; 2],
+}
+
+/// Horizontal positions of a node's soles (m).
+fn sole_xy(node: &PatternNode) -> [[f64; 2]; 2] {
+    let xy = |i: usize| [node.feet[i].position.x, node.feet[i].position.y];
+    [xy(0), xy(1)]
 }
 
 fn lerp(a: f64, b: f64, h: f64) -> f64 {
@@ -444,6 +465,8 @@ impl<'a> GaitController<'a> {
             py_star,
             stabilizer,
             q_legs: first.q,
+            anchor: SoleAnchor::new(),
+            planned_soles: sole_xy(&first),
         })
     }
 
@@ -461,6 +484,8 @@ impl<'a> GaitController<'a> {
         // The node values were checked finite by `new`, so this cannot fail.
         let _ = self.preview.reset([first.com.y, 0.0, 0.0]);
         self.q_legs = first.q;
+        self.anchor.reset();
+        self.planned_soles = sole_xy(&first);
     }
 
     /// Algorithm 1's tracker (its state: k, t_k, v_k).
@@ -540,7 +565,10 @@ impl<'a> GaitController<'a> {
             sensor_invalid: !(input.com.iter().all(|v| v.is_finite())
                 && input.com_velocity.iter().all(|v| v.is_finite())
                 && input.zmp.iter().all(|v| v.is_finite())
-                && input.foot_force.iter().all(|v| v.is_finite())),
+                && input.foot_force.iter().all(|v| v.is_finite())
+                && input
+                    .sole_position
+                    .is_none_or(|s| s.iter().flatten().all(|v| v.is_finite()))),
             ..GaitFlags::default()
         };
         if out.q.len() != self.robot.n_joints {
@@ -550,13 +578,30 @@ impl<'a> GaitController<'a> {
             };
             return;
         }
+        // The CoM and ZMP relative to the loaded soles, on the pattern's soles.
+        let anchor = match input.sole_position {
+            Some(soles) => self.anchor.update(
+                &self.planned_soles,
+                &soles,
+                &input.foot_force,
+                self.settings.stabilizer.contact_force,
+            ),
+            None => [0.0; 2],
+        };
+        let com = [
+            input.com[0] + anchor[0],
+            input.com[1] + anchor[1],
+            input.com[2],
+        ];
+        let zmp = [input.zmp[0] + anchor[0], input.zmp[1] + anchor[1]];
+
         // Algorithm 1.
         let pattern = self.pattern;
         let status = match self.tracker.step(
             pattern.v_star,
             pattern.px_star,
             input.com_velocity[0],
-            input.zmp[0],
+            zmp[0],
         ) {
             Ok(st) => st,
             Err(_) => {
@@ -609,9 +654,9 @@ impl<'a> GaitController<'a> {
             com_ref: [com_ref[0], com_ref[1]],
             com_velocity_ref: [speed_ref, lateral.state[1]],
             zmp_ref,
-            com: [input.com[0], input.com[1]],
+            com: [com[0], com[1]],
             com_velocity: [input.com_velocity[0], input.com_velocity[1]],
-            zmp: input.zmp,
+            zmp,
             foot_force: input.foot_force,
             support,
         };
@@ -622,9 +667,9 @@ impl<'a> GaitController<'a> {
                 stab.zmp_saturated || stab.com_saturated || stab.ankle_saturated;
         }
         let err = [
-            input.com[0] - com_ref[0],
-            input.com[1] - com_ref[1],
-            input.com[2] - com_ref[2],
+            com[0] - com_ref[0],
+            com[1] - com_ref[1],
+            com[2] - com_ref[2],
         ];
         flags.fall_detected = err
             .iter()
@@ -638,6 +683,7 @@ impl<'a> GaitController<'a> {
         );
         let ankle = [stab.ankle_left, stab.ankle_right];
         let (base, ik) = self.merge(&reference, shift, ankle);
+        self.planned_soles = [0, 1].map(|i| [reference.feet[i].0.x, reference.feet[i].0.y]);
         // A swing sole a little off its target is harmless; a loaded one is not.
         flags.ik_degraded = (0..2).any(|i| {
             reference.feet[i].2 != Contact::Swing
@@ -666,6 +712,7 @@ impl<'a> GaitController<'a> {
         out.ik_status = ik.status;
         out.ik_error = ik.error;
         out.ik_iterations = ik.iterations;
+        out.sole_anchor = anchor;
         out.flags = flags;
     }
 
@@ -912,6 +959,141 @@ mod tests {
         run_ideal(true);
     }
 
+    /// Ideal sensors of a stiff position-controlled robot for the next cycle:
+    /// the CoM is where the commanded pelvis puts it (reference plus the
+    /// stabilizer's offset), the ZMP the desired one, lagging.
+    fn ideal_sensors(out: &GaitOutput<'_>, input: &mut GaitInput, stabilizer: bool) {
+        let d = out.stabilizer.com_offset;
+        input.com = [out.com_ref[0] + d[0], out.com_ref[1] + d[1], out.com_ref[2]];
+        let zmp_target = if stabilizer {
+            out.stabilizer.zmp_desired
+        } else {
+            out.zmp_ref
+        };
+        input.com_velocity = [
+            lerp(out.tracker.speed, out.tracker.next_speed, out.tracker.h),
+            out.lateral_com[1],
+            0.0,
+        ];
+        // The measured ZMP lags the commanded one (servo and structure,
+        // 10 ms): with an instantaneous ZMP, eq 12 with K_zmp = −1.5 would
+        // feed p_k straight back with gain −1.5 per cycle (p_k ≈ p_cmd at
+        // speed, since A = −(dx/v)ω² is small) and oscillate.
+        let a = 0.002 / 0.01;
+        for (z, r) in input.zmp.iter_mut().zip(zmp_target) {
+            *z += a * (r - *z);
+        }
+    }
+
+    /// Where the joint targets of `out` put the soles (m, x and y).
+    fn commanded_soles(out: &GaitOutput<'_>, legs: &[Leg; 2]) -> [[f64; 2]; 2] {
+        let b = out.base_position;
+        let base = Isometry3::translation(b[0], b[1], b[2]);
+        [0, 1].map(|leg| {
+            let q: [f64; 6] = core::array::from_fn(|j| out.q[6 * leg + j]);
+            let p = (base * legs[leg].forward(&q)).translation.vector;
+            [p.x, p.y]
+        })
+    }
+
+    /// Translation invariance from the sole anchor: a robot standing 1 cm
+    /// behind and 5 mm left of its footprints (CoM, ZMP and soles all
+    /// shifted) gets the same joint targets as one on them, cycle by cycle,
+    /// over the whole walk; in the world frame (no sole positions) the same
+    /// shift changes them (the test can fail).
+    #[test]
+    fn the_sole_anchor_makes_the_feedback_independent_of_where_the_robot_stands() {
+        let w = walk();
+        let settings = GaitSettings::new(w.com_height);
+        let sizes = WorkspaceSizes::new(w.nodes.len(), 0.002, 1.6).unwrap();
+        let pattern = GaitPattern {
+            v_star: &w.v,
+            px_star: &w.p,
+            nodes: &w.nodes,
+        };
+        let mut bufs: [_; 3] = core::array::from_fn(|_| {
+            (
+                vec![0.0; sizes.preview_gains],
+                vec![0.0; sizes.previewed_zmp],
+                vec![0.0; sizes.py_star],
+            )
+        });
+        let mut ctls = bufs.each_mut().map(|(gp, window, py)| {
+            let ws = GaitWorkspace {
+                preview_gains: gp,
+                previewed_zmp: window,
+                py_star: py,
+            };
+            GaitController::new(settings, robot(), pattern, ws).unwrap()
+        });
+        let shift = [-0.01, 0.005];
+        let legs = legs();
+        let mut input = GaitInput {
+            com: [w.nodes[0].com.x, w.nodes[0].com.y, w.nodes[0].com.z],
+            zmp: [w.p[0], w.nodes[0].zmp_y],
+            foot_force: [300.0, 300.0],
+            sole_position: Some(sole_xy(&w.nodes[0])),
+            ..GaitInput::default()
+        };
+        let (mut max_anchored, mut max_world) = (0.0f64, 0.0f64);
+        for _ in 0..20000 {
+            let mut shifted = input;
+            for axis in 0..2 {
+                shifted.com[axis] += shift[axis];
+                shifted.zmp[axis] += shift[axis];
+            }
+            shifted.sole_position = input
+                .sole_position
+                .map(|soles| soles.map(|s| [s[0] + shift[0], s[1] + shift[1]]));
+            let world = GaitInput {
+                sole_position: None,
+                ..shifted
+            };
+            let mut q: [[f64; 12]; 3] = [[0.0; 12]; 3];
+            let [qa, qb, qc] = &mut q;
+            let mut outs = [
+                GaitOutput::new(qa),
+                GaitOutput::new(qb),
+                GaitOutput::new(qc),
+            ];
+            for ((ctl, inp), out) in ctls
+                .iter_mut()
+                .zip([&input, &shifted, &world])
+                .zip(&mut outs)
+            {
+                ctl.step(inp, out);
+            }
+            for j in 0..12 {
+                max_anchored = max_anchored.max((outs[0].q[j] - outs[1].q[j]).abs());
+                max_world = max_world.max((outs[0].q[j] - outs[2].q[j]).abs());
+            }
+            for axis in 0..2 {
+                // The anchor measures the shift back out.
+                let a = outs[1].sole_anchor[axis] - outs[0].sole_anchor[axis];
+                assert!((a + shift[axis]).abs() < 1e-12, "{a}");
+            }
+            let finished = outs[0].tracker.finished;
+            ideal_sensors(&outs[0], &mut input, false);
+            input.sole_position = Some(commanded_soles(&outs[0], &legs));
+            if finished {
+                break;
+            }
+        }
+        assert!(ctls[0].finished() && ctls[1].finished());
+        std::eprintln!("anchored: {max_anchored} rad, world frame: {max_world} rad");
+        // Rounding only: the shift enters and leaves as ±1e-2 m sums (1e-18 m),
+        // which the warm-started leg IK (stopping at a 1e-9 m residual, next
+        // to the stretched knee's singularity) turns into up to ~1e-7 rad.
+        assert!(
+            max_anchored < 1e-6,
+            "anchored targets differ by {max_anchored} rad"
+        );
+        assert!(
+            max_world > 1e-3,
+            "world-frame targets differ by only {max_world} rad"
+        );
+    }
+
     fn run_ideal(stabilizer: bool) {
         let w = walk();
         let mut settings = GaitSettings::new(w.com_height);
@@ -937,6 +1119,7 @@ mod tests {
             com_velocity: [0.0; 3],
             zmp: [w.p[0], w.nodes[0].zmp_y],
             foot_force: [300.0, 300.0],
+            sole_position: None,
         };
         let legs = legs();
         let mut max_lateral: f64 = 0.0;
@@ -1014,29 +1197,7 @@ mod tests {
             let dy = out.lateral_com[0] - r.com.y + out.stabilizer.com_offset[1];
             assert!((out.base_position[1] - dy).abs() < 1e-12);
             max_lateral = max_lateral.max(out.lateral_com[0].abs());
-            // Ideal sensors of a stiff position-controlled robot for the next
-            // cycle: the CoM is where the commanded pelvis puts it (reference
-            // plus the stabilizer's offset), the ZMP the desired one.
-            let d = out.stabilizer.com_offset;
-            input.com = [out.com_ref[0] + d[0], out.com_ref[1] + d[1], out.com_ref[2]];
-            let zmp_target = if stabilizer {
-                out.stabilizer.zmp_desired
-            } else {
-                out.zmp_ref
-            };
-            input.com_velocity = [
-                lerp(out.tracker.speed, out.tracker.next_speed, out.tracker.h),
-                out.lateral_com[1],
-                0.0,
-            ];
-            // The measured ZMP lags the commanded one (servo and structure,
-            // 10 ms): with an instantaneous ZMP, eq 12 with K_zmp = −1.5 would
-            // feed p_k straight back with gain −1.5 per cycle (p_k ≈ p_cmd at
-            // speed, since A = −(dx/v)ω² is small) and oscillate.
-            let a = 0.002 / 0.01;
-            for (z, r) in input.zmp.iter_mut().zip(zmp_target) {
-                *z += a * (r - *z);
-            }
+            ideal_sensors(&out, &mut input, stabilizer);
             if out.tracker.finished {
                 break;
             }

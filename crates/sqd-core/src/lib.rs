@@ -25,6 +25,7 @@ pub mod mass_model;
 pub mod preview;
 pub mod preview_gains;
 pub mod previewed_zmp;
+pub mod sole_anchor;
 pub mod sqd;
 pub mod stabilizer;
 pub mod tracker;

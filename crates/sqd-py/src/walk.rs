@@ -47,6 +47,10 @@ pub(crate) fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
 ///     stabilizer: run the stabilizer. Off by default: with the stiff servos
 ///         the built-in robot needs (kp 3e4), the stabilizer as tuned makes
 ///         the walk fall (measured; see crates/sqd-sim/tests/walk.rs).
+///     sole_anchor: compare the measured CoM and ZMP with the pattern
+///         relative to the loaded soles, as the robot's own force sensors and
+///         kinematics measure them (sqd_core::sole_anchor); False compares
+///         them in the world frame.
 ///     settle_time: simulated time after the pattern ends, s.
 ///     max_time: longest simulated time, s.
 ///     dt: control cycle T, s.
@@ -70,7 +74,7 @@ pub(crate) fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
 ///     LogError: the log cannot be written.
 #[pyfunction]
 #[pyo3(signature = (robot, plan, *, log=None, progress=true, kv=-0.03, kzmp=-0.9,
-                    stabilizer=false, settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001))]
+                    stabilizer=false, sole_anchor=true, settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -81,6 +85,7 @@ pub fn simulate<'py>(
     kv: f64,
     kzmp: f64,
     stabilizer: bool,
+    sole_anchor: bool,
     settle_time: f64,
     max_time: f64,
     dt: f64,
@@ -101,6 +106,7 @@ pub fn simulate<'py>(
         kv,
         kzmp,
         stabilizer,
+        sole_anchor,
         settle_time,
         max_time,
         log,
@@ -152,6 +158,7 @@ pub fn simulate<'py>(
     summary.set_item("kv", kv)?;
     summary.set_item("kzmp", kzmp)?;
     summary.set_item("stabilizer", stabilizer)?;
+    summary.set_item("sole_anchor", sole_anchor)?;
 
     let r = &result.record;
     let rec = PyDict::new(py);

@@ -6,7 +6,7 @@
 //! `KZMP`, `STAB` (0/1), `KP`, `KD` (servo gains), `EVERY` (print period,
 //! cycles), `MU` (friction), `ANKLEKP`, `ANKLEKD` (ankle servo gains), `HEEL`, `TOE` (heel-strike and toe-off angles,
 //! rad), `SWING` (swing height, m), `DS` (double support, m), `TMAX` (s), `PDT`
-//! (physics step, s), `SUB` (substeps), `ADP` (stabilizer ankle
+//! (physics step, s), `SUB` (substeps), `ANCHOR` (0/1: sole anchor), `ADP` (stabilizer ankle
 //! damping, N·m·s/rad), `DCM` (stabilizer DCM pole, rad/s).
 use sqd_sim::robot_model::RobotModel;
 use sqd_sim::sim::RobotDescription;
@@ -78,6 +78,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 s.sim.joint_gains.insert(format!("{leg}_{j}"), (v, kd));
             }
         }
+    }
+    if let Some(v) = env("ANCHOR") {
+        s.sole_anchor = v != 0.0;
     }
     if let Some(v) = env("MU") {
         s.sim.friction = v;

@@ -82,6 +82,10 @@ pub struct WalkSettings {
     pub log: Option<PathBuf>,
     /// Noise on the ZMP and speed the controller reads (default: none).
     pub input_noise: InputNoise,
+    /// Give the controller the measured sole positions, so that it compares
+    /// the CoM and ZMP with the pattern relative to the loaded soles
+    /// (`sqd_core::sole_anchor`) rather than in the world frame.
+    pub sole_anchor: bool,
 }
 
 /// Seeded zero-mean Gaussian noise added to the controller's input
@@ -114,6 +118,7 @@ impl Default for WalkSettings {
             max_time: 30.0,
             log: None,
             input_noise: InputNoise::default(),
+            sole_anchor: true,
         }
     }
 }
@@ -575,11 +580,21 @@ pub fn walk(
     let mut cycle = 0usize;
     while cycle < max_cycles {
         let s = sim.sensors().clone();
+        // The soles by kinematics (the simulated link poses; undelayed, they
+        // move only in swing, where the anchor does not use them).
+        let sole_xy = |name: &str| {
+            sim.link_pose(name)
+                .map(|(p, _)| [p[0], p[1]])
+                .unwrap_or([f64::NAN; 2])
+        };
         let mut input = GaitInput {
             com: s.com,
             com_velocity: s.com_velocity,
             zmp: s.zmp,
             foot_force: [s.feet[0].wrench[2], s.feet[1].wrench[2]],
+            sole_position: settings
+                .sole_anchor
+                .then(|| [sole_xy(&foot_links[0]), sole_xy(&foot_links[1])]),
         };
         for i in 0..2 {
             input.zmp[i] += rng.sample(noise.zmp_std);
