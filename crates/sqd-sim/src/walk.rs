@@ -58,12 +58,11 @@ pub struct WalkSettings {
     /// Speed feedback gain `K_v` of eq 11. Default −0.03 (the paper's).
     pub kv: f64,
     /// ZMP feedback gain `K_zmp` of eq 12. Default −0.9 (the paper's is
-    /// −1.5). Why (measured on the built-in robot, three 0.5 m steps,
-    /// `tests/walk.rs`): with −1.5 the walk stays up only at the 1 ms /
-    /// 1-substep physics (slip 9.8 mm, at the 1 cm limit) and falls with a
-    /// 0.5 ms step or 2 substeps; with −0.9 it stays up with all three and
-    /// with friction 0.9–1.2 (slip 4.3–5.0 mm). The feedback itself is
-    /// needed: K_zmp = K_v = 0 falls.
+    /// −1.5). Why (measured on the built-in robot, three 0.5 m steps, with
+    /// the sole anchor, `tests/walk.rs`): −1.5 falls at 6.0 s; −0.5 … −1.1
+    /// stay up, and −0.9 also with a 0.5 ms physics step, 2–3 solver
+    /// substeps and friction 0.9–1.2. The feedback itself is needed:
+    /// K_zmp = K_v = 0 falls.
     pub kzmp: f64,
     /// Run the stabilizer. Default `false` (see the type's docs).
     pub stabilizer: bool,

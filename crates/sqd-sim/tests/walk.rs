@@ -27,33 +27,39 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 
 /// The paper's experiment with the default settings: three 0.5 m steps
 /// (D = 1.5 m), K_v = −0.03 (the paper's), K_zmp = −0.9 (the paper's −1.5
-/// is fragile here, below), stabilizer off, servos kp 3e4 / kd 300, toe-off
-/// angle 0.3 rad (`FootstepPlan::default`; 0.2 falls, below). Measured
-/// 2026-12-12 (`cargo run --release -p sqd-sim --example walk_debug`): no
-/// fall, CoM travel 1.4897 m, support knee ≤ 0.11°, touchdown pitches
-/// −0.238, 0.002, −0.233, −0.238 rad and lift-off pitches 0.401, 0.372,
-/// −0.002, 0.405 rad (heel strike and toe-off on the three full steps; the
-/// second touchdown and third lift-off are the closing half step, flat),
-/// sole slip 4.3 mm, CoM speed 0.0005 m/s 1 s after the end, ZMP strictly
-/// inside the measured support polygon in 87.6 % of the 5990 cycles with a
-/// measured ZMP (31 cycles airborne, min margin −1.2 mm), Algorithm 1 at the
-/// last node at 10.5 s (the pattern's own t_N is 6.86 s).
-/// NOT met and not asserted: ZMP inside ≥ 99 % (the misses are in the
-/// stepping phase, 2.4–5.6 s: single supports in which the stance sole rocks
-/// on its heel edge with the ZMP on that edge, and heel/toe phases with one
-/// sole unloaded; the closing phase is 100 % inside); the walk ends ~4 s
-/// after the pattern's time (the pattern brakes with p* on the last feet
-/// while the CoM is still 2–5 cm behind; the robot, nearly at rest, has its
-/// ZMP under its CoM, so eq 12 moves p_cmd further ahead and holds the node
-/// speed near eps).
+/// falls here, below), stabilizer off, servos kp 3e4 / kd 300, toe-off
+/// angle 0.3 rad (`FootstepPlan::default`; 0.2 falls, below), CoM and ZMP
+/// compared with the pattern relative to the loaded soles (the sole anchor).
+/// Measured 2026-12-12 (`cargo run --release -p sqd-sim --example
+/// walk_debug`): no fall, CoM travel 1.4888 m, support knee ≤ 0.09°,
+/// touchdown pitches −0.238, 0.002, −0.234, −0.229 rad and lift-off pitches
+/// 0.401, 0.366, −0.002, 0.406 rad (heel strike and toe-off on the three
+/// full steps; the second touchdown and third lift-off are the closing half
+/// step, flat), sole slip 8.1 mm, CoM speed 0.002 m/s 1 s after the end,
+/// Algorithm 1 at the last node at 5.64 s (the pattern's own t_N is 6.86 s),
+/// ZMP strictly inside the measured support polygon in 75.0 % of the 3522
+/// cycles with a measured ZMP (49 airborne, min margin −7.2 mm).
+/// NOT met and not asserted: ZMP inside ≥ 99 %. The misses are single
+/// supports in which the stance sole rocks on one of its edges with the ZMP
+/// on that edge (laterally: outer edge in the first half of the single
+/// support, inner edge in the second; sagittally: heel after the landing,
+/// toe before the next), the landings (one sole on its heel edge carries
+/// the impact alone), and the final double support, where the robot rocks
+/// from sole to sole for ~0.5 s. The foot-to-foot roll of a stiff robot on
+/// rigid soles is what the lateral balance control of Kajita et al. 2019
+/// addresses; our stabilizer, as tuned, makes the walk fall (below).
+/// With the world-frame comparison (`sole_anchor: false`) the ratio was
+/// 87.6 %, but over a longer walk: the robot, standing 1 cm behind its
+/// footprints, read a constant −1 cm ZMP error that eq 12 turned into a
+/// crawl at `eps` (last node at 10.5 s), 4 s of flat-footed standing that
+/// count as inside.
 /// Robustness (all measured, all stay up and meet the asserted criteria):
-/// physics step 0.5 ms (1.484 m, slip 4.4 mm, ZMP 92 %), 2 solver substeps
-/// (1.485 m, 4.3 mm, 90 %), friction 0.9 and 1.2, toe-off 0.35; kp 4e4
-/// stays up but slips 1.3 cm; four steps fall. With K_zmp = −1.5 (the
-/// paper's) the walk stays up only at the default numerics (1.4988 m, slip
-/// 9.8 mm — 0.2 mm inside the limit, ZMP 84.7 %) and falls with a 0.5 ms
-/// physics step or 2 substeps (5.8 s, 6.0 s); K_zmp −0.5 is as robust (ZMP
-/// 91 %, slip 4–11 mm).
+/// physics step 0.5 ms (1.488 m, slip 9.0 mm, ZMP 88 %), 2 solver substeps
+/// (1.484 m, 7.4 mm, 78 %), 3 substeps (8.9 s, 4.3 mm, 91 %; the
+/// world-frame walk falls there), friction 0.9 and 1.2 (slip 7.2, 6.1 mm),
+/// K_zmp −0.5 … −1.1, the simulator's default servos kp 1e4 / kd 100
+/// (1.469 m, knee 0.31°, 87 %). Falls: K_zmp −1.5 (the paper's; 5.99 s),
+/// K_zmp −0.3, four steps.
 ///
 /// Why the toe-off angle is 0.3 (the yaw slip of the former default 0.2,
 /// measured 2026-12-12 with the sole yaw, pitch and loaded contact points of
@@ -109,12 +115,9 @@ fn the_paper_walk() {
 
 /// Ablation (the closing note): the same walk with K_v = K_zmp = 0
 /// falls — the feedback of eqs 11–12 is what keeps it up. Measured
-/// 2026-12-12: falls at 6.39 s (Algorithm 1 reached its last node at 6.84 s
-/// on the pattern's clock, the robot could not follow), CoM travel 1.29 m,
-/// slip 12 cm, ZMP inside 41 %. With the stabilizer on (`STAB=1`): falls
-/// at 2.44 s (0.22 m). With the simulator's default servos (kp 1e4 / kd
-/// 100): falls at 5.96 s (0.62 m). (Distances of falls include the 0.5 s
-/// simulated after them.)
+/// 2026-12-12: falls at 6.39 s, CoM travel 1.29 m, slip 12 cm, ZMP inside
+/// 41 %. With the stabilizer on (`STAB=1`): falls at 2.46 s (0.30 m).
+/// (Distances of falls include the 0.5 s simulated after them.)
 #[test]
 fn without_the_feedback_of_eqs_11_12_the_paper_walk_falls() {
     let settings = WalkSettings {
