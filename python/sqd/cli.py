@@ -6,7 +6,7 @@ three 0.5 m steps at 0.5 m/s (CoM height 0.8 m), prints a summary and writes
 ``DIR/fig4.png``.
 
 ``sqd walk --out DIR`` runs the paper's closed-loop walk (three 0.5 m steps,
-K_v = -0.03, K_zmp = -0.9: the paper's -1.5 is fragile on this robot) on the
+K_v = -0.03, K_zmp = -1.5, the paper's gains) on the
 built-in robot in simulation and writes
 ``DIR/walk.mcap``, ``DIR/summary.json`` and ``DIR/figures/*.png``.
 
@@ -135,8 +135,8 @@ def _parser() -> tuple[argparse.ArgumentParser, dict[str, Callable[[argparse.Nam
     w = sub.add_parser("walk", help="the paper's closed-loop walk in simulation (writes DIR/walk.mcap, summary.json, figures/)")
     w.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
     w.add_argument("--kv", type=float, default=-0.03, help="speed feedback gain K_v of eq 11")
-    w.add_argument("--kzmp", type=float, default=-0.9,
-                   help="ZMP feedback gain K_zmp of eq 12 (the paper's is -1.5; -0.9 is robust on the built-in robot)")
+    w.add_argument("--kzmp", type=float, default=-1.5,
+                   help="ZMP feedback gain K_zmp of eq 12 (default: the paper's -1.5)")
     w.add_argument("--step-length", type=float, default=WALK_STEP_LENGTH,
                    help=f"step length (m); three steps. Default {WALK_STEP_LENGTH} (the paper's)")
     w.add_argument("--stabilizer", action="store_true",

@@ -51,3 +51,21 @@ def test_bad_times_are_rejected():
         sqd.simulate(robot, plan, progress=False, max_time=-1.0)
     with pytest.raises(sqd.InvalidInputError, match="settle_time"):
         sqd.simulate(robot, plan, progress=False, settle_time=float("nan"))
+
+
+def test_bad_margin_and_ankle_servo_are_rejected_naming_them():
+    robot = sqd.Robot.default()
+    plan = sqd.plan_walk(robot)
+    with pytest.raises(sqd.InvalidInputError, match="zmp_command_margin"):
+        sqd.simulate(robot, plan, progress=False, max_time=0.1, zmp_command_margin=-0.01)
+    with pytest.raises(sqd.InvalidInputError, match="ankle_roll_servo"):
+        sqd.simulate(robot, plan, progress=False, max_time=0.1, ankle_roll_servo=(float("nan"), 30.0))
+
+
+def test_the_run_reports_its_settings():
+    robot = sqd.Robot.default()
+    plan = sqd.plan_walk(robot)
+    s = sqd.simulate(robot, plan, progress=False, max_time=0.1, zmp_command_margin=None,
+                     ankle_roll_servo=None, sole_anchor=False)["summary"]
+    assert s["zmp_command_margin"] is None and s["ankle_roll_servo"] is None
+    assert s["sole_anchor"] is False and s["kzmp"] == -1.5

@@ -110,6 +110,11 @@ pub struct GaitSettings {
     pub ik_accept_error: f64,
     /// Half width of the sole (m), `> 0`, for the support polygon. Default 0.05.
     pub sole_half_width: f64,
+    /// Keeps the ZMP command of eq 12 this far (m, `>= 0`) inside the
+    /// pattern's support polygon in x (heel and toe edges of the loaded
+    /// soles; [`SqdTracker::set_zmp_command_range`]); `None` is eq 12 as
+    /// printed. Default `Some(0.02)`.
+    pub zmp_command_margin: Option<f64>,
     /// A loaded leg whose interpolated pattern knee is within this of
     /// stretched (rad) is solved stretched (module docs), `>= 0`. Default 0.05
     /// (3°): between two nodes of a double support the pattern's stretched
@@ -150,6 +155,7 @@ impl GaitSettings {
             },
             ik_accept_error: 1e-4,
             sole_half_width: 0.05,
+            zmp_command_margin: Some(0.02),
             stretched_knee_band: 0.05,
             fall_com_error: 0.15,
         }
@@ -347,6 +353,9 @@ pub struct GaitController<'a> {
     stabilizer: Stabilizer,
     q_legs: [[f64; 6]; 2],
     anchor: SoleAnchor,
+    /// Bound of the preview controller's ZMP (m, y) from the last cycle's
+    /// support polygon ([`GaitSettings::zmp_command_margin`]).
+    lateral_zmp_range: Option<[f64; 2]>,
     /// The pattern's sole positions (m, x and y) of the last cycle's targets.
     planned_soles: [[f64; 2]; 2],
 }
@@ -411,6 +420,9 @@ impl<'a> GaitController<'a> {
             }
         }
         Error::check_positive("sole_half_width", s.sole_half_width)?;
+        if let Some(m) = s.zmp_command_margin {
+            Error::check_range("zmp_command_margin", m, &(0.0..=1.0))?;
+        }
         Error::check_at_least("stretched_knee_band", s.stretched_knee_band, 0.0)?;
         Error::check_positive("fall_com_error", s.fall_com_error)?;
         Error::check_positive("ik_accept_error", s.ik_accept_error)?;
@@ -466,6 +478,7 @@ impl<'a> GaitController<'a> {
             stabilizer,
             q_legs: first.q,
             anchor: SoleAnchor::new(),
+            lateral_zmp_range: None,
             planned_soles: sole_xy(&first),
         })
     }
@@ -485,6 +498,7 @@ impl<'a> GaitController<'a> {
         let _ = self.preview.reset([first.com.y, 0.0, 0.0]);
         self.q_legs = first.q;
         self.anchor.reset();
+        self.lateral_zmp_range = None;
         self.planned_soles = sole_xy(&first);
     }
 
@@ -630,7 +644,11 @@ impl<'a> GaitController<'a> {
                     self.window,
                 )
             })
-            .and_then(|info| self.preview.step(self.window).map(|st| (info, st)));
+            .and_then(|info| {
+                self.preview
+                    .step_within(self.window, self.lateral_zmp_range)
+                    .map(|st| (info, st))
+            });
         let (info, lateral) = match lateral {
             Ok(v) => v,
             Err(_) => {
@@ -650,6 +668,18 @@ impl<'a> GaitController<'a> {
         let com_ref = [reference.com.x, lateral.state[0], reference.com.z];
         let zmp_ref = [status.zmp, lateral.zmp];
         let support = self.support(&reference);
+        if let Some(m) = self.settings.zmp_command_margin {
+            // For the next cycle; a support narrower than 2 m keeps its middle.
+            let shrunk = |lo: f64, hi: f64| {
+                let mid = 0.5 * (lo + hi);
+                [(lo + m).min(mid), (hi - m).max(mid)]
+            };
+            let range = shrunk(support[0], support[1]);
+            if self.tracker.set_zmp_command_range(Some(range)).is_err() {
+                flags.internal_error = true;
+            }
+            self.lateral_zmp_range = Some(shrunk(support[2], support[3]));
+        }
         let stab_in = StabilizerInput {
             com_ref: [com_ref[0], com_ref[1]],
             com_velocity_ref: [speed_ref, lateral.state[1]],

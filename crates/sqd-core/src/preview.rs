@@ -31,6 +31,9 @@ pub struct PreviewStep {
     pub state: [f64; 3],
     /// ZMP `c y_{k+1}` of the new state (m), eq 18.
     pub zmp: f64,
+    /// [`PreviewController::step_within`] changed the jerk of eq 19 to keep
+    /// `zmp` inside its range.
+    pub zmp_limited: bool,
 }
 
 /// The preview controller: gains, state `y_k` and the integrated ZMP error.
@@ -75,6 +78,30 @@ impl<G: AsRef<[f64]>> PreviewController<G> {
     ///
     /// Work: one dot product of length `L` and a few flops; no allocation.
     pub fn step(&mut self, p_ref: &[f64]) -> Result<PreviewStep, Error> {
+        self.step_within(p_ref, None)
+    }
+
+    /// [`step`](Self::step) with the new state's ZMP `c y_{k+1}` held inside
+    /// `zmp_range = [lo, hi]` (m; the support polygon, say): when eq 19's
+    /// jerk would put it outside, the jerk is the one that puts it on the
+    /// nearer bound (`c y_{k+1}` is affine in `u_k`, with slope
+    /// `c b = T³/6 − z T / g ≠ 0`), and [`PreviewStep::zmp_limited`] is set.
+    /// The cart-table CoM then never demands a ZMP the feet cannot give; the
+    /// error sum keeps integrating the true error, so the servo catches up
+    /// once the bound lets it. `None` is eq 19 unchanged.
+    ///
+    /// Errors as [`step`](Self::step), and a `zmp_range` that is not finite
+    /// or has `lo > hi` (the controller is left unchanged).
+    pub fn step_within(
+        &mut self,
+        p_ref: &[f64],
+        zmp_range: Option<[f64; 2]>,
+    ) -> Result<PreviewStep, Error> {
+        if let Some([lo, hi]) = zmp_range {
+            Error::check_finite("zmp_range.lo", lo)?;
+            Error::check_finite("zmp_range.hi", hi)?;
+            Error::check_at_least("zmp_range.hi", hi, lo)?;
+        }
         let gp = self.gp.as_ref();
         Error::check_len("p_ref", gp.len() + 1, p_ref.len())?;
         let Some((now, future)) = p_ref.split_first() else {
@@ -104,6 +131,21 @@ impl<G: AsRef<[f64]>> PreviewController<G> {
                 },
             });
         }
+        let mut zmp_limited = false;
+        let jerk = match zmp_range {
+            Some([lo, hi]) => {
+                let free = cart.zmp(&cart.next_state(&self.y, 0.0));
+                let slope = cart.zmp(&cart.next_state(&[0.0; 3], 1.0));
+                let next = free + slope * jerk;
+                if next < lo || next > hi {
+                    zmp_limited = true;
+                    (next.clamp(lo, hi) - free) / slope
+                } else {
+                    jerk
+                }
+            }
+            None => jerk,
+        };
         self.y = cart.next_state(&self.y, jerk);
         self.error_sum = error_sum;
         Ok(PreviewStep {
@@ -111,6 +153,7 @@ impl<G: AsRef<[f64]>> PreviewController<G> {
             zmp_error,
             state: self.y,
             zmp: cart.zmp(&self.y),
+            zmp_limited,
         })
     }
 
@@ -367,5 +410,46 @@ mod tests {
             step.jerk
         );
         assert_eq!(step.state, gains.cart.next_state(&y, step.jerk));
+    }
+
+    /// `step_within` against closed forms: inside the range it is `step`
+    /// exactly; when eq 19's next ZMP would leave the range the new ZMP is on
+    /// the bound (the cart-table ZMP is affine in the jerk), and the state is
+    /// the cart-table's for the jerk reported. A bad range is an error that
+    /// leaves the controller unchanged.
+    #[test]
+    fn step_within_holds_the_zmp_in_its_range() {
+        let mut gp = [0.0; L];
+        let gains = preview_gains(&PreviewParams::new(ZC), &mut gp).unwrap();
+        // A 0.1 m ZMP step 0.8 s ahead, coming closer every cycle.
+        let window_at = |i: usize| -> [f64; L + 1] {
+            core::array::from_fn(|j| if i + j < 400 { 0.0 } else { 0.1 })
+        };
+        let mut free = PreviewController::new(gains, &gp[..]).unwrap();
+        let mut wide = free.clone();
+        let mut narrow = free.clone();
+        let mut limited = 0;
+        for i in 0..800 {
+            let window = window_at(i);
+            let a = free.step(&window).unwrap();
+            let b = wide.step_within(&window, Some([-10.0, 10.0])).unwrap();
+            assert_eq!(a, b);
+            let y = narrow.state();
+            let c = narrow.step_within(&window, Some([-0.01, 0.01])).unwrap();
+            assert!((-0.01 - 1e-15..=0.01 + 1e-15).contains(&c.zmp), "{}", c.zmp);
+            assert_eq!(c.state, gains.cart.next_state(&y, c.jerk));
+            if c.zmp_limited {
+                limited += 1;
+                assert!(libm::fabs(libm::fabs(c.zmp) - 0.01) < 1e-15);
+            }
+        }
+        // The previewed 0.1 m step makes eq 19 move the ZMP beyond 1 cm.
+        assert!(free.zmp() > 0.05 && limited > 0);
+        let before = narrow.clone();
+        let window = window_at(0);
+        for range in [[0.02, 0.01], [f64::NAN, 0.1], [0.0, f64::INFINITY]] {
+            assert!(narrow.step_within(&window, Some(range)).is_err());
+        }
+        assert_eq!(narrow, before);
     }
 }

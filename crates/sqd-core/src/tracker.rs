@@ -156,6 +156,9 @@ pub struct TrackerFlags {
     pub zmp_error_saturated: bool,
     /// The cycle hit `max_iterations` before line 17 broke the loop.
     pub iteration_limited: bool,
+    /// Eq 12 would have commanded a ZMP outside the range set by
+    /// [`SqdTracker::set_zmp_command_range`]; `p_cmd` was held at its edge.
+    pub zmp_command_limited: bool,
 }
 
 impl TrackerFlags {
@@ -166,6 +169,7 @@ impl TrackerFlags {
             || self.speed_error_saturated
             || self.zmp_error_saturated
             || self.iteration_limited
+            || self.zmp_command_limited
     }
 }
 
@@ -234,6 +238,7 @@ pub struct SqdTracker {
     settings: TrackerSettings,
     intervals: usize,
     state: TrackerState,
+    zmp_command_range: Option<[f64; 2]>,
 }
 
 /// Which way one cycle's loop ended.
@@ -286,6 +291,7 @@ impl SqdTracker {
             settings,
             intervals: v_star.len() - 1,
             state: Self::initial_state(&sqd),
+            zmp_command_range: None,
         })
     }
 
@@ -303,6 +309,23 @@ impl SqdTracker {
     /// Returns to the state before the first cycle (lines 1–5 run again).
     pub fn reset(&mut self) {
         self.state = Self::initial_state(&self.sqd);
+    }
+
+    /// Bounds the ZMP command of eq 12 from the next cycle on: `p_cmd` is
+    /// held inside `[lo, hi]` (m) widened to contain `p*_k`, so the feedback
+    /// never commands a ZMP beyond the range (the support polygon, say)
+    /// while the pattern's own ZMP is never moved; reported as
+    /// [`TrackerFlags::zmp_command_limited`]. `None` (the default) is eq 12
+    /// as printed. Errors: a bound not finite, or `lo > hi`; the range is
+    /// then left unchanged.
+    pub fn set_zmp_command_range(&mut self, range: Option<[f64; 2]>) -> Result<(), Error> {
+        if let Some([lo, hi]) = range {
+            Error::check_range("zmp_command_range.lo", lo, &POSITION_RANGE)?;
+            Error::check_range("zmp_command_range.hi", hi, &POSITION_RANGE)?;
+            Error::check_at_least("zmp_command_range.hi", hi, lo)?;
+        }
+        self.zmp_command_range = range;
+        Ok(())
     }
 
     /// The SQD model.
@@ -387,6 +410,12 @@ impl SqdTracker {
                         s.max_zmp_error,
                         &mut flags.zmp_error_saturated,
                     );
+            let p_cmd = limit_command(
+                p_cmd,
+                p_ref,
+                self.zmp_command_range,
+                &mut flags.zmp_command_limited,
+            );
             let cmd = (v_cmd, p_cmd);
             let step = self.sqd.local_step(k, v_k, v_cmd, p_cmd, SpeedFloor::Eps);
             iterations += 1;
@@ -574,6 +603,20 @@ fn node_pattern(v_star: &[f64], p_star: &[f64], k: usize) -> Result<(f64, f64), 
 
 /// The feedback error `sensed − reference` of eqs 11–12: 0 for a non-finite
 /// reading, saturated at `±bound` (setting `saturated`) otherwise.
+/// `p_cmd` held inside `range` widened to contain the pattern's `p_ref`: the
+/// feedback may not command a ZMP beyond the range, and the pattern's own
+/// ZMP is never moved.
+fn limit_command(p_cmd: f64, p_ref: f64, range: Option<[f64; 2]>, limited: &mut bool) -> f64 {
+    let Some([lo, hi]) = range else {
+        return p_cmd;
+    };
+    let (lo, hi) = (lo.min(p_ref), hi.max(p_ref));
+    if p_cmd < lo || p_cmd > hi {
+        *limited = true;
+    }
+    p_cmd.clamp(lo, hi)
+}
+
 fn feedback_error(sensed: f64, reference: f64, bound: f64, saturated: &mut bool) -> f64 {
     if !sensed.is_finite() {
         return 0.0;
@@ -780,6 +823,59 @@ mod tests {
         assert!((cycles as f64 - 2.0) * 0.002 <= times[1500]);
         // Fig. 6 at this speed: v ≈ 0.5 m/s is one node per 2 ms cycle.
         assert!((2..=3).contains(&max_iterations), "{max_iterations}");
+    }
+
+    /// The ZMP command range: without feedback (`p_sens = p*`) a range
+    /// changes nothing, even one that excludes `p*` (the pattern's ZMP is
+    /// never moved); with a feedback that pushes `p_cmd` out of the range,
+    /// the nodes follow eq 8 with `p_cmd` on the range's edge. Bad ranges are
+    /// errors that keep the last one.
+    #[test]
+    fn the_zmp_command_range_bounds_only_the_feedback() {
+        let sqd = Sqd::new(0.001, 0.8, 1.0, 0.005, 9.81).unwrap();
+        let (v_cmd, p_cmd) = fig4_commands();
+        let settings = TrackerSettings {
+            kzmp: -1.5,
+            ..TrackerSettings::default()
+        };
+        let mut free = SqdTracker::new(sqd, settings, &v_cmd, &p_cmd).unwrap();
+        let mut ranged = free.clone();
+        ranged.set_zmp_command_range(Some([0.2, 0.3])).unwrap();
+        for _ in 0..200 {
+            let p_sens = p_cmd[free.state().k];
+            let a = free.step(&v_cmd, &p_cmd, 0.1, p_sens).unwrap();
+            let b = ranged.step(&v_cmd, &p_cmd, 0.1, p_sens).unwrap();
+            assert_eq!(a, b);
+            assert!(!b.flags.zmp_command_limited);
+        }
+        // A measured ZMP 5 cm behind p* = 0 makes eq 12 command 7.5 cm; the
+        // range [-0.02, 0.02] holds it at 2 cm.
+        let mut trk = SqdTracker::new(sqd, settings, &v_cmd, &p_cmd).unwrap();
+        trk.set_zmp_command_range(Some([-0.02, 0.02])).unwrap();
+        for _ in 0..20 {
+            let st = trk.step(&v_cmd, &p_cmd, 0.1, -0.05).unwrap();
+            assert!(st.flags.zmp_command_limited);
+            assert_eq!(st.p_cmd, 0.02);
+            // The node step of the breaking pass is eq 8/6 with that command.
+            let step = sqd.local_step(st.k, st.speed, st.v_cmd, 0.02, SpeedFloor::Eps);
+            assert_eq!((st.zmp, st.next_speed), (step.zmp, step.next_speed));
+        }
+        for range in [[0.1, 0.0], [f64::NAN, 0.0], [0.0, 2e6]] {
+            assert!(trk.set_zmp_command_range(Some(range)).is_err());
+        }
+        assert!(
+            trk.step(&v_cmd, &p_cmd, 0.1, -0.05)
+                .unwrap()
+                .flags
+                .zmp_command_limited
+        );
+        trk.set_zmp_command_range(None).unwrap();
+        assert!(
+            !trk.step(&v_cmd, &p_cmd, 0.1, -0.05)
+                .unwrap()
+                .flags
+                .zmp_command_limited
+        );
     }
 
     #[test]

@@ -31,7 +31,7 @@ create_exception!(
 );
 
 /// Maps a simulator error onto the exception tree.
-fn sim_error(py: Python<'_>, e: SimError) -> PyErr {
+pub(crate) fn sim_error(py: Python<'_>, e: SimError) -> PyErr {
     match e {
         SimError::Load(LoadError::Urdf(sqd_sim::urdf::UrdfError::Io { .. })) => {
             pyo3::exceptions::PyFileNotFoundError::new_err(e.to_string())

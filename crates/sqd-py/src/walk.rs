@@ -27,6 +27,7 @@ pub(crate) fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
     match e {
         WalkError::Core(c) => errors::core_error(py, c),
         WalkError::Log(l) => errors::LogError::new_err(l.to_string()),
+        WalkError::Sim(s) => crate::sim::sim_error(py, s),
         other => errors::SimulationError::new_err(other.to_string()),
     }
 }
@@ -42,8 +43,7 @@ pub(crate) fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
 ///     log: path of the MCAP log to write, or None.
 ///     progress: print a progress bar on stderr.
 ///     kv: speed feedback gain K_v of eq 11 (the paper's -0.03).
-///     kzmp: ZMP feedback gain K_zmp of eq 12 (default -0.9, the walk's
-///         measured best on the built-in robot; the paper's is -1.5).
+///     kzmp: ZMP feedback gain K_zmp of eq 12 (the paper's -1.5).
 ///     stabilizer: run the stabilizer. Off by default: with the stiff servos
 ///         the built-in robot needs (kp 3e4), the stabilizer as tuned makes
 ///         the walk fall (measured; see crates/sqd-sim/tests/walk.rs).
@@ -51,6 +51,12 @@ pub(crate) fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
 ///         relative to the loaded soles, as the robot's own force sensors and
 ///         kinematics measure them (sqd_core::sole_anchor); False compares
 ///         them in the world frame.
+///     zmp_command_margin: keep the ZMP command of eq 12 and the lateral
+///         preview ZMP this far (m) inside the pattern's support polygon;
+///         None leaves them unbounded (eq 12 as printed).
+///     ankle_roll_servo: (kp N·m/rad, kd N·m·s/rad) of the two ankle roll
+///         servos, a compliant ankle roll; None gives them the stiff gains
+///         of every other joint (kp 3e4, kd 300).
 ///     settle_time: simulated time after the pattern ends, s.
 ///     max_time: longest simulated time, s.
 ///     dt: control cycle T, s.
@@ -66,15 +72,17 @@ pub(crate) fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
 ///     speed, speed_ref, zmp_sqd, zmp_ref_x, com (n, 3), com_velocity (n, 3),
 ///     zmp (n, 2), com_ref (n, 3), zmp_preview_y, foot_force (n, 2), knee
 ///     (n, 2), foot_pitch (n, 2), contact (n, 2), support (n, 4), zmp_margin,
-///     base_position (n, 3), legs_t (m,), legs (m, 8, 3)).
+///     base_position (n, 3), com_offset (n, 2), sole_anchor (n, 2), legs_t (m,),
+///     legs (m, 8, 3)).
 ///
 /// Raises:
 ///     InvalidInputError: bad gains or times, or a pattern the controller rejects.
 ///     SimulationError: the pattern does not match the robot, or the simulation diverged.
 ///     LogError: the log cannot be written.
 #[pyfunction]
-#[pyo3(signature = (robot, plan, *, log=None, progress=true, kv=-0.03, kzmp=-0.9,
-                    stabilizer=false, sole_anchor=true, settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001))]
+#[pyo3(signature = (robot, plan, *, log=None, progress=true, kv=-0.03, kzmp=-1.5,
+                    stabilizer=false, sole_anchor=true, zmp_command_margin=Some(0.02),
+                    ankle_roll_servo=Some((3000.0, 30.0)), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -86,6 +94,8 @@ pub fn simulate<'py>(
     kzmp: f64,
     stabilizer: bool,
     sole_anchor: bool,
+    zmp_command_margin: Option<f64>,
+    ankle_roll_servo: Option<(f64, f64)>,
     settle_time: f64,
     max_time: f64,
     dt: f64,
@@ -107,6 +117,8 @@ pub fn simulate<'py>(
         kzmp,
         stabilizer,
         sole_anchor,
+        zmp_command_margin,
+        ankle_roll_servo,
         settle_time,
         max_time,
         log,
@@ -159,6 +171,8 @@ pub fn simulate<'py>(
     summary.set_item("kzmp", kzmp)?;
     summary.set_item("stabilizer", stabilizer)?;
     summary.set_item("sole_anchor", sole_anchor)?;
+    summary.set_item("zmp_command_margin", zmp_command_margin)?;
+    summary.set_item("ankle_roll_servo", ankle_roll_servo)?;
 
     let r = &result.record;
     let rec = PyDict::new(py);
@@ -190,6 +204,7 @@ pub fn simulate<'py>(
     rec.set_item("zmp_margin", readonly1(py, &r.zmp_margin)?)?;
     rec.set_item("base_position", readonly2(py, &r.base_position)?)?;
     rec.set_item("com_offset", readonly2(py, &r.com_offset)?)?;
+    rec.set_item("sole_anchor", readonly2(py, &r.sole_anchor)?)?;
     let legs_t: Vec<f64> = r.legs.iter().map(|(t, _)| *t).collect();
     let legs: Vec<[f64; 3]> = r.legs.iter().flat_map(|(_, p)| p.iter().copied()).collect();
     rec.set_item("legs_t", readonly1(py, &legs_t)?)?;

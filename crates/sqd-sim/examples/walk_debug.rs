@@ -2,11 +2,11 @@
 //! tool for finding why and how a walk falls).
 //!
 //! Usage: `cargo run --release -p sqd-sim --example walk_debug`; settings from
-//! the environment: `STEP` (step length, m), `NSTEPS`, `VMAX` (m/s), `KV`,
+//! the environment: `STEP` (step length, m), `NSTEPS`, `VMAX` (m/s), `BETA` (ZMP weight of eq 7), `KV`,
 //! `KZMP`, `STAB` (0/1), `KP`, `KD` (servo gains), `EVERY` (print period,
-//! cycles), `MU` (friction), `ANKLEKP`, `ANKLEKD` (ankle servo gains), `HEEL`, `TOE` (heel-strike and toe-off angles,
+//! cycles), `MU` (friction), `ANKLEKP`, `ANKLEKD` (ankle servo gains), `ROLLKP`, `ROLLKD`, `PITCHKP`, `PITCHKD`, `HIPRKP`, `HIPRKD` (ankle roll, ankle pitch, hip roll servo gains), `HEEL`, `TOE` (heel-strike and toe-off angles,
 //! rad), `SWING` (swing height, m), `DS` (double support, m), `TMAX` (s), `PDT`
-//! (physics step, s), `SUB` (substeps), `ANCHOR` (0/1: sole anchor), `ADP` (stabilizer ankle
+//! (physics step, s), `SUB` (substeps), `ANCHOR` (0/1: sole anchor), `ZMARGIN` (m; < 0: no ZMP command bound), `NOROLL` (1: no ankle roll servo default), `ADP` (stabilizer ankle
 //! damping, N·m·s/rad), `DCM` (stabilizer DCM pole, rad/s).
 use sqd_sim::robot_model::RobotModel;
 use sqd_sim::sim::RobotDescription;
@@ -37,6 +37,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if let Some(v) = env("DS") {
         opts.plan.double_support = v;
+    }
+    if let Some(v) = env("BETA") {
+        opts.beta = v;
     }
     if let Some(v) = env("VMAX") {
         opts.v_max = v;
@@ -79,8 +82,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
     }
+    if env("NOROLL").is_some_and(|v| v != 0.0) {
+        s.ankle_roll_servo = None;
+    }
+    if let Some(v) = env("ZMARGIN") {
+        s.zmp_command_margin = (v >= 0.0).then_some(v);
+    }
     if let Some(v) = env("ANCHOR") {
         s.sole_anchor = v != 0.0;
+    }
+    for (kp, kd, joint) in [
+        ("ROLLKP", "ROLLKD", "ANKLE_R"),
+        ("PITCHKP", "PITCHKD", "ANKLE_P"),
+        ("HIPRKP", "HIPRKD", "HIP_R"),
+    ] {
+        if let Some(v) = env(kp) {
+            let d = env(kd).unwrap_or(v / 100.0);
+            for leg in ["L", "R"] {
+                s.sim.joint_gains.insert(format!("{leg}_{joint}"), (v, d));
+            }
+        }
     }
     if let Some(v) = env("MU") {
         s.sim.friction = v;
@@ -111,7 +132,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let rpy = rec.base_rpy[i];
         let d = rec.com_offset[i];
         println!(
-            "{:6.3} {:5} {:.3}/{:.3} {:+6.2} {:+6.2} | {:+.3} {:+.3} | {:+.3} {:+.3} | {:+.3} {:+.3} | {:+.3} {:+.3} | {}{} {:5.0} {:5.0} | {:5.1} {:5.1} | {:+.3} | {:+.3} {:+.3} | yaw {:+.1} fL {:+.3} {:+.3} fR {:+.3} {:+.3} | fyaw {:+.1} {:+.1} pts {} {} | fp {:+.2} {:+.2}",
+            "{:6.3} {:5} {:.3}/{:.3} {:+6.2} {:+6.2} | {:+.3} {:+.3} | {:+.3} {:+.3} | {:+.3} {:+.3} | {:+.3} {:+.3} | {}{} {:5.0} {:5.0} | {:5.1} {:5.1} | {:+.3} | {:+.3} {:+.3} | yaw {:+.1} fL {:+.3} {:+.3} fR {:+.3} {:+.3} | fyaw {:+.1} {:+.1} pts {} {} | fp {:+.2} {:+.2} | anchor {:+.4} {:+.4}",
             rec.t[i],
             rec.k[i],
             b[2],
@@ -146,6 +167,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             rec.contact_points[i][1],
             rec.foot_pitch[i][0].to_degrees(),
             rec.foot_pitch[i][1].to_degrees(),
+            rec.sole_anchor[i][0],
+            rec.sole_anchor[i][1],
         );
     }
     println!("{:#?}", r.summary);

@@ -17,7 +17,7 @@ use sqd_core::controller::{
     WorkspaceSizes,
 };
 use sqd_core::kinematics::IkStatus;
-use sqd_core::nalgebra::{Isometry3, Vector3};
+use sqd_core::nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use sqd_core::stabilizer::StabilizerSettings;
 use sqd_core::walking_pattern::{Contact, FootPose, PatternNode, SoleGeometry};
 
@@ -85,6 +85,18 @@ pub struct WalkSettings {
     /// the CoM and ZMP with the pattern relative to the loaded soles
     /// (`sqd_core::sole_anchor`) rather than in the world frame.
     pub sole_anchor: bool,
+    /// [`GaitSettings::zmp_command_margin`] (m). Default `Some(0.02)`.
+    pub zmp_command_margin: Option<f64>,
+    /// Servo gains `(kp N·m/rad, kd N·m·s/rad)` of the two ankle roll joints
+    /// ([`ankle_roll_joints`]), unless `sim.joint_gains` names them; `None`:
+    /// the common `sim.kp`, `sim.kd`. Default `Some((3000, 30))`, a compliant
+    /// ankle roll (HRP-2-class feet carry rubber bushings for the same
+    /// reason). Why (measured, `tests/walk.rs`): with the 3e4 of every other
+    /// joint the whole stiff robot tips onto the outer edge of its stance
+    /// sole in the first half of every single support and onto the inner
+    /// edge in the second, the ZMP on that edge; with 3000 the sole stays
+    /// flat (lateral ZMP inside), and the paper's K_zmp = −1.5 walks.
+    pub ankle_roll_servo: Option<(f64, f64)>,
 }
 
 /// Seeded zero-mean Gaussian noise added to the controller's input
@@ -105,7 +117,7 @@ impl Default for WalkSettings {
     fn default() -> Self {
         Self {
             kv: -0.03,
-            kzmp: -0.9,
+            kzmp: -1.5,
             stabilizer: false,
             stabilizer_settings: StabilizerSettings::default(),
             sim: SimConfig {
@@ -118,6 +130,8 @@ impl Default for WalkSettings {
             log: None,
             input_noise: InputNoise::default(),
             sole_anchor: true,
+            zmp_command_margin: Some(0.02),
+            ankle_roll_servo: Some((3000.0, 30.0)),
         }
     }
 }
@@ -182,6 +196,9 @@ pub struct WalkRecord {
     pub base_rpy: Vec<[f64; 3]>,
     /// Stabilizer CoM offset `δ` (m).
     pub com_offset: Vec<[f64; 2]>,
+    /// The controller's sole anchor `a`, added to the measured CoM and ZMP
+    /// (m, x and y; `sqd_core::sole_anchor`).
+    pub sole_anchor: Vec<[f64; 2]>,
     /// Wall time of `GaitController::step` (s).
     pub cycle_time: Vec<f64>,
     /// Stick-figure points (hip, knee, ankle, sole of the left then right
@@ -468,6 +485,47 @@ pub const WALK_GAIT_FIELDS: [&str; 12] = [
     "cycle_us",
 ];
 
+/// The ankle roll joint of each leg (left, right; indices in
+/// [`RobotModel::joint_names`]): of the two leg joints nearest the sole, the
+/// one whose axis at the zero pose (base frame) is closest to x.
+pub fn ankle_roll_joints(model: &RobotModel) -> [usize; 2] {
+    let idx = model.leg_joint_indices();
+    [0, 1].map(|leg| {
+        let mut frame = UnitQuaternion::identity();
+        let mut best = (4, f64::NEG_INFINITY);
+        for (j, joint) in model.legs()[leg].joints().iter().enumerate() {
+            frame *= joint.origin.rotation;
+            let along_x = (frame * joint.axis.into_inner()).x.abs();
+            if j >= 4 && along_x > best.1 {
+                best = (j, along_x);
+            }
+        }
+        idx[leg][best.0]
+    })
+}
+
+/// The simulator settings of the walk: `settings.sim` with
+/// [`WalkSettings::ankle_roll_servo`] on the ankle roll joints that
+/// `sim.joint_gains` does not already set by name.
+fn servo_config(model: &RobotModel, settings: &WalkSettings) -> Result<SimConfig, SimError> {
+    let mut config = settings.sim.clone();
+    if let Some(gains) = settings.ankle_roll_servo {
+        let (kp, kd) = gains;
+        if !(kp.is_finite() && kp >= 0.0 && kd.is_finite() && kd >= 0.0) {
+            return Err(SimError::InvalidInput {
+                name: "ankle_roll_servo",
+                reason: format!("(kp, kd) must be finite and >= 0, got ({kp}, {kd})"),
+            });
+        }
+        for i in ankle_roll_joints(model) {
+            if let Some(name) = model.joint_names().get(i) {
+                config.joint_gains.entry(name.clone()).or_insert(gains);
+            }
+        }
+    }
+    Ok(config)
+}
+
 /// Runs the walk of `pattern` on the robot (`model` for the controller,
 /// `description` for the simulator, both from the same URDF), calling
 /// `progress(fraction)` now and then.
@@ -480,7 +538,7 @@ pub fn walk(
 ) -> Result<WalkResult, WalkError> {
     let nodes = pattern_nodes(model, pattern)?;
     let n_nodes = nodes.len();
-    let mut sim = Simulator::new(description, settings.sim.clone())?;
+    let mut sim = Simulator::new(description, servo_config(model, settings)?)?;
     // Joint order: the simulator's names → the model's indices.
     let model_names = model.joint_names();
     let sim_to_model: Vec<usize> =
@@ -503,6 +561,7 @@ pub fn walk(
     gait.tracker.kzmp = settings.kzmp;
     gait.stabilizer = settings.stabilizer_settings;
     gait.stabilizer_enabled = settings.stabilizer;
+    gait.zmp_command_margin = settings.zmp_command_margin;
     let sole = model
         .sole()
         .ok_or_else(|| WalkError::Mismatch("the robot has no sole box".into()))?;
@@ -621,6 +680,7 @@ pub fn walk(
             out.previewed_zmp_y,
             out.stabilizer.com_offset,
         );
+        let anchor = out.sole_anchor;
         to_sim(&q_model, &mut q_sim);
         let kk = st.k.min(n_nodes - 1);
         if let Some(log) = sim.log_mut() {
@@ -735,6 +795,7 @@ pub fn walk(
         .euler_angles();
         rec.base_rpy.push([roll, pitch, yaw]);
         rec.com_offset.push(delta);
+        rec.sole_anchor.push(anchor);
         rec.cycle_time.push(step_time);
         if cycle % FILMSTRIP_EVERY == 0 {
             let mut pts = [[f64::NAN; 3]; 8];
