@@ -463,7 +463,7 @@ def simulate(
     progress: bool = True,
     kv: float = -0.03,
     kzmp: float = -1.5,
-    stabilizer: bool = False,
+    stabilizer: bool = True,
     sole_anchor: bool = True,
     zmp_command_margin: float | None = 0.02,
     ankle_roll_servo: tuple[float, float] | None = (3000.0, 30.0),

@@ -99,7 +99,7 @@ def walk(args: argparse.Namespace) -> int:
         progress=not args.quiet,
         kv=args.kv,
         kzmp=args.kzmp,
-        stabilizer=args.stabilizer,
+        stabilizer=not args.no_stabilizer,
         sole_anchor=not args.world_frame,
     )
     summary = run["summary"]
@@ -139,8 +139,8 @@ def _parser() -> tuple[argparse.ArgumentParser, dict[str, Callable[[argparse.Nam
                    help="ZMP feedback gain K_zmp of eq 12 (default: the paper's -1.5)")
     w.add_argument("--step-length", type=float, default=WALK_STEP_LENGTH,
                    help=f"step length (m); three steps. Default {WALK_STEP_LENGTH} (the paper's)")
-    w.add_argument("--stabilizer", action="store_true",
-                   help="run the stabilizer (off by default: as tuned it makes this robot fall)")
+    w.add_argument("--no-stabilizer", action="store_true",
+                   help="run without the stabilizer (an ablation)")
     w.add_argument("--world-frame", action="store_true",
                    help="compare the measured CoM and ZMP with the pattern in the world frame, "
                         "not relative to the loaded soles (an ablation)")

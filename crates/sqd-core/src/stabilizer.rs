@@ -121,15 +121,25 @@ pub struct StabilizerSettings {
     /// Pole `π₃` (rad/s), `> 0`: the ZMP loop. Default 20.0.
     pub zmp_pole: f64,
     /// Fraction of the ZMP modification realised by the CoM shift (S4), in
-    /// `[0, 1]`. Default 1.0.
+    /// `[0, 1]`. Default 0: the ankles realise all of it (S5). Measured on
+    /// the built-in robot (stiff servos, kp 3e4; `crates/sqd-sim/tests/walk.rs`):
+    /// with 1 the walk falls in the first step (the pelvis shift excites the
+    /// stiff body's pitch and roll), with 0 it walks, with 0.2 it walks but
+    /// keeps the ZMP inside less often.
     pub com_share: f64,
     /// Return time constant `T_δ` of the CoM offset (s), `> 0`. Default 1.0.
     pub com_return_time: f64,
     /// Limit of the CoM offset `|δ|` per axis (m), `> 0`. Default 0.03.
     pub max_com_offset: f64,
-    /// Ankle damping `D_p` (pitch) of S5 (N·m·s/rad), `> 0`. Default 300.
+    /// Ankle damping `D_p` (pitch) of S5 (N·m·s/rad), `> 0`. Default 3000.
+    /// Why: with a stiff ankle servo `k_p` on rigid ground the CoP moves by
+    /// `k_p Δθ / F_z` per ankle offset, so S5 closes a loop of rate
+    /// `k_p / D` around the body's lightly damped rocking on its ankles;
+    /// `D = 300` (100/s with `k_p = 3e4`) chatters the soles heel to toe
+    /// from the first cycle and the robot falls, 2000–5000 walk (measured).
     pub ankle_damping_pitch: f64,
-    /// Ankle damping `D_r` (roll) of S5 (N·m·s/rad), `> 0`. Default 300.
+    /// Ankle damping `D_r` (roll) of S5 (N·m·s/rad), `> 0`. Default 3000
+    /// (as the pitch).
     pub ankle_damping_roll: f64,
     /// Leak time constant `T_c` of S5 (s), `> 0`. Default 0.2.
     pub ankle_return_time: f64,
@@ -153,11 +163,11 @@ impl Default for StabilizerSettings {
             lipm_pole: None,
             dcm_pole: 4.0,
             zmp_pole: 20.0,
-            com_share: 1.0,
+            com_share: 0.0,
             com_return_time: 1.0,
             max_com_offset: 0.03,
-            ankle_damping_pitch: 300.0,
-            ankle_damping_roll: 300.0,
+            ankle_damping_pitch: 3000.0,
+            ankle_damping_roll: 3000.0,
             ankle_return_time: 0.2,
             max_ankle_offset: 0.1,
             contact_force: 30.0,
@@ -649,7 +659,11 @@ mod tests {
     fn com_shift_moves_against_a_forward_error() {
         // CoM 2 cm ahead of the reference: u > 0 moves the ZMP forward,
         // which S4 realises by accelerating the CoM offset backwards.
-        let mut stab = Stabilizer::new(StabilizerSettings::default()).unwrap();
+        let mut stab = Stabilizer::new(StabilizerSettings {
+            com_share: 1.0,
+            ..StabilizerSettings::default()
+        })
+        .unwrap();
         let mut out = StabilizerOutput::default();
         let mut input = standing_input();
         input.com = [0.02, 0.0];
@@ -699,7 +713,11 @@ mod tests {
 
     #[test]
     fn wild_inputs_are_clamped_or_skipped() {
-        let mut stab = Stabilizer::new(StabilizerSettings::default()).unwrap();
+        let mut stab = Stabilizer::new(StabilizerSettings {
+            com_share: 1.0,
+            ..StabilizerSettings::default()
+        })
+        .unwrap();
         let mut out = StabilizerOutput::default();
         let mut input = standing_input();
         input.com = [5.0, -5.0];

@@ -44,9 +44,8 @@ pub(crate) fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
 ///     progress: print a progress bar on stderr.
 ///     kv: speed feedback gain K_v of eq 11 (the paper's -0.03).
 ///     kzmp: ZMP feedback gain K_zmp of eq 12 (the paper's -1.5).
-///     stabilizer: run the stabilizer. Off by default: with the stiff servos
-///         the built-in robot needs (kp 3e4), the stabilizer as tuned makes
-///         the walk fall (measured; see crates/sqd-sim/tests/walk.rs).
+///     stabilizer: run the stabilizer (LIPM tracking realised by ankle
+///         damping control; sqd_core::stabilizer). False is the ablation.
 ///     sole_anchor: compare the measured CoM and ZMP with the pattern
 ///         relative to the loaded soles, as the robot's own force sensors and
 ///         kinematics measure them (sqd_core::sole_anchor); False compares
@@ -81,7 +80,7 @@ pub(crate) fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
 ///     LogError: the log cannot be written.
 #[pyfunction]
 #[pyo3(signature = (robot, plan, *, log=None, progress=true, kv=-0.03, kzmp=-1.5,
-                    stabilizer=false, sole_anchor=true, zmp_command_margin=Some(0.02),
+                    stabilizer=true, sole_anchor=true, zmp_command_margin=Some(0.02),
                     ankle_roll_servo=Some((3000.0, 30.0)), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(

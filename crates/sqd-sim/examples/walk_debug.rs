@@ -7,7 +7,7 @@
 //! cycles), `MU` (friction), `ANKLEKP`, `ANKLEKD` (ankle servo gains), `ROLLKP`, `ROLLKD`, `PITCHKP`, `PITCHKD`, `HIPRKP`, `HIPRKD` (ankle roll, ankle pitch, hip roll servo gains), `HEEL`, `TOE` (heel-strike and toe-off angles,
 //! rad), `SWING` (swing height, m), `DS` (double support, m), `TMAX` (s), `PDT`
 //! (physics step, s), `SUB` (substeps), `ANCHOR` (0/1: sole anchor), `ZMARGIN` (m; < 0: no ZMP command bound), `NOROLL` (1: no ankle roll servo default), `ADP` (stabilizer ankle
-//! damping, N·m·s/rad), `DCM` (stabilizer DCM pole, rad/s).
+//! damping, N·m·s/rad), `DCM` (stabilizer DCM pole, rad/s), `CS` (com_share), `ADPP`, `ADPR` (ankle damping pitch, roll), `ZPOLE` (ZMP pole), `TC` (ankle return time, s).
 use sqd_sim::robot_model::RobotModel;
 use sqd_sim::sim::RobotDescription;
 use sqd_sim::spatial_pattern::{plan_walk, WalkOptions};
@@ -73,6 +73,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if let Some(v) = env("DCM") {
         s.stabilizer_settings.dcm_pole = v;
+    }
+    if let Some(v) = env("CS") {
+        s.stabilizer_settings.com_share = v;
+    }
+    if let Some(v) = env("ADPP") {
+        s.stabilizer_settings.ankle_damping_pitch = v;
+    }
+    if let Some(v) = env("ADPR") {
+        s.stabilizer_settings.ankle_damping_roll = v;
+    }
+    if let Some(v) = env("ZPOLE") {
+        s.stabilizer_settings.zmp_pole = v;
+    }
+    if let Some(v) = env("TC") {
+        s.stabilizer_settings.ankle_return_time = v;
     }
     if let Some(v) = env("ANKLEKP") {
         let kd = env("ANKLEKD").unwrap_or(v / 100.0);

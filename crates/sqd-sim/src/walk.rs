@@ -44,15 +44,13 @@ pub enum WalkError {
     Mismatch(String),
 }
 
-/// Settings of the walk. `Default` is the paper's experiment (K_v, T,
-/// physics step) with the best measured configuration of this robot: K_zmp
-/// −0.9 instead of −1.5 (see the field), the stabilizer off and stiffer
-/// servos (kp 3e4 N·m/rad, kd 300 N·m·s/rad). Why
-/// (measured, see `tests/walk.rs`): with the stabilizer on the robot falls in
-/// the first step at any servo stiffness tried (1e4–1e5), and with stiff
-/// servos it even rocks from foot to foot while standing; with the default
-/// sim servos (1e4 / 100) the pelvis sags 6–8 mm in single support and the
-/// early heel strike throws the robot off the ground.
+/// Settings of the walk. `Default` is the paper's experiment (K_v = −0.03,
+/// K_zmp = −1.5, T = 2 ms, physics step 1 ms) on this robot: the stabilizer
+/// on (ankle damping control, `StabilizerSettings::default`), stiff servos
+/// (kp 3e4 N·m/rad, kd 300 N·m·s/rad) with a compliant ankle roll
+/// ([`WalkSettings::ankle_roll_servo`]), the CoM and ZMP compared relative to
+/// the soles, and the ZMP commands held 2 cm inside the support polygon.
+/// Each field says why; `tests/walk.rs` has the measurements.
 #[derive(Debug, Clone)]
 pub struct WalkSettings {
     /// Speed feedback gain `K_v` of eq 11. Default −0.03 (the paper's).
@@ -64,7 +62,10 @@ pub struct WalkSettings {
     /// substeps and friction 0.9–1.2. The feedback itself is needed:
     /// K_zmp = K_v = 0 falls.
     pub kzmp: f64,
-    /// Run the stabilizer. Default `false` (see the type's docs).
+    /// Run the stabilizer. Default `true`: with it the walk stays up in
+    /// every numerics variant measured (1–3 solver substeps, 0.5–1 ms
+    /// physics, friction 0.9–1.2, soft servos, four steps) and keeps the
+    /// ZMP inside more often; without it 3 substeps fall.
     pub stabilizer: bool,
     /// Stabilizer settings (`com_height`, `g`, `dt` are taken from the pattern
     /// and the simulator).
@@ -118,7 +119,7 @@ impl Default for WalkSettings {
         Self {
             kv: -0.03,
             kzmp: -1.5,
-            stabilizer: false,
+            stabilizer: true,
             stabilizer_settings: StabilizerSettings::default(),
             sim: SimConfig {
                 kp: 3.0e4,
