@@ -1068,9 +1068,9 @@ mod tests {
         let (mut max_anchored, mut max_world) = (0.0f64, 0.0f64);
         for _ in 0..20000 {
             let mut shifted = input;
-            for axis in 0..2 {
-                shifted.com[axis] += shift[axis];
-                shifted.zmp[axis] += shift[axis];
+            for (axis, d) in shift.iter().enumerate() {
+                shifted.com[axis] += d;
+                shifted.zmp[axis] += d;
             }
             shifted.sole_position = input
                 .sole_position
@@ -1097,10 +1097,10 @@ mod tests {
                 max_anchored = max_anchored.max((outs[0].q[j] - outs[1].q[j]).abs());
                 max_world = max_world.max((outs[0].q[j] - outs[2].q[j]).abs());
             }
-            for axis in 0..2 {
+            for (axis, d) in shift.iter().enumerate() {
                 // The anchor measures the shift back out.
                 let a = outs[1].sole_anchor[axis] - outs[0].sole_anchor[axis];
-                assert!((a + shift[axis]).abs() < 1e-12, "{a}");
+                assert!((a + d).abs() < 1e-12, "{a}");
             }
             let finished = outs[0].tracker.finished;
             ideal_sensors(&outs[0], &mut input, false);

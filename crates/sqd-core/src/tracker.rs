@@ -839,7 +839,7 @@ mod tests {
             ..TrackerSettings::default()
         };
         let mut free = SqdTracker::new(sqd, settings, &v_cmd, &p_cmd).unwrap();
-        let mut ranged = free.clone();
+        let mut ranged = free;
         ranged.set_zmp_command_range(Some([0.2, 0.3])).unwrap();
         for _ in 0..200 {
             let p_sens = p_cmd[free.state().k];
