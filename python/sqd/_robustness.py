@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 METHOD = """\
-How each figure is measured (crates/sqd-sim/src/robustness.rs): every run is
+How each figure is measured (crates/sqd-sim/src/robustness/): every run is
 the closed-loop walk of `sqd walk` (same pattern, same settings) with one
 change.
 

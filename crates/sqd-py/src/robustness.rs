@@ -1,5 +1,5 @@
 //! `sqd.robustness` and `sqd.push_walks`: the robustness experiments of the
-//! walk (sqd-sim `robustness.rs`) for Python.
+//! walk (sqd-sim `robustness/`) for Python.
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
