@@ -19,6 +19,7 @@ use numpy::{AllowTypeChange, IntoPyArray, IxDyn, PyArray1, PyArrayLike, PyUntype
 use pyo3::exceptions::{PyOverflowError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use sqd_core::sqd::Sqd;
 
 use crate::errors;
 
@@ -246,4 +247,20 @@ pub fn readonly2(py: Python<'_>, values: Vec<f64>, cols: usize) -> PyResult<Boun
         .into_any();
     set_readonly(&array)?;
     Ok(array)
+}
+
+/// The SQD model of the bindings' keywords `dx, com_height, beta, eps, g`
+/// (m, m, -, m/s, m/s²; see `Sqd::new`).
+///
+/// # Errors
+/// `sqd.InvalidInputError` for the core's range and finiteness errors.
+pub fn sqd_model(
+    py: Python<'_>,
+    dx: f64,
+    com_height: f64,
+    beta: f64,
+    eps: f64,
+    g: f64,
+) -> PyResult<Sqd> {
+    Sqd::new(dx, com_height, beta, eps, g).map_err(|e| errors::core_error(py, e))
 }

@@ -10,7 +10,6 @@ use sqd_core::preview_gains::{
     preview_gains as core_gains, preview_len, PreviewGains as CoreGains, PreviewParams,
 };
 use sqd_core::previewed_zmp::{PatternView, PreviewStart, PreviewedZmp};
-use sqd_core::sqd::Sqd;
 
 use crate::convert::{self, readonly1, readonly2, Int};
 use crate::errors;
@@ -232,20 +231,9 @@ impl PreviewController {
     ) -> PyResult<Self> {
         let gains = match (gains, com_height) {
             (Some(gains), None) => gains,
-            (None, Some(com_height)) => Py::new(
-                py,
-                compute_gains(
-                    py,
-                    PreviewParams {
-                        com_height,
-                        dt,
-                        horizon,
-                        qe,
-                        r,
-                        g,
-                    },
-                )?,
-            )?,
+            (None, Some(com_height)) => {
+                Py::new(py, preview_gains(py, com_height, dt, horizon, qe, r, g)?)?
+            }
             _ => {
                 return Err(errors::invalid_input(
                     py,
@@ -378,7 +366,7 @@ fn previewed_zmp<'py>(
     let px_star = convert::vector(px_star, "px_star")?;
     let py_star = convert::vector(py_star, "py_star")?;
     let err = |e| errors::core_error(py, e);
-    let sqd = Sqd::new(dx, com_height, beta, eps, g).map_err(err)?;
+    let sqd = convert::sqd_model(py, dx, com_height, beta, eps, g)?;
     let alg = PreviewedZmp::new(sqd, dt, horizon).map_err(err)?;
     let pattern = PatternView::new(&v_star, &px_star, &py_star).map_err(err)?;
     let start = PreviewStart { k, t_k, v_k, t_now };

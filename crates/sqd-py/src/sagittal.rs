@@ -5,10 +5,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use sqd_core::commands::StepPlan;
 use sqd_core::ddp::{DdpSettings, DdpStatus};
-use sqd_core::sqd::Sqd;
 use sqd_sim::offline::{self, OfflineError, PatternOptimizer};
 
-use crate::convert::{readonly1 as output, vector, Int};
+use crate::convert::{readonly1 as output, sqd_model, vector, Int};
 use crate::errors;
 use crate::robot::MAX_STEPS;
 
@@ -21,10 +20,6 @@ fn offline_error(py: Python<'_>, err: OfflineError) -> PyErr {
         )),
         other => errors::invalid_input(py, other.to_string()),
     }
-}
-
-fn model(py: Python<'_>, dx: f64, com_height: f64, beta: f64, eps: f64, g: f64) -> PyResult<Sqd> {
-    Sqd::new(dx, com_height, beta, eps, g).map_err(|e| errors::core_error(py, e))
 }
 
 /// Commanded sagittal ZMP and speed of a straight-line step plan (the paper's
@@ -111,7 +106,7 @@ fn local_optimization<'py>(
     eps: f64,
     g: f64,
 ) -> PyResult<Bound<'py, PyTuple>> {
-    let sqd = model(py, dx, com_height, beta, eps, g)?;
+    let sqd = sqd_model(py, dx, com_height, beta, eps, g)?;
     let (p_cmd, v_cmd) = (vector(p_cmd, "p_cmd")?, vector(v_cmd, "v_cmd")?);
     let (v, p) =
         offline::local_optimization(&sqd, &p_cmd, &v_cmd).map_err(|e| offline_error(py, e))?;
@@ -178,7 +173,7 @@ fn optimize_pattern<'py>(
     max_iter: Int,
     tol: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let sqd = model(py, dx, com_height, beta, eps, g)?;
+    let sqd = sqd_model(py, dx, com_height, beta, eps, g)?;
     let (p_cmd, v_cmd) = (vector(p_cmd, "p_cmd")?, vector(v_cmd, "v_cmd")?);
     let p_init = p_init.map(|p| vector(p, "p_init")).transpose()?;
     let settings = DdpSettings {

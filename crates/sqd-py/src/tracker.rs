@@ -4,7 +4,6 @@
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use sqd_core::previewed_zmp::{PatternView, PreviewStart, PreviewedZmp};
-use sqd_core::sqd::Sqd;
 use sqd_core::tracker::{SqdTracker, TrackerSettings, TrackerStatus};
 
 use crate::convert::{self, readonly1, Int};
@@ -181,7 +180,7 @@ impl PySqdTracker {
         let max_iterations = max_iterations
             .map(|m| m.count(py, "max_iterations", 0, usize::MAX))
             .transpose()?;
-        let sqd = Sqd::new(dx, com_height, beta, eps, g).map_err(|e| errors::core_error(py, e))?;
+        let sqd = convert::sqd_model(py, dx, com_height, beta, eps, g)?;
         let settings = TrackerSettings {
             dt,
             kv,
