@@ -37,6 +37,27 @@ def write_walk_figures(run: dict[str, Any], plan: Any, out: Path) -> list[Path]:
         plt.close(fig)
         paths.append(p)
 
+    def time_figure(
+        name: str,
+        title: str,
+        height: float,
+        ylabel: str,
+        lines: list[tuple[Any, str, float, str]],
+        fill: tuple[Any, Any, str] | None = None,
+    ) -> None:
+        """One axes over time ``t``: the band ``fill`` = (lower, upper, label)
+        if given, then each of ``lines`` = (values, style, line width, label)."""
+        fig, a = plt.subplots(figsize=(7, height))
+        if fill is not None:
+            a.fill_between(t, fill[0], fill[1], color="0.85", label=fill[2])
+        for y, style, lw, label in lines:
+            a.plot(t, y, style, lw=lw, label=label)
+        a.set_xlabel("time (s)")
+        a.set_ylabel(ylabel)
+        a.legend(fontsize=8)
+        a.set_title(title)
+        save(fig, name)
+
     # Fig. 4: the spatial pattern's ZMP and speed (DDP) over x.
     fig, (a, b) = plt.subplots(2, 1, sharex=True, figsize=(7, 5.5))
     a.plot(plan.x, plan.px, "r-", lw=1, label="p*_x (pattern)")
@@ -76,45 +97,45 @@ def write_walk_figures(run: dict[str, Any], plan: Any, out: Path) -> list[Path]:
 
     # Fig. 7: CoM, ZMP and support polygon along x, over time.
     sup = r["support"]
-    fig, a = plt.subplots(figsize=(7, 4))
-    a.fill_between(t, sup[:, 0], sup[:, 1], color="0.85", label="support polygon")
-    a.plot(t, r["com"][:, 0], "k-", lw=1.5, label="CoM")
-    a.plot(t, r["zmp"][:, 0], "r-", lw=1, label="ZMP")
-    a.set_xlabel("time (s)")
-    a.set_ylabel("x (m)")
-    a.legend(fontsize=8)
-    a.set_title("CoM and ZMP in the walking direction (Fig. 7 analogue)")
-    save(fig, "fig07_sagittal.png")
+    time_figure(
+        "fig07_sagittal.png",
+        "CoM and ZMP in the walking direction (Fig. 7 analogue)",
+        4,
+        "x (m)",
+        [(r["com"][:, 0], "k-", 1.5, "CoM"), (r["zmp"][:, 0], "r-", 1, "ZMP")],
+        fill=(sup[:, 0], sup[:, 1], "support polygon"),
+    )
 
     # Fig. 9: previewed lateral ZMP.
-    fig, a = plt.subplots(figsize=(7, 3))
-    a.plot(t, r["zmp_preview_y"], "m-", lw=1, label="previewed ZMP p_y^prev[0]")
-    a.set_xlabel("time (s)")
-    a.set_ylabel("y (m)")
-    a.legend(fontsize=8)
-    a.set_title("Previewed lateral ZMP (Fig. 9 analogue)")
-    save(fig, "fig09_previewed_zmp.png")
+    time_figure(
+        "fig09_previewed_zmp.png",
+        "Previewed lateral ZMP (Fig. 9 analogue)",
+        3,
+        "y (m)",
+        [(r["zmp_preview_y"], "m-", 1, "previewed ZMP p_y^prev[0]")],
+    )
 
     # Fig. 10: lateral CoM and ZMP over time.
-    fig, a = plt.subplots(figsize=(7, 3.5))
-    a.plot(t, r["com"][:, 1], "k-", lw=1.5, label="CoM y")
-    a.plot(t, r["com_ref"][:, 1], "k--", lw=0.8, label="CoM y (preview control)")
-    a.plot(t, r["zmp"][:, 1], "r-", lw=1, label="ZMP y")
-    a.set_xlabel("time (s)")
-    a.set_ylabel("y (m)")
-    a.legend(fontsize=8)
-    a.set_title("CoM and ZMP in the lateral direction (Fig. 10 analogue)")
-    save(fig, "fig10_lateral.png")
+    time_figure(
+        "fig10_lateral.png",
+        "CoM and ZMP in the lateral direction (Fig. 10 analogue)",
+        3.5,
+        "y (m)",
+        [
+            (r["com"][:, 1], "k-", 1.5, "CoM y"),
+            (r["com_ref"][:, 1], "k--", 0.8, "CoM y (preview control)"),
+            (r["zmp"][:, 1], "r-", 1, "ZMP y"),
+        ],
+    )
 
     # Fig. 11: vertical ground reaction forces.
-    fig, a = plt.subplots(figsize=(7, 3))
-    a.plot(t, r["foot_force"][:, 0], "b-", lw=1, label="left")
-    a.plot(t, r["foot_force"][:, 1], "r-", lw=1, label="right")
-    a.set_xlabel("time (s)")
-    a.set_ylabel("F_z (N)")
-    a.legend(fontsize=8)
-    a.set_title("Vertical ground reaction force (Fig. 11 analogue)")
-    save(fig, "fig11_forces.png")
+    time_figure(
+        "fig11_forces.png",
+        "Vertical ground reaction force (Fig. 11 analogue)",
+        3,
+        "F_z (N)",
+        [(r["foot_force"][:, 0], "b-", 1, "left"), (r["foot_force"][:, 1], "r-", 1, "right")],
+    )
 
     # Fig. 12: lateral CoM and ZMP against x with the support polygon.
     fig, a = plt.subplots(figsize=(7, 3.5))
