@@ -249,6 +249,14 @@ pub fn readonly2(py: Python<'_>, values: Vec<f64>, cols: usize) -> PyResult<Boun
     Ok(array)
 }
 
+/// A read-only float64 array of shape `(rows.len(), W)` copied from `rows`.
+pub fn readonly_rows<'py, const W: usize>(
+    py: Python<'py>,
+    rows: &[[f64; W]],
+) -> PyResult<Bound<'py, PyAny>> {
+    readonly2(py, rows.as_flattened().to_vec(), W)
+}
+
 /// The SQD model of the bindings' keywords `dx, com_height, beta, eps, g`
 /// (m, m, -, m/s, m/s²; see `Sqd::new`).
 ///

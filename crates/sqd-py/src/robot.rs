@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
+use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use sqd_core::ddp::DdpSettings;
@@ -13,14 +14,6 @@ use sqd_sim::spatial_pattern::{plan_walk as plan, PlanError, SpatialPattern, Wal
 
 use crate::convert::{self, Int};
 use crate::errors;
-
-fn vec1<'py>(py: Python<'py>, v: &[f64]) -> PyResult<Bound<'py, PyAny>> {
-    Ok(convert::readonly1(py, v.to_vec())?.into_any())
-}
-
-fn mat<'py>(py: Python<'py>, v: &[f64], cols: usize) -> PyResult<Bound<'py, PyAny>> {
-    convert::readonly2(py, v.to_vec(), cols)
-}
 
 /// Largest `n_steps` of a step plan (10^5 steps, 50 km at 0.5 m): the plan
 /// allocates per step, so an absurd count is an error, not an out-of-memory abort.
@@ -108,8 +101,8 @@ impl PyRobot {
 
     /// CoM at the zero pose in the root-link frame, m, shape (3,).
     #[getter]
-    fn com<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        vec1(py, self.model.com_zero_pose().as_slice())
+    fn com<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        convert::readonly1(py, self.model.com_zero_pose().as_slice().to_vec())
     }
 
     fn __repr__(&self) -> String {
@@ -137,18 +130,18 @@ impl PyPattern {
     }
     /// Hip positions x_k, m, shape (N+1,).
     #[getter]
-    fn x<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        vec1(py, &self.inner.x)
+    fn x<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        convert::readonly1(py, self.inner.x.clone())
     }
     /// Speeds v*_k, m/s, shape (N+1,).
     #[getter]
-    fn v<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        vec1(py, &self.inner.v)
+    fn v<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        convert::readonly1(py, self.inner.v.clone())
     }
     /// Node times t_k of eq 4, s, shape (N+1,).
     #[getter]
-    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        vec1(py, &self.inner.t)
+    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        convert::readonly1(py, self.inner.t.clone())
     }
     /// Whether the DDP of eq 9 converged (None for a loaded pattern).
     #[getter]
@@ -169,18 +162,18 @@ impl PyPattern {
     }
     /// Sagittal ZMP p*_x, m, shape (N+1,).
     #[getter]
-    fn px<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        vec1(py, &self.inner.px)
+    fn px<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        convert::readonly1(py, self.inner.px.clone())
     }
     /// Lateral ZMP pattern p*_y, m, shape (N+1,).
     #[getter]
-    fn py<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        vec1(py, &self.inner.py)
+    fn py<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        convert::readonly1(py, self.inner.py.clone())
     }
     /// Joint angles q*_k, rad, shape (N+1, n_joints), columns = joint_names.
     #[getter]
     fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        mat(py, &self.inner.q, self.inner.joint_names.len())
+        convert::readonly2(py, self.inner.q.clone(), self.inner.joint_names.len())
     }
     /// Joint names (columns of q).
     #[getter]
@@ -190,24 +183,25 @@ impl PyPattern {
     /// Root-link position in the world (z up, ground z = 0), m, shape (N+1, 3).
     #[getter]
     fn base_position<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        mat(py, &self.inner.base_position, 3)
+        convert::readonly2(py, self.inner.base_position.clone(), 3)
     }
     /// Root-link orientation quaternion (x, y, z, w), shape (N+1, 4).
     #[getter]
     fn base_orientation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        mat(py, &self.inner.base_orientation, 4)
+        convert::readonly2(py, self.inner.base_orientation.clone(), 4)
     }
     /// Whole-body CoM, m, shape (N+1, 3).
     #[getter]
     fn com<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        mat(py, &self.inner.com, 3)
+        convert::readonly2(py, self.inner.com.clone(), 3)
     }
     /// Stick-figure points, m, shape (N+1, 2, 4, 3): legs (left, right) ×
     /// (hip, knee, ankle, sole) × xyz, world frame.
     #[getter]
     fn leg_points<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let n = self.inner.x.len();
-        let a = mat(py, &self.inner.leg_points, 3)?.call_method1("reshape", ((n, 2, 4, 3),))?;
+        let a = convert::readonly2(py, self.inner.leg_points.clone(), 3)?
+            .call_method1("reshape", ((n, 2, 4, 3),))?;
         convert::set_readonly(&a)?;
         Ok(a)
     }
@@ -219,7 +213,7 @@ impl PyPattern {
     /// Support footprints (x, y, z), m, shape (n_steps + 1, 3).
     #[getter]
     fn footsteps<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        mat(py, self.inner.footsteps.as_flattened(), 3)
+        convert::readonly_rows(py, &self.inner.footsteps)
     }
 
     /// Saves the pattern (versioned binary format, see sqd-sim `spatial_pattern`).

@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::Mutex;
 
-use numpy::IntoPyArray;
+use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::PyUserWarning;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -59,12 +59,7 @@ fn log_error(e: sqd_sim::log::LogError) -> PyErr {
     errors::LogError::new_err(e.to_string())
 }
 
-/// A read-only float64 array of shape `(n,)`.
-fn ro1(py: Python<'_>, v: Vec<f64>) -> PyResult<Bound<'_, PyAny>> {
-    Ok(convert::readonly1(py, v)?.into_any())
-}
-
-/// A read-only float64 array of shape `(rows, cols)` from row-major data.
+/// A read-only bool array of shape `(n,)`.
 fn ro_bool<'py>(py: Python<'py>, v: Vec<bool>) -> PyResult<Bound<'py, PyAny>> {
     let a = v.into_pyarray(py).into_any();
     convert::set_readonly(&a)?;
@@ -182,18 +177,18 @@ impl PySensors {
     }
     /// Joint positions, rad, shape (n_joints,).
     #[getter]
-    fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro1(py, self.s.q.clone())
+    fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        convert::readonly1(py, self.s.q.clone())
     }
     /// Joint velocities, rad/s, shape (n_joints,).
     #[getter]
-    fn qd<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro1(py, self.s.qd.clone())
+    fn qd<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        convert::readonly1(py, self.s.qd.clone())
     }
     /// Servo torques τ = kp (q* − q) + kd (q̇* − q̇), N·m, shape (n_joints,).
     #[getter]
-    fn tau<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro1(py, self.s.tau.clone())
+    fn tau<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        convert::readonly1(py, self.s.tau.clone())
     }
     /// Whether |τ| exceeded the URDF effort limit during the cycle, bool (n_joints,).
     #[getter]
@@ -202,43 +197,43 @@ impl PySensors {
     }
     /// Root link origin, m, shape (3,).
     #[getter]
-    fn base_position<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro1(py, self.s.base_position.to_vec())
+    fn base_position<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        convert::readonly1(py, self.s.base_position.to_vec())
     }
     /// Root link orientation, quaternion (x, y, z, w), shape (4,).
     #[getter]
-    fn base_orientation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro1(py, self.s.base_orientation.to_vec())
+    fn base_orientation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        convert::readonly1(py, self.s.base_orientation.to_vec())
     }
     /// Root link CoM velocity, m/s, shape (3,).
     #[getter]
-    fn base_linear_velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro1(py, self.s.base_linear_velocity.to_vec())
+    fn base_linear_velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        convert::readonly1(py, self.s.base_linear_velocity.to_vec())
     }
     /// Root link angular velocity (IMU gyro), rad/s, world frame, shape (3,).
     #[getter]
-    fn base_angular_velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro1(py, self.s.base_angular_velocity.to_vec())
+    fn base_angular_velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        convert::readonly1(py, self.s.base_angular_velocity.to_vec())
     }
     /// Whole-body centre of mass, m, shape (3,).
     #[getter]
-    fn com<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro1(py, self.s.com.to_vec())
+    fn com<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        convert::readonly1(py, self.s.com.to_vec())
     }
     /// Whole-body CoM velocity, m/s, shape (3,).
     #[getter]
-    fn com_velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro1(py, self.s.com_velocity.to_vec())
+    fn com_velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        convert::readonly1(py, self.s.com_velocity.to_vec())
     }
     /// Centroidal angular momentum, N·m·s, shape (3,).
     #[getter]
-    fn angular_momentum<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro1(py, self.s.angular_momentum.to_vec())
+    fn angular_momentum<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        convert::readonly1(py, self.s.angular_momentum.to_vec())
     }
     /// Total ZMP on the ground, m, shape (2,); NaN without load.
     #[getter]
-    fn zmp<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro1(py, self.s.zmp.to_vec())
+    fn zmp<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        convert::readonly1(py, self.s.zmp.to_vec())
     }
     /// (left, right) foot wrenches [fx, fy, fz, tx, ty, tz] (N, N·m about the foot link
     /// origin, world axes), cycle averages, shape (2, 6).
@@ -418,20 +413,20 @@ impl PySimulator {
     }
     /// URDF effort limits, N·m (inf where none), shape (n_joints,).
     #[getter]
-    fn effort_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn effort_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let v = self.with(py, |s| Ok(s.effort_limits()))?;
-        ro1(py, v)
+        convert::readonly1(py, v)
     }
     /// Cycles each joint spent saturated since the last reset, shape (n_joints,).
     #[getter]
-    fn saturation_count<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn saturation_count<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let v = self.with(py, |s| {
             Ok(s.saturation_count()
                 .iter()
                 .map(|&c| c as f64)
                 .collect::<Vec<_>>())
         })?;
-        ro1(py, v)
+        convert::readonly1(py, v)
     }
 
     /// Restarts at joint angles ``q0`` (rad, (n_joints,), default zeros), velocities zero,
@@ -543,7 +538,10 @@ impl PySimulator {
         let p = self.with(py, |s| Ok(s.link_pose(name)))?;
         let (t, q) =
             p.ok_or_else(|| errors::invalid_input(py, format!("unknown link '{name}'")))?;
-        Ok((ro1(py, t.to_vec())?, ro1(py, q.to_vec())?))
+        Ok((
+            convert::readonly1(py, t.to_vec())?.into_any(),
+            convert::readonly1(py, q.to_vec())?.into_any(),
+        ))
     }
 
     /// Runs ``n_cycles`` control cycles and returns the true states as a ``SimRun``.
@@ -746,8 +744,8 @@ impl PySimRun {
 impl PySimRun {
     /// Times, s, (n,).
     #[getter]
-    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro1(py, self.t.clone())
+    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        convert::readonly1(py, self.t.clone())
     }
     /// Joint positions, rad, (n, n_joints).
     #[getter]
@@ -817,8 +815,8 @@ pub struct PyLog {
 impl PyLog {
     /// Sample times (simulation time), s, (n,).
     #[getter]
-    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ro1(py, self.d.t.clone())
+    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        convert::readonly1(py, self.d.t.clone())
     }
     /// Movable joint names: the columns of q, qd, tau, q_target.
     #[getter]
@@ -848,27 +846,19 @@ impl PyLog {
     /// Root link position, m, (n, 3).
     #[getter]
     fn base_position<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        convert::readonly2(
-            py,
-            self.d.base_position.iter().flatten().copied().collect(),
-            3,
-        )
+        convert::readonly_rows(py, &self.d.base_position)
     }
     /// Root link orientation (x, y, z, w), (n, 4).
     #[getter]
     fn base_orientation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        convert::readonly2(
-            py,
-            self.d.base_orientation.iter().flatten().copied().collect(),
-            4,
-        )
+        convert::readonly_rows(py, &self.d.base_orientation)
     }
     /// ``/sqd/gait`` scalars: {field: array (n,)} (NaN where unset).
     #[getter]
     fn gait<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         for (k, v) in &self.d.gait {
-            d.set_item(k, ro1(py, v.clone())?)?;
+            d.set_item(k, convert::readonly1(py, v.clone())?)?;
         }
         Ok(d)
     }

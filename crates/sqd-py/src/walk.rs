@@ -8,20 +8,9 @@ use pyo3::types::PyDict;
 use sqd_sim::sim::RobotDescription;
 use sqd_sim::walk::{walk, WalkError, WalkSettings};
 
-use crate::convert;
+use crate::convert::{self, readonly1, readonly_rows};
 use crate::errors;
 use crate::robot::{PyPattern, PyRobot};
-
-fn readonly1<'py>(py: Python<'py>, v: &[f64]) -> PyResult<Bound<'py, PyAny>> {
-    Ok(convert::readonly1(py, v.to_vec())?.into_any())
-}
-
-fn readonly2<'py, const W: usize>(
-    py: Python<'py>,
-    rows: &[[f64; W]],
-) -> PyResult<Bound<'py, PyAny>> {
-    convert::readonly2(py, rows.as_flattened().to_vec(), W)
-}
 
 pub(crate) fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
     match e {
@@ -163,38 +152,37 @@ pub fn simulate<'py>(
     let r = &result.record;
     let rec = PyDict::new(py);
     let f = |v: &[usize]| v.iter().map(|&x| x as f64).collect::<Vec<f64>>();
-    rec.set_item("t", readonly1(py, &r.t)?)?;
-    rec.set_item("k", readonly1(py, &f(&r.k))?)?;
-    rec.set_item("h", readonly1(py, &r.h)?)?;
-    rec.set_item("iterations", readonly1(py, &f(&r.iterations))?)?;
-    rec.set_item("x", readonly1(py, &r.x)?)?;
-    rec.set_item("speed", readonly1(py, &r.speed)?)?;
-    rec.set_item("speed_ref", readonly1(py, &r.speed_ref)?)?;
-    rec.set_item("zmp_sqd", readonly1(py, &r.zmp_sqd)?)?;
-    rec.set_item("zmp_ref_x", readonly1(py, &r.zmp_ref_x)?)?;
-    rec.set_item("com", readonly2(py, &r.com)?)?;
-    rec.set_item("com_velocity", readonly2(py, &r.com_velocity)?)?;
-    rec.set_item("zmp", readonly2(py, &r.zmp)?)?;
-    rec.set_item("com_ref", readonly2(py, &r.com_ref)?)?;
-    rec.set_item("zmp_preview_y", readonly1(py, &r.zmp_preview_y)?)?;
-    rec.set_item("foot_force", readonly2(py, &r.foot_force)?)?;
-    rec.set_item("knee", readonly2(py, &r.knee)?)?;
-    rec.set_item("foot_pitch", readonly2(py, &r.foot_pitch)?)?;
+    rec.set_item("t", readonly1(py, r.t.clone())?)?;
+    rec.set_item("k", readonly1(py, f(&r.k))?)?;
+    rec.set_item("h", readonly1(py, r.h.clone())?)?;
+    rec.set_item("iterations", readonly1(py, f(&r.iterations))?)?;
+    rec.set_item("x", readonly1(py, r.x.clone())?)?;
+    rec.set_item("speed", readonly1(py, r.speed.clone())?)?;
+    rec.set_item("speed_ref", readonly1(py, r.speed_ref.clone())?)?;
+    rec.set_item("zmp_sqd", readonly1(py, r.zmp_sqd.clone())?)?;
+    rec.set_item("zmp_ref_x", readonly1(py, r.zmp_ref_x.clone())?)?;
+    rec.set_item("com", readonly_rows(py, &r.com)?)?;
+    rec.set_item("com_velocity", readonly_rows(py, &r.com_velocity)?)?;
+    rec.set_item("zmp", readonly_rows(py, &r.zmp)?)?;
+    rec.set_item("com_ref", readonly_rows(py, &r.com_ref)?)?;
+    rec.set_item("zmp_preview_y", readonly1(py, r.zmp_preview_y.clone())?)?;
+    rec.set_item("foot_force", readonly_rows(py, &r.foot_force)?)?;
+    rec.set_item("knee", readonly_rows(py, &r.knee)?)?;
+    rec.set_item("foot_pitch", readonly_rows(py, &r.foot_pitch)?)?;
     let contact: Vec<[f64; 2]> = r
         .contact
         .iter()
         .map(|c| [f64::from(c[0]), f64::from(c[1])])
         .collect();
-    rec.set_item("contact", readonly2(py, &contact)?)?;
-    rec.set_item("support", readonly2(py, &r.support)?)?;
-    rec.set_item("zmp_margin", readonly1(py, &r.zmp_margin)?)?;
-    rec.set_item("base_position", readonly2(py, &r.base_position)?)?;
-    rec.set_item("com_offset", readonly2(py, &r.com_offset)?)?;
+    rec.set_item("contact", readonly_rows(py, &contact)?)?;
+    rec.set_item("support", readonly_rows(py, &r.support)?)?;
+    rec.set_item("zmp_margin", readonly1(py, r.zmp_margin.clone())?)?;
+    rec.set_item("base_position", readonly_rows(py, &r.base_position)?)?;
+    rec.set_item("com_offset", readonly_rows(py, &r.com_offset)?)?;
     let legs_t: Vec<f64> = r.legs.iter().map(|(t, _)| *t).collect();
     let legs: Vec<[f64; 3]> = r.legs.iter().flat_map(|(_, p)| p.iter().copied()).collect();
-    rec.set_item("legs_t", readonly1(py, &legs_t)?)?;
-    let legs_arr = convert::readonly2(py, legs.as_flattened().to_vec(), 3)?
-        .call_method1("reshape", ((r.legs.len(), 8, 3),))?;
+    rec.set_item("legs_t", readonly1(py, legs_t)?)?;
+    let legs_arr = readonly_rows(py, &legs)?.call_method1("reshape", ((r.legs.len(), 8, 3),))?;
     convert::set_readonly(&legs_arr)?;
     rec.set_item("legs", legs_arr)?;
 
