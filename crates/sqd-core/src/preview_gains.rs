@@ -75,19 +75,7 @@ impl PreviewParams {
 /// `dt` `T > 0` (s). Errors: non-finite or out-of-range inputs, or
 /// `L > u32::MAX`.
 pub fn preview_len(dt: f64, horizon: f64) -> Result<usize, Error> {
-    Error::check_positive("dt", dt)?;
-    Error::check_at_least("horizon", horizon, 0.0)?;
-    let l = libm::floor(horizon / dt + 1e-9);
-    if l > u32::MAX as f64 {
-        return Err(Error::OutOfRange {
-            name: "horizon / dt",
-            value: l,
-            min: 0.0,
-            max: u32::MAX as f64,
-            strict: false,
-        });
-    }
-    Ok(l as usize)
+    crate::sqd::whole_steps(("horizon", horizon), ("dt", dt), "horizon / dt")
 }
 
 /// The scalar gains of the preview servo; the preview gains `G_p(1..=L)` are in

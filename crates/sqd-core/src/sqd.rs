@@ -30,12 +30,27 @@ pub const DEFAULT_BETA: f64 = 1.0;
 ///
 /// Errors: `distance` not finite or negative, `dx` not finite or not positive.
 pub fn node_count(distance: f64, dx: f64) -> Result<usize, Error> {
-    Error::check_positive("dx", dx)?;
-    Error::check_at_least("distance", distance, 0.0)?;
-    let n = libm::floor(distance / dx + 1e-9);
+    whole_steps(("distance", distance), ("dx", dx), "distance / dx")
+}
+
+/// Whole steps `floor(span / step + 1e-9)` of `step > 0` in `span >= 0` (the
+/// rule of [`node_count`] and [`crate::preview_gains::preview_len`], DESIGN.md
+/// §3 items 1 and 8: the `1e-9` keeps exact ratios whole against rounding).
+/// Each value comes with its name for the errors; `ratio` names the quotient.
+///
+/// Errors: `step` not finite or not positive, `span` not finite or negative,
+/// or more than `u32::MAX` steps.
+pub(crate) fn whole_steps(
+    (span_name, span): (&'static str, f64),
+    (step_name, step): (&'static str, f64),
+    ratio: &'static str,
+) -> Result<usize, Error> {
+    Error::check_positive(step_name, step)?;
+    Error::check_at_least(span_name, span, 0.0)?;
+    let n = libm::floor(span / step + 1e-9);
     if n > (u32::MAX as f64) {
         return Err(Error::OutOfRange {
-            name: "distance / dx",
+            name: ratio,
             value: n,
             min: 0.0,
             max: u32::MAX as f64,
