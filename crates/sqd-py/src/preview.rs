@@ -148,13 +148,6 @@ impl PreviewGains {
     }
 }
 
-fn compute_gains(py: Python<'_>, params: PreviewParams) -> PyResult<PreviewGains> {
-    let len = checked_len(py, params.dt, params.horizon)?;
-    let mut gp = vec![0.0; len];
-    let core = core_gains(&params, &mut gp).map_err(|e| errors::riccati_error(py, e))?;
-    Ok(PreviewGains { core, gp, params })
-}
-
 /// Gains of the ZMP preview servo for the lateral CoM (Kajita et al. 2003;
 /// paper eqs 17-20), from the DARE of the augmented cart-table system.
 ///
@@ -183,17 +176,18 @@ fn preview_gains(
     r: f64,
     g: f64,
 ) -> PyResult<PreviewGains> {
-    compute_gains(
-        py,
-        PreviewParams {
-            com_height,
-            dt,
-            horizon,
-            qe,
-            r,
-            g,
-        },
-    )
+    let len = checked_len(py, dt, horizon)?;
+    let params = PreviewParams {
+        com_height,
+        dt,
+        horizon,
+        qe,
+        r,
+        g,
+    };
+    let mut gp = vec![0.0; len];
+    let core = core_gains(&params, &mut gp).map_err(|e| errors::riccati_error(py, e))?;
+    Ok(PreviewGains { core, gp, params })
 }
 
 /// The cart-table ZMP preview controller of the lateral CoM (paper eqs 17-20,
