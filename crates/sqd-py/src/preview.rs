@@ -10,7 +10,6 @@ use sqd_core::preview_gains::{
     preview_gains as core_gains, preview_len, PreviewGains as CoreGains, PreviewParams,
 };
 use sqd_core::previewed_zmp::{PatternView, PreviewStart, PreviewedZmp};
-use sqd_core::sqd::Sqd;
 
 use crate::convert::{self, readonly1, readonly2, Int};
 use crate::errors;
@@ -149,13 +148,6 @@ impl PreviewGains {
     }
 }
 
-fn compute_gains(py: Python<'_>, params: PreviewParams) -> PyResult<PreviewGains> {
-    let len = checked_len(py, params.dt, params.horizon)?;
-    let mut gp = vec![0.0; len];
-    let core = core_gains(&params, &mut gp).map_err(|e| errors::riccati_error(py, e))?;
-    Ok(PreviewGains { core, gp, params })
-}
-
 /// Gains of the ZMP preview servo for the lateral CoM (Kajita et al. 2003;
 /// paper eqs 17-20), from the DARE of the augmented cart-table system.
 ///
@@ -184,17 +176,18 @@ fn preview_gains(
     r: f64,
     g: f64,
 ) -> PyResult<PreviewGains> {
-    compute_gains(
-        py,
-        PreviewParams {
-            com_height,
-            dt,
-            horizon,
-            qe,
-            r,
-            g,
-        },
-    )
+    let len = checked_len(py, dt, horizon)?;
+    let params = PreviewParams {
+        com_height,
+        dt,
+        horizon,
+        qe,
+        r,
+        g,
+    };
+    let mut gp = vec![0.0; len];
+    let core = core_gains(&params, &mut gp).map_err(|e| errors::riccati_error(py, e))?;
+    Ok(PreviewGains { core, gp, params })
 }
 
 /// The cart-table ZMP preview controller of the lateral CoM (paper eqs 17-20,
@@ -232,20 +225,9 @@ impl PreviewController {
     ) -> PyResult<Self> {
         let gains = match (gains, com_height) {
             (Some(gains), None) => gains,
-            (None, Some(com_height)) => Py::new(
-                py,
-                compute_gains(
-                    py,
-                    PreviewParams {
-                        com_height,
-                        dt,
-                        horizon,
-                        qe,
-                        r,
-                        g,
-                    },
-                )?,
-            )?,
+            (None, Some(com_height)) => {
+                Py::new(py, preview_gains(py, com_height, dt, horizon, qe, r, g)?)?
+            }
             _ => {
                 return Err(errors::invalid_input(
                     py,
@@ -378,7 +360,7 @@ fn previewed_zmp<'py>(
     let px_star = convert::vector(px_star, "px_star")?;
     let py_star = convert::vector(py_star, "py_star")?;
     let err = |e| errors::core_error(py, e);
-    let sqd = Sqd::new(dx, com_height, beta, eps, g).map_err(err)?;
+    let sqd = convert::sqd_model(py, dx, com_height, beta, eps, g)?;
     let alg = PreviewedZmp::new(sqd, dt, horizon).map_err(err)?;
     let pattern = PatternView::new(&v_star, &px_star, &py_star).map_err(err)?;
     let start = PreviewStart { k, t_k, v_k, t_now };
