@@ -465,6 +465,7 @@ def simulate(
     kv: float = -0.03,
     kzmp: float = -1.5,
     stabilizer: bool = True,
+    stabilizer_gains: dict[str, float] | None = None,
     sole_anchor: bool = True,
     zmp_command_margin: float | None = 0.02,
     ankle_roll_servo: tuple[float, float] | None = (3000.0, 30.0),

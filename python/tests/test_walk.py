@@ -69,3 +69,25 @@ def test_the_run_reports_its_settings():
                      ankle_roll_servo=None, sole_anchor=False)["summary"]
     assert s["zmp_command_margin"] is None and s["ankle_roll_servo"] is None
     assert s["sole_anchor"] is False and s["kzmp"] == -1.5
+
+
+def test_stabilizer_gains_are_settable_and_checked_by_name():
+    robot = sqd.Robot.default()
+    plan = sqd.plan_walk(robot)
+    with pytest.raises(sqd.InvalidInputError, match="ankle_damping"):
+        sqd.simulate(robot, plan, progress=False, max_time=0.1,
+                     stabilizer_gains={"ankle_damping": 3000.0})
+    with pytest.raises(sqd.InvalidInputError, match="ankle_damping_pitch"):
+        sqd.simulate(robot, plan, progress=False, max_time=0.1,
+                     stabilizer_gains={"ankle_damping_pitch": -1.0})
+    with pytest.raises(TypeError, match="dcm_pole"):
+        sqd.simulate(robot, plan, progress=False, max_time=0.1, stabilizer_gains={"dcm_pole": "4"})
+    # A setting that changes the run: the same short walk with another ankle damping
+    # moves the ankles differently (the record differs), with the defaults it repeats.
+    a = sqd.simulate(robot, plan, progress=False, max_time=0.3)["record"]["zmp"]
+    b = sqd.simulate(robot, plan, progress=False, max_time=0.3,
+                     stabilizer_gains={"ankle_damping_pitch": 3000.0})["record"]["zmp"]
+    c = sqd.simulate(robot, plan, progress=False, max_time=0.3,
+                     stabilizer_gains={"ankle_damping_pitch": 1000.0})["record"]["zmp"]
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(np.nan_to_num(a), np.nan_to_num(c))

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use sqd_core::stabilizer::StabilizerSettings;
 use sqd_sim::sim::RobotDescription;
 use sqd_sim::walk::{walk, WalkError, WalkSettings};
 
@@ -21,6 +22,46 @@ pub(crate) fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
     }
 }
 
+/// `settings` with the entries of `gains` (names of `StabilizerSettings`
+/// fields; `com_height`, `g` and `dt` come from the pattern and the
+/// simulator). An unknown name is an `InvalidInputError` naming it; values
+/// are range-checked when the controller is built.
+fn stabilizer_settings(
+    py: Python<'_>,
+    gains: Option<&Bound<'_, PyDict>>,
+) -> PyResult<StabilizerSettings> {
+    let mut s = StabilizerSettings::default();
+    let Some(gains) = gains else {
+        return Ok(s);
+    };
+    for (key, value) in gains.iter() {
+        let name: String = key.extract()?;
+        let v = convert::float(&value, &name)?;
+        match name.as_str() {
+            "zmp_lag" => s.zmp_lag = v,
+            "lipm_pole" => s.lipm_pole = Some(v),
+            "dcm_pole" => s.dcm_pole = v,
+            "zmp_pole" => s.zmp_pole = v,
+            "com_share" => s.com_share = v,
+            "com_return_time" => s.com_return_time = v,
+            "max_com_offset" => s.max_com_offset = v,
+            "ankle_damping_pitch" => s.ankle_damping_pitch = v,
+            "ankle_damping_roll" => s.ankle_damping_roll = v,
+            "ankle_return_time" => s.ankle_return_time = v,
+            "max_ankle_offset" => s.max_ankle_offset = v,
+            "contact_force" => s.contact_force = v,
+            "zmp_margin" => s.zmp_margin = v,
+            _ => {
+                return Err(errors::invalid_input(
+                    py,
+                    format!("`stabilizer_gains` has no setting `{name}`"),
+                ))
+            }
+        }
+    }
+    Ok(s)
+}
+
 /// Runs the paper's closed-loop walk in simulation: every 2 ms control cycle
 /// Algorithm 1 (with K_v, K_zmp), Algorithm 2, the lateral preview control,
 /// the stabilizer and the stretched-leg IK merge compute the joint targets,
@@ -35,6 +76,12 @@ pub(crate) fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
 ///     kzmp: ZMP feedback gain K_zmp of eq 12 (the paper's -1.5).
 ///     stabilizer: run the stabilizer (LIPM tracking realised by ankle
 ///         damping control; sqd_core::stabilizer). False is the ablation.
+///     stabilizer_gains: dict of stabilizer settings to change, by the
+///         names of sqd_core::stabilizer::StabilizerSettings (zmp_lag,
+///         lipm_pole, dcm_pole, zmp_pole, com_share, com_return_time,
+///         max_com_offset, ankle_damping_pitch, ankle_damping_roll,
+///         ankle_return_time, max_ankle_offset, contact_force, zmp_margin;
+///         SI units); None keeps the defaults.
 ///     sole_anchor: compare the measured CoM and ZMP with the pattern
 ///         relative to the loaded soles, as the robot's own force sensors and
 ///         kinematics measure them (sqd_core::sole_anchor); False compares
@@ -69,7 +116,7 @@ pub(crate) fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
 ///     LogError: the log cannot be written.
 #[pyfunction]
 #[pyo3(signature = (robot, plan, *, log=None, progress=true, kv=-0.03, kzmp=-1.5,
-                    stabilizer=true, sole_anchor=true, zmp_command_margin=Some(0.02),
+                    stabilizer=true, stabilizer_gains=None, sole_anchor=true, zmp_command_margin=Some(0.02),
                     ankle_roll_servo=Some((3000.0, 30.0)), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
@@ -81,6 +128,7 @@ pub fn simulate<'py>(
     kv: f64,
     kzmp: f64,
     stabilizer: bool,
+    stabilizer_gains: Option<Bound<'py, PyDict>>,
     sole_anchor: bool,
     zmp_command_margin: Option<f64>,
     ankle_roll_servo: Option<(f64, f64)>,
@@ -104,6 +152,7 @@ pub fn simulate<'py>(
         kv,
         kzmp,
         stabilizer,
+        stabilizer_settings: stabilizer_settings(py, stabilizer_gains.as_ref())?,
         sole_anchor,
         zmp_command_margin,
         ankle_roll_servo,

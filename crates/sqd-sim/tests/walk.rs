@@ -26,44 +26,54 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 }
 
 /// The paper's experiment with the default settings: three 0.5 m steps
-/// (D = 1.5 m), K_v = −0.03 (the paper's), K_zmp = −0.9 (the paper's −1.5
-/// falls here, below), stabilizer off, servos kp 3e4 / kd 300, toe-off
-/// angle 0.3 rad (`FootstepPlan::default`; 0.2 falls, below), CoM and ZMP
-/// compared with the pattern relative to the loaded soles (the sole anchor).
+/// (D = 1.5 m), the paper's gains K_v = −0.03 and K_zmp = −1.5, the
+/// stabilizer on (LIPM tracking realised by ankle damping control,
+/// `StabilizerSettings::default`), stiff servos kp 3e4 / kd 300 with a
+/// compliant ankle roll (kp 3000 / kd 30), toe-off angle 0.3 rad
+/// (`FootstepPlan::default`), CoM and ZMP compared with the pattern relative
+/// to the loaded soles, ZMP commands held 2 cm inside the support polygon.
 /// Measured 2026-12-12 (`cargo run --release -p sqd-sim --example
-/// walk_debug`): no fall, CoM travel 1.4888 m, support knee ≤ 0.09°,
-/// touchdown pitches −0.238, 0.002, −0.234, −0.229 rad and lift-off pitches
-/// 0.401, 0.366, −0.002, 0.406 rad (heel strike and toe-off on the three
-/// full steps; the second touchdown and third lift-off are the closing half
-/// step, flat), sole slip 8.1 mm, CoM speed 0.002 m/s 1 s after the end,
-/// Algorithm 1 at the last node at 5.64 s (the pattern's own t_N is 6.86 s),
-/// ZMP strictly inside the measured support polygon in 75.0 % of the 3522
-/// cycles with a measured ZMP (49 airborne, min margin −7.2 mm).
-/// NOT met and not asserted: ZMP inside ≥ 99 %. The misses are single
-/// supports in which the stance sole rocks on one of its edges with the ZMP
-/// on that edge (laterally: outer edge in the first half of the single
-/// support, inner edge in the second; sagittally: heel after the landing,
-/// toe before the next), the landings (one sole on its heel edge carries
-/// the impact alone), and the final double support, where the robot rocks
-/// from sole to sole for ~0.5 s. The foot-to-foot roll of a stiff robot on
-/// rigid soles is what the lateral balance control of Kajita et al. 2019
-/// addresses; our stabilizer, as tuned, makes the walk fall (below).
-/// With the world-frame comparison (`sole_anchor: false`) the ratio was
-/// 87.6 %, but over a longer walk: the robot, standing 1 cm behind its
-/// footprints, read a constant −1 cm ZMP error that eq 12 turned into a
-/// crawl at `eps` (last node at 10.5 s), 4 s of flat-footed standing that
-/// count as inside.
-/// Robustness (all measured, all stay up and meet the asserted criteria):
-/// physics step 0.5 ms (1.488 m, slip 9.0 mm, ZMP 88 %), 2 solver substeps
-/// (1.484 m, 7.4 mm, 78 %), 3 substeps (8.9 s, 4.3 mm, 91 %; the
-/// world-frame walk falls there), friction 0.9 and 1.2 (slip 7.2, 6.1 mm),
-/// K_zmp −0.5 … −1.1, the simulator's default servos kp 1e4 / kd 100
-/// (1.469 m, knee 0.31°, 87 %). Falls: K_zmp −1.5 (the paper's; 5.99 s),
-/// K_zmp −0.3, four steps.
+/// walk_debug`): no fall, CoM travel 1.4853 m, support knee ≤ 0.10°, heel
+/// strike and toe-off on the three full steps, sole slip 5.9 mm, CoM speed
+/// 0.0005 m/s 1 s after the end, Algorithm 1 at the last node at 9.13 s (the
+/// pattern's own t_N is 6.86 s: the walk slows in its last single support
+/// and crawls its last 8 cm), ZMP strictly inside the measured support
+/// polygon in 93.9 % of the cycles with a measured ZMP, min margin −0.8 mm.
+/// By phase: single support 86 %, flat double support 100 %, heel/toe
+/// double support 48 %.
+/// NOT met and not asserted: ZMP inside ≥ 99 %. The misses: (1) in single
+/// support the stiff robot still rocks in pitch on its stance sole (the ZMP
+/// on the heel edge after the landing, on the toe edge before the next);
+/// (2) in the heel/toe double supports the load is rarely shared: the rear
+/// toe unloads as the front heel lands, and a single sole rolling on an
+/// edge has its ZMP on that edge by definition. (2) is the stretched-knee
+/// singularity the paper's unpublished stabilizer overcomes; leg lengths
+/// cannot change, so foot-force difference control is not available.
 ///
-/// Why the toe-off angle is 0.3 (the yaw slip of the former default 0.2,
-/// measured 2026-12-12 with the sole yaw, pitch and loaded contact points of
-/// `WalkRecord`): with 0.2 the trailing sole is unloaded before the leading
+/// Ablations (same run, one change; the closing note):
+/// - stabilizer off: no fall, 1.4789 m, ZMP 90.5 %, slip 4.9 mm, last node
+///   at 6.09 s; but 3 solver substeps fall without it;
+/// - K_v = K_zmp = 0: falls (4.6 s, test below);
+/// - world-frame CoM/ZMP (`sole_anchor: false`): no fall, but Algorithm 1
+///   crawls to its last node at 14.8 s (a foot that lands short reads as a
+///   constant ZMP error), ZMP 95.2 % over that longer, mostly standing run;
+/// - no ZMP command bound (`zmp_command_margin: None`): falls (6.7 s);
+/// - stiff ankle roll (`ankle_roll_servo: None`): no fall, ZMP 90.1 %;
+/// - the stabilizer's CoM shift (`com_share` 1): falls;
+/// - toe-off 0.2 rad: no fall, but slip 1.4 cm and ZMP 68 %.
+///
+/// Robustness of the default (all stay up, slip < 1 cm): 2 and 3 solver
+/// substeps (ZMP 92 %, 90 %), physics step 0.5 ms (92 %), friction 0.9 and
+/// 1.2 (93 %), two and four steps (1.98 m, 92 %), the simulator's default
+/// servos kp 1e4 / kd 100 (knee 0.30°, 94 %), K_zmp −0.9 and −2, K_v −0.1
+/// and −0.3. The walk time is sensitive (6–10.8 s across these variants).
+///
+/// Why the toe-off angle is 0.3. With today's defaults 0.2 stays up but
+/// slips 1.4 cm (above the 1 cm) and keeps the ZMP inside only 68 %
+/// of the time. Found first in the earlier configuration (world-frame
+/// feedback, no stabilizer, K_zmp −0.9), where 0.2 fell; the mechanism,
+/// measured then with the sole yaw, pitch and loaded contact points of
+/// `WalkRecord`: with 0.2 the trailing sole is unloaded before the leading
 /// heel lands (t ≈ 2.5 s: 1.7 kN on the right heel edge, 0 N on the left),
 /// so the collision of the stretched leg is not helped by any push-off; the
 /// CoM then lags the pattern by 5 cm and passes *behind* the new stance
@@ -113,11 +123,9 @@ fn the_paper_walk() {
     assert!(s.zmp_inside_ratio > 0.0 && s.zmp_inside_ratio <= 1.0);
 }
 
-/// Ablation (the closing note): the same walk with K_v = K_zmp = 0
-/// falls — the feedback of eqs 11–12 is what keeps it up. Measured
-/// 2026-12-12: falls at 6.39 s, CoM travel 1.29 m, slip 12 cm, ZMP inside
-/// 41 %. With the stabilizer on (`STAB=1`): falls at 2.46 s (0.30 m).
-/// (Distances of falls include the 0.5 s simulated after them.)
+/// Ablation: the same walk with K_v = K_zmp = 0 falls — the feedback of
+/// eqs 11–12 is what keeps it up (measured 2026-12-12: falls at 4.6 s, CoM
+/// travel 0.79 m, slip 14 cm).
 #[test]
 fn without_the_feedback_of_eqs_11_12_the_paper_walk_falls() {
     let settings = WalkSettings {
