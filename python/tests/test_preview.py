@@ -245,3 +245,23 @@ def test_previewed_zmp_matches_the_printed_algorithm(k, dv, lag):
     # agree to a few ulps, node times to ~1e-13 s, and p*_y jumps by 0.18 m
     # within one node (1e-3 m / 0.3 m/s = 3 ms), so 1e-9 m is generous.
     np.testing.assert_allclose(out, expected, rtol=0, atol=1e-9)
+
+
+def test_controller_zmp_range_holds_the_new_zmp():
+    dt, zc = 0.002, 0.8
+    gains = sqd.preview_gains(com_height=zc, dt=dt)
+    t = np.arange(1500 + gains.l + 1) * dt
+    refs = np.where(t < 1.0, 0.0, 0.1)
+    free, ranged = sqd.PreviewController(gains), sqd.PreviewController(gains)
+    for k in range(1500):
+        w = refs[k : k + gains.l + 1]
+        a = free.step(w)
+        b = ranged.step(w, zmp_range=(-0.02, 0.05))
+        # The cart-table ZMP of the new state (eq 18) stays in the range.
+        zmp = b[0] - zc / G * b[2]
+        assert -0.02 - 1e-12 <= zmp <= 0.05 + 1e-12
+        assert ranged.zmp == pytest.approx(zmp, abs=1e-15)
+    # Unbounded, the same window drives the ZMP to the 0.1 m reference.
+    assert free.zmp == pytest.approx(0.1, abs=2e-3) and a[0] > 0.09
+    with pytest.raises(sqd.InvalidInputError, match="zmp_range"):
+        ranged.step(refs[: gains.l + 1], zmp_range=(0.1, 0.0))

@@ -25,8 +25,9 @@ def fig4_commands():
     return v, p
 
 
-def reference_algorithm1(v_star, p_star, sensors, *, kv, kzmp, max_dv=1.0, max_dp=0.5):
-    """Algorithm 1, lines 1-24, one entry (k, h, iterations, v_k, finished) per cycle."""
+def reference_algorithm1(v_star, p_star, sensors, *, kv, kzmp, max_dv=1.0, max_dp=0.5, zmp_range=None):
+    """Algorithm 1, lines 1-24, one entry (k, h, iterations, v_k, finished) per cycle;
+    with zmp_range = (lo, hi), p_cmd held in [min(lo, p*_k), max(hi, p*_k)]."""
     w2 = G / Z
     n_int = len(v_star) - 1
     k, tk, vk, finished = 0, 0.0, EPS, False
@@ -43,6 +44,8 @@ def reference_algorithm1(v_star, p_star, sensors, *, kv, kzmp, max_dv=1.0, max_d
             ep = 0.0 if not math.isfinite(ps) else min(max(ps - p_star[k], -max_dp), max_dp)
             v_cmd = v_star[k] + kv * ev
             p_cmd = p_star[k] + kzmp * ep
+            if zmp_range is not None:
+                p_cmd = min(max(p_cmd, min(zmp_range[0], p_star[k])), max(zmp_range[1], p_star[k]))
             a_ = -(DX / vk) * w2
             b_ = (DX / vk) * w2 * x + vk
             pk = (BETA * p_cmd - a_ * (b_ - v_cmd)) / (BETA + a_ * a_)
@@ -207,3 +210,24 @@ def test_tracker_previewed_zmp_is_algorithm2_from_its_state():
         trk.previewed_zmp(py_star[:-1])
     with pytest.raises(sqd.InvalidInputError):
         trk.previewed_zmp(py_star, horizon=-1.0)
+
+
+def test_zmp_command_range_matches_the_reference():
+    v_star, p_star = fig4_commands()
+    sensors = sensor_stream(3000, seed=2)
+    rng = (0.1, 0.6)  # excludes p* on the last two footprints: p* is never moved
+    ref = reference_algorithm1(v_star, p_star, sensors, kv=-0.03, kzmp=-1.5, zmp_range=rng)
+    free = reference_algorithm1(v_star, p_star, sensors, kv=-0.03, kzmp=-1.5)
+    trk = sqd.SqdTracker(v_star, p_star, com_height=Z, kv=-0.03, kzmp=-1.5)
+    trk.set_zmp_command_range(rng)
+    limited = 0
+    for n, ((vs, ps), (k, h, it, vk, fin)) in enumerate(zip(sensors, ref)):
+        s = trk.step(vs, ps)
+        assert (s.k, s.iterations, s.finished, s.speed) == (k, it, fin, vk), f"cycle {n}"
+        limited += s.flags["zmp_command_limited"]
+    assert limited > 0 and ref != free  # the range did act
+    with pytest.raises(sqd.InvalidInputError, match="zmp_command_range"):
+        trk.set_zmp_command_range((0.5, 0.1))
+    with pytest.raises(sqd.InvalidInputError, match="zmp_command_range"):
+        trk.set_zmp_command_range((math.nan, 0.1))
+    trk.set_zmp_command_range(None)

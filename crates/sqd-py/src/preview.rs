@@ -246,22 +246,28 @@ impl PreviewController {
     ///
     /// Args:
     ///     p_ref: previewed ZMP (m), shape (L+1,), p_ref[j] at t_now + j*dt.
+    ///     zmp_range: (lo, hi) (m), or None: hold the new state's ZMP inside
+    ///         it (the support polygon, say) by the jerk that puts it on the
+    ///         nearer bound when eq 19's would leave it.
     ///
     /// Returns:
     ///     The new state y = [y, ẏ, ÿ] (m, m/s, m/s²), shape (3,): the lateral
     ///     CoM for the next instant.
     ///
     /// Raises:
-    ///     InvalidInputError: wrong length or non-finite values (state unchanged).
+    ///     InvalidInputError: wrong length or non-finite values, a zmp_range
+    ///         not finite or with lo > hi (state unchanged).
+    #[pyo3(signature = (p_ref, *, zmp_range=None))]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
         p_ref: &Bound<'py, PyAny>,
+        zmp_range: Option<(f64, f64)>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let window = convert::vector(p_ref, "p_ref")?;
         let step = self
             .core
-            .step(&window)
+            .step_within(&window, zmp_range.map(|(lo, hi)| [lo, hi]))
             .map_err(|e| errors::core_error(py, e))?;
         readonly1(py, step.state.to_vec())
     }

@@ -140,6 +140,7 @@ impl PyTrackerStatus {
         d.set_item("speed_error_saturated", f.speed_error_saturated)?;
         d.set_item("zmp_error_saturated", f.zmp_error_saturated)?;
         d.set_item("iteration_limited", f.iteration_limited)?;
+        d.set_item("zmp_command_limited", f.zmp_command_limited)?;
         Ok(d)
     }
     fn __repr__(&self) -> String {
@@ -254,6 +255,27 @@ impl PySqdTracker {
             }
         };
         Ok(PyTrackerStatus { status, q })
+    }
+
+    /// Bounds the ZMP command of eq 12 from the next cycle on: p_cmd is held
+    /// inside [lo, hi] (m) widened to contain p*_k, so the feedback never
+    /// commands a ZMP beyond the range (the support polygon, say) while the
+    /// pattern's own ZMP is never moved; reported as
+    /// status.flags["zmp_command_limited"]. None (the default) is eq 12 as
+    /// printed.
+    ///
+    /// Raises:
+    ///     InvalidInputError: a bound not finite or beyond 1e6 m, or lo > hi
+    ///         (the range is then left unchanged).
+    #[pyo3(signature = (zmp_range))]
+    fn set_zmp_command_range(
+        &mut self,
+        py: Python<'_>,
+        zmp_range: Option<(f64, f64)>,
+    ) -> PyResult<()> {
+        self.tracker
+            .set_zmp_command_range(zmp_range.map(|(lo, hi)| [lo, hi]))
+            .map_err(|e| errors::core_error(py, e))
     }
 
     /// Algorithm 2 after the last cycle: the previewed lateral ZMP for the
