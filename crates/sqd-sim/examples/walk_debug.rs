@@ -6,7 +6,7 @@
 //! `KZMP`, `STAB` (0/1), `KP`, `KD` (servo gains), `EVERY` (print period,
 //! cycles), `MU` (friction), `ANKLEKP`, `ANKLEKD` (ankle servo gains), `ROLLKP`, `ROLLKD`, `PITCHKP`, `PITCHKD`, `HIPRKP`, `HIPRKD` (ankle roll, ankle pitch, hip roll servo gains), `HEEL`, `TOE` (heel-strike and toe-off angles,
 //! rad), `SWING` (swing height, m), `DS` (double support, m), `TMAX` (s), `PDT`
-//! (physics step, s), `SUB` (substeps), `ANCHOR` (0/1: sole anchor), `ZMARGIN` (m; < 0: no ZMP command bound), `NOROLL` (1: no ankle roll servo default), `ADP` (stabilizer ankle
+//! (physics step, s), `SUB` (substeps), `ANCHOR` (0/1: sole anchor), `ZMARGIN` (m; < 0: no ZMP command bound), `PUSH` (`t,dvx,dvy`: an impulse of M·dv at t s), `NOROLL` (1: no ankle roll servo default), `ADP` (stabilizer ankle
 //! damping, N·m·s/rad), `DCM` (stabilizer DCM pole, rad/s), `CS` (com_share), `ADPP`, `ADPR` (ankle damping pitch, roll), `ZPOLE` (ZMP pole), `TC` (ankle return time, s).
 use sqd_sim::robot_model::RobotModel;
 use sqd_sim::sim::RobotDescription;
@@ -116,6 +116,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             for leg in ["L", "R"] {
                 s.sim.joint_gains.insert(format!("{leg}_{joint}"), (v, d));
             }
+        }
+    }
+    if let Ok(push) = std::env::var("PUSH") {
+        // "t,dvx,dvy": a push of dv (m/s) on the whole robot at time t (s).
+        let v: Vec<f64> = push.split(',').filter_map(|x| x.parse().ok()).collect();
+        if let [time, dvx, dvy] = v[..] {
+            let m = model.total_mass();
+            s.sim.disturbances.push(sqd_sim::sim::Disturbance::Impulse {
+                time,
+                impulse: [m * dvx, m * dvy, 0.0],
+            });
         }
     }
     if let Some(v) = env("MU") {
