@@ -24,6 +24,8 @@ def test_short_run_has_the_summary_fields_and_per_cycle_arrays(short_run):
                 "sim_realtime_factor", "max_cycle_us"):
         assert key in s
     json.dumps(s)  # serialisable as summary.json
+    # The pattern's own time is eq 4's t_N of its v*.
+    assert s["pattern_time_s"] == pytest.approx(plan.t[-1], rel=1e-12)
     r = run["record"]
     n = len(r["t"])
     assert n == 250  # 0.5 s of 2 ms cycles

@@ -99,7 +99,7 @@ fn stabilizer_settings(
 ///
 /// Returns:
 ///     dict with "summary" (dict of the walk metrics: fell, distance_m,
-///     walk_time_s, final_com_speed_mps, max_support_knee_deg,
+///     walk_time_s, pattern_time_s, final_com_speed_mps, max_support_knee_deg,
 ///     zmp_inside_ratio, min_zmp_margin_m, zmp_cycles, airborne_cycles,
 ///     max_foot_slip_m, max_sqd_iterations, sim_realtime_factor,
 ///     max_cycle_us, ...) and
@@ -187,6 +187,7 @@ pub fn simulate<'py>(
     summary.set_item("fall_time_s", s.fall_time_s)?;
     summary.set_item("distance_m", s.distance_m)?;
     summary.set_item("walk_time_s", s.walk_time_s)?;
+    summary.set_item("pattern_time_s", s.pattern_time_s)?;
     summary.set_item("finished", s.finished)?;
     summary.set_item("final_com_speed_mps", s.final_com_speed_mps)?;
     summary.set_item("max_support_knee_deg", s.max_support_knee_deg)?;

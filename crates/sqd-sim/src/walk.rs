@@ -223,6 +223,9 @@ pub struct WalkSummary {
     /// Time at which Algorithm 1 reached the last node (s; the whole run if it
     /// never did).
     pub walk_time_s: f64,
+    /// The pattern's own time of its last node, `t_N` of eq 4 from `v*` (s):
+    /// the walk time if the robot followed `v*` exactly.
+    pub pattern_time_s: f64,
     /// `true` when Algorithm 1 reached the last node.
     pub finished: bool,
     /// CoM speed 1 s after the pattern ended (m/s).
@@ -863,6 +866,7 @@ pub fn walk(
     let mut summary = summarize(&rec, finished_at, fall_time, wall_time, dt, degraded);
     summary.controller_fall_time_s = controller_fall;
     summary.nonfinite_target_cycles = nonfinite_targets;
+    summary.pattern_time_s = pattern.t.last().copied().unwrap_or(0.0);
     Ok(WalkResult {
         summary,
         record: rec,
