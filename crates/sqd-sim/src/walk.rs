@@ -55,12 +55,9 @@ pub enum WalkError {
 pub struct WalkSettings {
     /// Speed feedback gain `K_v` of eq 11. Default −0.03 (the paper's).
     pub kv: f64,
-    /// ZMP feedback gain `K_zmp` of eq 12. Default −0.9 (the paper's is
-    /// −1.5). Why (measured on the built-in robot, three 0.5 m steps, with
-    /// the sole anchor, `tests/walk.rs`): −1.5 falls at 6.0 s; −0.5 … −1.1
-    /// stay up, and −0.9 also with a 0.5 ms physics step, 2–3 solver
-    /// substeps and friction 0.9–1.2. The feedback itself is needed:
-    /// K_zmp = K_v = 0 falls.
+    /// ZMP feedback gain `K_zmp` of eq 12. Default −1.5 (the paper's).
+    /// Measured with the other defaults (`tests/walk.rs`): −0.9 … −2 stay
+    /// up; the feedback itself is needed: K_zmp = K_v = 0 falls.
     pub kzmp: f64,
     /// Run the stabilizer. Default `true`: with it the walk stays up in
     /// every numerics variant measured (1–3 solver substeps, 0.5–1 ms
