@@ -110,10 +110,12 @@ pub struct GaitSettings {
     pub ik_accept_error: f64,
     /// Half width of the sole (m), `> 0`, for the support polygon. Default 0.05.
     pub sole_half_width: f64,
-    /// Keeps the ZMP command of eq 12 this far (m, `>= 0`) inside the
-    /// pattern's support polygon in x (heel and toe edges of the loaded
-    /// soles; [`SqdTracker::set_zmp_command_range`]); `None` is eq 12 as
-    /// printed. Default `Some(0.02)`.
+    /// Keeps the ZMP command of eq 12 (x; [`SqdTracker::set_zmp_command_range`])
+    /// and the preview controller's ZMP (y; [`PreviewController::step_within`])
+    /// this far (m, `>= 0`) inside the pattern's support box, the extents of
+    /// the soles the pattern loads at the node (a sole rolling on its heel or
+    /// toe counts whole); `None` leaves both unbounded, as the paper prints
+    /// them. Default `Some(0.02)`.
     pub zmp_command_margin: Option<f64>,
     /// A loaded leg whose interpolated pattern knee is within this of
     /// stretched (rad) is solved stretched (module docs), `>= 0`. Default 0.05
@@ -669,7 +671,7 @@ impl<'a> GaitController<'a> {
         let zmp_ref = [status.zmp, lateral.zmp];
         let support = self.support(&reference);
         if let Some(m) = self.settings.zmp_command_margin {
-            // For the next cycle; a support narrower than 2 m keeps its middle.
+            // For the next cycle; a support narrower than two margins keeps its middle.
             let shrunk = |lo: f64, hi: f64| {
                 let mid = 0.5 * (lo + hi);
                 [(lo + m).min(mid), (hi - m).max(mid)]
