@@ -66,7 +66,9 @@ use crate::preview_gains::{preview_gains, preview_len, PreviewParams};
 use crate::previewed_zmp::{PatternView, PreviewStart, PreviewedZmp};
 use crate::sole_anchor::SoleAnchor;
 use crate::sqd::Sqd;
-use crate::stabilizer::{Stabilizer, StabilizerInput, StabilizerOutput, StabilizerSettings};
+use crate::stabilizer::{
+    shrunk_range, Stabilizer, StabilizerInput, StabilizerOutput, StabilizerSettings,
+};
 use crate::tracker::{SqdTracker, TrackerSettings, TrackerStatus};
 use crate::walking_pattern::{Contact, PatternNode, SoleGeometry};
 use crate::Error;
@@ -671,16 +673,12 @@ impl<'a> GaitController<'a> {
         let zmp_ref = [status.zmp, lateral.zmp];
         let support = self.support(&reference);
         if let Some(m) = self.settings.zmp_command_margin {
-            // For the next cycle; a support narrower than two margins keeps its middle.
-            let shrunk = |lo: f64, hi: f64| {
-                let mid = 0.5 * (lo + hi);
-                [(lo + m).min(mid), (hi - m).max(mid)]
-            };
-            let range = shrunk(support[0], support[1]);
+            // For the next cycle.
+            let range = shrunk_range(support[0], support[1], m);
             if self.tracker.set_zmp_command_range(Some(range)).is_err() {
                 flags.internal_error = true;
             }
-            self.lateral_zmp_range = Some(shrunk(support[2], support[3]));
+            self.lateral_zmp_range = Some(shrunk_range(support[2], support[3], m));
         }
         let stab_in = StabilizerInput {
             com_ref: [com_ref[0], com_ref[1]],

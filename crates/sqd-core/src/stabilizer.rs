@@ -176,6 +176,14 @@ impl Default for StabilizerSettings {
     }
 }
 
+/// `[lo + margin, hi − margin]`, or the interval's centre (twice) when it is
+/// narrower than two margins: a support range kept `margin` (m) inside its
+/// edges.
+pub fn shrunk_range(lo: f64, hi: f64, margin: f64) -> [f64; 2] {
+    let mid = 0.5 * (lo + hi);
+    [(lo + margin).min(mid), (hi - margin).max(mid)]
+}
+
 /// Largest magnitude of a measurement or reference the stabilizer accepts
 /// (SI units: m, m/s, N). Anything beyond it is a sensor fault, not a state.
 pub const PLAUSIBLE_MAGNITUDE: f64 = 1e6;
@@ -377,15 +385,8 @@ impl Stabilizer {
                     input.com_velocity[axis] - input.com_velocity_ref[axis],
                     input.zmp[axis] - input.zmp_ref[axis],
                 );
-                // Keep p_ref + u inside [lo + margin, hi − margin] (or at the
-                // centre when the polygon is narrower than two margins).
-                let (a, b) = (lo + s.zmp_margin, hi - s.zmp_margin);
-                let (a, b) = if a <= b {
-                    (a, b)
-                } else {
-                    let c = 0.5 * (lo + hi);
-                    (c, c)
-                };
+                // Keep p_ref + u inside the support shrunk by the margin.
+                let [a, b] = shrunk_range(lo, hi, s.zmp_margin);
                 let target = (input.zmp_ref[axis] + raw).clamp(a, b);
                 if target != input.zmp_ref[axis] + raw {
                     out.zmp_saturated = true;

@@ -17,53 +17,36 @@ fn env(name: &str) -> Option<f64> {
     std::env::var(name).ok().and_then(|s| s.parse().ok())
 }
 
+/// `*field = $name` when the environment sets it.
+fn set(name: &str, field: &mut f64) {
+    if let Some(v) = env(name) {
+        *field = v;
+    }
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let model = RobotModel::builtin()?;
     let mut opts = WalkOptions::default();
-    if let Some(v) = env("STEP") {
-        opts.plan.step_length = v;
-    }
+    set("STEP", &mut opts.plan.step_length);
     if let Some(v) = env("NSTEPS") {
         opts.plan.n_steps = v as usize;
     }
-    if let Some(v) = env("HEEL") {
-        opts.plan.heel_strike_angle = v;
-    }
-    if let Some(v) = env("TOE") {
-        opts.plan.toe_off_angle = v;
-    }
-    if let Some(v) = env("SWING") {
-        opts.plan.swing_height = v;
-    }
-    if let Some(v) = env("DS") {
-        opts.plan.double_support = v;
-    }
-    if let Some(v) = env("BETA") {
-        opts.beta = v;
-    }
-    if let Some(v) = env("VMAX") {
-        opts.v_max = v;
-    }
+    set("HEEL", &mut opts.plan.heel_strike_angle);
+    set("TOE", &mut opts.plan.toe_off_angle);
+    set("SWING", &mut opts.plan.swing_height);
+    set("DS", &mut opts.plan.double_support);
+    set("BETA", &mut opts.beta);
+    set("VMAX", &mut opts.v_max);
     let pattern = plan_walk(&model, &opts)?;
     let mut s = WalkSettings::default();
-    if let Some(v) = env("KV") {
-        s.kv = v;
-    }
-    if let Some(v) = env("KZMP") {
-        s.kzmp = v;
-    }
+    set("KV", &mut s.kv);
+    set("KZMP", &mut s.kzmp);
     if let Some(v) = env("STAB") {
         s.stabilizer = v != 0.0;
     }
-    if let Some(v) = env("KP") {
-        s.sim.kp = v;
-    }
-    if let Some(v) = env("KD") {
-        s.sim.kd = v;
-    }
-    if let Some(v) = env("PDT") {
-        s.sim.physics_dt = v;
-    }
+    set("KP", &mut s.sim.kp);
+    set("KD", &mut s.sim.kd);
+    set("PDT", &mut s.sim.physics_dt);
     if let Some(v) = env("SUB") {
         s.sim.substeps = v as usize;
     }
@@ -71,24 +54,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         s.stabilizer_settings.ankle_damping_pitch = v;
         s.stabilizer_settings.ankle_damping_roll = v;
     }
-    if let Some(v) = env("DCM") {
-        s.stabilizer_settings.dcm_pole = v;
-    }
-    if let Some(v) = env("CS") {
-        s.stabilizer_settings.com_share = v;
-    }
-    if let Some(v) = env("ADPP") {
-        s.stabilizer_settings.ankle_damping_pitch = v;
-    }
-    if let Some(v) = env("ADPR") {
-        s.stabilizer_settings.ankle_damping_roll = v;
-    }
-    if let Some(v) = env("ZPOLE") {
-        s.stabilizer_settings.zmp_pole = v;
-    }
-    if let Some(v) = env("TC") {
-        s.stabilizer_settings.ankle_return_time = v;
-    }
+    set("DCM", &mut s.stabilizer_settings.dcm_pole);
+    set("CS", &mut s.stabilizer_settings.com_share);
+    set("ADPP", &mut s.stabilizer_settings.ankle_damping_pitch);
+    set("ADPR", &mut s.stabilizer_settings.ankle_damping_roll);
+    set("ZPOLE", &mut s.stabilizer_settings.zmp_pole);
+    set("TC", &mut s.stabilizer_settings.ankle_return_time);
     if let Some(v) = env("ANKLEKP") {
         let kd = env("ANKLEKD").unwrap_or(v / 100.0);
         for leg in ["L", "R"] {
@@ -129,9 +100,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             });
         }
     }
-    if let Some(v) = env("MU") {
-        s.sim.friction = v;
-    }
+    set("MU", &mut s.sim.friction);
     s.max_time = env("TMAX").unwrap_or(s.max_time);
     let every = env("EVERY").unwrap_or(50.0) as usize;
     let r = walk(

@@ -23,7 +23,7 @@ use sqd_core::walking_pattern::{Contact, FootPose, PatternNode, SoleGeometry};
 
 use crate::log::{LogSetup, SimLog};
 use crate::robot_model::RobotModel;
-use crate::sim::{Gaussian, RobotDescription, SimConfig, SimError, Simulator};
+use crate::sim::{check_servo_gains, Gaussian, RobotDescription, SimConfig, SimError, Simulator};
 use crate::spatial_pattern::SpatialPattern;
 
 /// Errors of [`walk`].
@@ -511,13 +511,7 @@ pub fn ankle_roll_joints(model: &RobotModel) -> [usize; 2] {
 fn servo_config(model: &RobotModel, settings: &WalkSettings) -> Result<SimConfig, SimError> {
     let mut config = settings.sim.clone();
     if let Some(gains) = settings.ankle_roll_servo {
-        let (kp, kd) = gains;
-        if !(kp.is_finite() && kp >= 0.0 && kd.is_finite() && kd >= 0.0) {
-            return Err(SimError::InvalidInput {
-                name: "ankle_roll_servo",
-                reason: format!("(kp, kd) must be finite and >= 0, got ({kp}, {kd})"),
-            });
-        }
+        check_servo_gains("ankle_roll_servo", gains)?;
         for i in ankle_roll_joints(model) {
             if let Some(name) = model.joint_names().get(i) {
                 config.joint_gains.entry(name.clone()).or_insert(gains);
@@ -637,23 +631,27 @@ pub fn walk(
     let mut rng = Gaussian::new(noise.seed);
     let wall = Instant::now();
     let mut cycle = 0usize;
+    // World poses of the two sole links (position, quaternion x y z w), read
+    // once per cycle after the physics step.
+    let read_soles = |sim: &Simulator| {
+        [0, 1].map(|i| {
+            sim.link_pose(&foot_links[i])
+                .unwrap_or(([f64::NAN; 3], [f64::NAN; 4]))
+        })
+    };
+    let mut soles = read_soles(&sim);
     while cycle < max_cycles {
         let s = sim.sensors().clone();
-        // The soles by kinematics (the simulated link poses; undelayed, they
-        // move only in swing, where the anchor does not use them).
-        let sole_xy = |name: &str| {
-            sim.link_pose(name)
-                .map(|(p, _)| [p[0], p[1]])
-                .unwrap_or([f64::NAN; 2])
-        };
         let mut input = GaitInput {
             com: s.com,
             com_velocity: s.com_velocity,
             zmp: s.zmp,
             foot_force: [s.feet[0].wrench[2], s.feet[1].wrench[2]],
+            // The soles by kinematics (the simulated link poses; undelayed,
+            // they move only in swing, where the anchor does not use them).
             sole_position: settings
                 .sole_anchor
-                .then(|| [sole_xy(&foot_links[0]), sole_xy(&foot_links[1])]),
+                .then(|| soles.map(|(p, _)| [p[0], p[1]])),
         };
         for i in 0..2 {
             input.zmp[i] += rng.sample(noise.zmp_std);
@@ -732,42 +730,31 @@ pub fn walk(
                 .unwrap_or(f64::NAN)
         };
         rec.knee.push([knee_of(0), knee_of(1)]);
-        let pitch = |name: &str| {
-            sim.link_pose(name)
-                .map(|(_, q)| pitch_of(&q))
-                .unwrap_or(f64::NAN)
-        };
-        rec.foot_pitch
-            .push([pitch(&foot_links[0]), pitch(&foot_links[1])]);
-        let position = |name: &str| sim.link_pose(name).map(|(p, _)| p).unwrap_or([f64::NAN; 3]);
-        rec.foot_position
-            .push([position(&foot_links[0]), position(&foot_links[1])]);
-        let yaw = |name: &str| {
-            sim.link_pose(name)
-                .map(|(_, q)| yaw_of(&q))
-                .unwrap_or(f64::NAN)
-        };
-        rec.foot_yaw
-            .push([yaw(&foot_links[0]), yaw(&foot_links[1])]);
+        soles = read_soles(&sim);
+        rec.foot_pitch.push(soles.map(|(_, q)| pitch_of(&q)));
+        rec.foot_position.push(soles.map(|(p, _)| p));
+        rec.foot_yaw.push(soles.map(|(_, q)| yaw_of(&q)));
         rec.contact_points
             .push([s.feet[0].points.len(), s.feet[1].points.len()]);
         rec.contact.push([
             contact_code(node.feet[0].contact),
             contact_code(node.feet[1].contact),
         ]);
-        let sole_pose = |name: &str| {
-            sim.link_pose(name).map(|(p, q)| {
+        let hull = if soles
+            .iter()
+            .all(|(p, q)| p.iter().chain(q).all(|v| v.is_finite()))
+        {
+            let pose = |(p, q): ([f64; 3], [f64; 4])| {
                 Isometry3::from_parts(
                     sqd_core::nalgebra::Translation3::new(p[0], p[1], p[2]),
                     sqd_core::nalgebra::UnitQuaternion::from_quaternion(
                         sqd_core::nalgebra::Quaternion::new(q[3], q[0], q[1], q[2]),
                     ),
                 )
-            })
-        };
-        let hull = match (sole_pose(&foot_links[0]), sole_pose(&foot_links[1])) {
-            (Some(l), Some(r)) => support_polygon(&[l, r], s.foot_contact, &sole, half_width),
-            _ => Vec::new(),
+            };
+            support_polygon(&soles.map(pose), s.foot_contact, &sole, half_width)
+        } else {
+            Vec::new()
         };
         let bbox = if hull.is_empty() {
             [f64::NAN; 4]

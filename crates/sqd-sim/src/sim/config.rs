@@ -25,6 +25,19 @@ pub enum Disturbance {
     },
 }
 
+/// Checks servo gains `(kp N·m/rad, kd N·m·s/rad)`: both finite and `>= 0`;
+/// the error names `name`.
+pub fn check_servo_gains(name: &'static str, (kp, kd): (f64, f64)) -> Result<(), super::SimError> {
+    if kp.is_finite() && kp >= 0.0 && kd.is_finite() && kd >= 0.0 {
+        Ok(())
+    } else {
+        Err(super::SimError::InvalidInput {
+            name,
+            reason: format!("gains must be finite and >= 0, got ({kp}, {kd})"),
+        })
+    }
+}
+
 /// Optional seeded sensor noise (zero-mean Gaussian, standard deviations) and delay.
 ///
 /// Noise and delay apply to what [`Simulator::sensors`](crate::sim::Simulator::sensors)
@@ -132,10 +145,8 @@ impl SimConfig {
             return Err(bad("substeps", "must be at least 1"));
         }
         let gains = std::iter::once((self.kp, self.kd)).chain(self.joint_gains.values().copied());
-        for (kp, kd) in gains {
-            if !(kp.is_finite() && kp >= 0.0 && kd.is_finite() && kd >= 0.0) {
-                return Err(bad("kp/kd", "gains must be finite and >= 0"));
-            }
+        for gains in gains {
+            check_servo_gains("kp/kd", gains)?;
         }
         if !(self.friction.is_finite() && self.friction >= 0.0) {
             return Err(bad("friction", "must be finite and >= 0"));

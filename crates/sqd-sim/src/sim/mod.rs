@@ -14,7 +14,7 @@ mod noise;
 mod sensors;
 mod simulator;
 
-pub use config::{Disturbance, SensorNoise, SimConfig};
+pub use config::{check_servo_gains, Disturbance, SensorNoise, SimConfig};
 pub use contact::{convex_hull, zmp, FootContact};
 pub use description::{is_movable, validate, RobotDescription};
 pub use error::{LoadError, SimError};
