@@ -134,7 +134,11 @@ impl SimLog {
             // Single-threaded zstd (the crate's default is one worker thread per
             // physical core): chunks of `chunk_seconds` are far too small for
             // worker threads to pay off, and the compression stays on this thread.
-            .compression_threads(0);
+            .compression_threads(0)
+            // zstd level 1 instead of the default 3: on the walk's log it is
+            // both faster (the walk with logging went from 11.5x to 13x real
+            // time) and 1.5 % smaller (4.79 vs 4.86 MB).
+            .compression_level(1);
         let mut writer = options.create(StagedFile::new(file))?;
         let no_meta = BTreeMap::new();
         let proto = |w: &mut Writer<_>,
