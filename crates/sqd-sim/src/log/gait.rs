@@ -36,6 +36,8 @@ pub const GAIT_SCHEMA_NAME: &str = "sqd.Gait";
 #[derive(Clone, Debug)]
 pub struct GaitRow {
     names: Vec<String>,
+    /// `,"name":` for every field, made once: a row is written every control cycle.
+    keys: Vec<String>,
     values: Vec<f64>,
 }
 
@@ -48,8 +50,13 @@ impl GaitRow {
                 names.push(e.clone());
             }
         }
+        let keys = names.iter().map(|n| format!(r#","{n}":"#)).collect();
         let values = vec![f64::NAN; names.len()];
-        Self { names, values }
+        Self {
+            names,
+            keys,
+            values,
+        }
     }
 
     /// Field names, in column order.
@@ -81,19 +88,25 @@ impl GaitRow {
         s
     }
 
-    /// The current row as JSON, `t` in s. Non-finite values are written as `null`.
-    pub fn to_json(&self, t: f64) -> String {
-        let mut s = String::with_capacity(24 * (self.names.len() + 1));
-        let _ = write!(s, r#"{{"t":{t}"#);
-        for (n, v) in self.names.iter().zip(&self.values) {
+    /// Appends the current row as JSON to `out`, `t` in s. Numbers are written in the
+    /// shortest form that reads back to the same f64 (zmij, as serde_json writes them:
+    /// a fifth of the cost of `Display` through `write!`); non-finite values as `null`.
+    pub fn write_json(&self, t: f64, out: &mut Vec<u8>) {
+        let mut number = zmij::Buffer::new();
+        let mut put = |out: &mut Vec<u8>, v: f64| {
             if v.is_finite() {
-                let _ = write!(s, r#","{n}":{v}"#);
+                out.extend_from_slice(number.format_finite(v).as_bytes());
             } else {
-                let _ = write!(s, r#","{n}":null"#);
+                out.extend_from_slice(b"null");
             }
+        };
+        out.extend_from_slice(br#"{"t":"#);
+        put(out, t);
+        for (k, &v) in self.keys.iter().zip(&self.values) {
+            out.extend_from_slice(k.as_bytes());
+            put(out, v);
         }
-        s.push('}');
-        s
+        out.push(b'}');
     }
 }
 
@@ -107,12 +120,47 @@ mod tests {
         assert_eq!(row.names().len(), SIM_GAIT_FIELDS.len() + 1);
         row.set(0, 0.125);
         row.set(row.index("speed").unwrap(), 1e-7);
-        let v: serde_json::Value = serde_json::from_str(&row.to_json(0.002)).unwrap();
+        let mut json = Vec::new();
+        row.write_json(0.002, &mut json);
+        let v: serde_json::Value = serde_json::from_slice(&json).unwrap();
         assert_eq!(v["t"], 0.002);
         assert_eq!(v["zmp_x"], 0.125);
         assert_eq!(v["speed"], 1e-7);
         assert!(v["com_x"].is_null());
         let schema: serde_json::Value = serde_json::from_str(&row.json_schema()).unwrap();
         assert!(schema["properties"]["speed"].is_object());
+    }
+
+    /// Every finite f64 is written so that a JSON parser (serde_json with exact
+    /// float parsing) reads back the same bits; infinities become null.
+    #[test]
+    fn numbers_read_back_bit_for_bit() {
+        let values = [
+            1.0,
+            -0.0,
+            0.1 + 0.2,
+            -123456.789e-300,
+            f64::MIN_POSITIVE,
+            5e-324,
+            1e300,
+            f64::MAX,
+            2.0f64.powi(60),
+            f64::INFINITY,
+        ];
+        let names: Vec<String> = (0..values.len()).map(|i| format!("v{i}")).collect();
+        let mut row = GaitRow::new(&names);
+        for (i, &v) in values.iter().enumerate() {
+            row.set(SIM_GAIT_FIELDS.len() + i, v);
+        }
+        let mut json = Vec::new();
+        row.write_json(-1.5, &mut json);
+        let parsed: serde_json::Value = serde_json::from_slice(&json).unwrap();
+        assert_eq!(parsed["t"].as_f64(), Some(-1.5));
+        for (n, v) in names.iter().zip(values) {
+            match parsed[n].as_f64() {
+                Some(x) => assert_eq!(x.to_bits(), v.to_bits(), "{n}: {v} read back as {x}"),
+                None => assert!(!v.is_finite() && parsed[n].is_null(), "{n}"),
+            }
+        }
     }
 }

@@ -5,7 +5,7 @@ use std::fs::File;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use foxglove::schemas::{FrameTransforms, JointState, JointStates, SceneUpdate, Timestamp};
+use foxglove::schemas::{FrameTransforms, JointStates, SceneUpdate, Timestamp};
 use foxglove::Encode;
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, WriteOptions, Writer};
@@ -14,10 +14,11 @@ use rapier3d_urdf::urdf_rs;
 use super::cdr;
 use super::error::LogError;
 use super::gait::{GaitRow, GAIT_SCHEMA_NAME};
+use super::joint_states::{named_joint_states, set_measured, set_targets};
 use super::scene::scene;
 use super::staged_file::StagedFile;
-use super::tf::robot_frames;
-use crate::sim::{is_movable, Sensors, Simulator};
+use super::tf::RobotFrames;
+use crate::sim::{Sensors, Simulator};
 
 /// Topic names of an sqd simulation log.
 pub mod topics {
@@ -83,11 +84,9 @@ pub struct SimLog {
     ch: Channels,
     seq: u32,
     cycles: u64,
-    urdf: urdf_rs::Robot,
-    root_link: String,
-    /// For every URDF joint, its index among the movable joints (None: fixed).
-    joint_slot: Vec<Option<usize>>,
-    joint_names: Vec<String>,
+    frames: RobotFrames,
+    joint_states: JointStates,
+    joint_targets: JointStates,
     gait: GaitRow,
     footsteps: Vec<[f64; 3]>,
     foot_size: [f64; 2],
@@ -227,17 +226,6 @@ impl SimLog {
             &cdr::encode_string(&desc.urdf_text),
         )?;
 
-        let movable: Vec<bool> = desc.urdf.joints.iter().map(is_movable).collect();
-        let mut k = 0;
-        let joint_slot = movable
-            .iter()
-            .map(|&m| {
-                m.then(|| {
-                    k += 1;
-                    k - 1
-                })
-            })
-            .collect();
         let children: Vec<&str> = desc
             .urdf
             .joints
@@ -264,10 +252,9 @@ impl SimLog {
             },
             seq: 1,
             cycles: 0,
-            urdf: desc.urdf.clone(),
-            root_link,
-            joint_slot,
-            joint_names: sim.joint_names().to_vec(),
+            frames: RobotFrames::new(&desc.urdf, &root_link),
+            joint_states: named_joint_states(sim.joint_names()),
+            joint_targets: named_joint_states(sim.joint_names()),
             gait,
             footsteps: Vec::new(),
             foot_size,
@@ -322,8 +309,7 @@ impl SimLog {
 
     fn put_proto(&mut self, channel_id: u16, t: f64, msg: &impl Encode) -> Result<(), LogError> {
         self.buf.clear();
-        msg.encode(&mut self.buf)
-            .map_err(|e| LogError::Mcap(format!("encoding: {e}")))?;
+        encode(msg, &mut self.buf)?;
         self.put(channel_id, t)
     }
 
@@ -333,43 +319,20 @@ impl SimLog {
     pub(crate) fn write_cycle(&mut self, s: &Sensors, targets: &[f64]) -> Result<(), LogError> {
         let t = s.t;
         let st = stamp(t);
-        let values: Vec<f64> = self
-            .joint_slot
-            .iter()
-            .map(|slot| slot.and_then(|k| s.q.get(k).copied()).unwrap_or(0.0))
-            .collect();
-        let frames = robot_frames(
-            &self.urdf,
-            &self.root_link,
-            &values,
-            (s.base_position, s.base_orientation),
-            st,
-        );
-        self.put_proto(self.ch.tf, t, &frames)?;
-        let joints = JointStates {
-            timestamp: Some(st),
-            joints: (0..self.joint_names.len())
-                .map(|k| JointState {
-                    name: self.joint_names[k].clone(),
-                    position: s.q.get(k).copied(),
-                    velocity: s.qd.get(k).copied(),
-                    acceleration: None,
-                    effort: s.tau.get(k).copied(),
-                })
-                .collect(),
-        };
-        self.put_proto(self.ch.joints, t, &joints)?;
-        let tgt = JointStates {
-            timestamp: Some(st),
-            joints: (0..self.joint_names.len())
-                .map(|k| JointState {
-                    name: self.joint_names[k].clone(),
-                    position: targets.get(k).copied(),
-                    ..JointState::default()
-                })
-                .collect(),
-        };
-        self.put_proto(self.ch.targets, t, &tgt)?;
+        self.buf.clear();
+        let frames = self
+            .frames
+            .update(&s.q, (s.base_position, s.base_orientation), st);
+        encode(frames, &mut self.buf)?;
+        self.put(self.ch.tf, t)?;
+        set_measured(&mut self.joint_states, st, &s.q, &s.qd, &s.tau);
+        self.buf.clear();
+        encode(&self.joint_states, &mut self.buf)?;
+        self.put(self.ch.joints, t)?;
+        set_targets(&mut self.joint_targets, st, targets);
+        self.buf.clear();
+        encode(&self.joint_targets, &mut self.buf)?;
+        self.put(self.ch.targets, t)?;
         let f = &s.feet;
         let sim_values = [
             s.zmp[0],
@@ -394,7 +357,7 @@ impl SimLog {
             self.gait.set(i, v);
         }
         self.buf.clear();
-        self.buf.extend_from_slice(self.gait.to_json(t).as_bytes());
+        self.gait.write_json(t, &mut self.buf);
         self.put(self.ch.gait, t)?;
         if self.cycles % u64::from(self.setup.scene_every.max(1)) == 0 {
             let sc = scene(s, &self.footsteps, self.foot_size, st);
@@ -420,6 +383,12 @@ impl SimLog {
             .flush()
             .map_err(|source| LogError::Io { path, source })
     }
+}
+
+/// Appends the protobuf encoding of `msg` to `buf`.
+fn encode(msg: &impl Encode, buf: &mut Vec<u8>) -> Result<(), LogError> {
+    msg.encode(buf)
+        .map_err(|e| LogError::Mcap(format!("encoding: {e}")))
 }
 
 /// Length × width (m) of the first box collision of the foot link (0.2 × 0.1 otherwise),
