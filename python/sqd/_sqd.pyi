@@ -469,7 +469,7 @@ def simulate(
     stabilizer_gains: dict[str, float] | None = None,
     sole_anchor: bool = True,
     zmp_command_margin: float | None = 0.02,
-    ankle_roll_servo: tuple[float, float] | None = (3000.0, 30.0),
+    ankle_roll_servo: tuple[float, float] | None = (6000.0, 60.0),
     settle_time: float = 1.5,
     max_time: float = 30.0,
     dt: float = 0.002,

@@ -117,7 +117,7 @@ fn stabilizer_settings(
 #[pyfunction]
 #[pyo3(signature = (robot, plan, *, log=None, progress=true, kv=-0.03, kzmp=-1.5,
                     stabilizer=true, stabilizer_gains=None, sole_anchor=true, zmp_command_margin=Some(0.02),
-                    ankle_roll_servo=Some((3000.0, 30.0)), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001))]
+                    ankle_roll_servo=Some((6000.0, 60.0)), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,

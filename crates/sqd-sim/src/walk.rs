@@ -87,13 +87,19 @@ pub struct WalkSettings {
     pub zmp_command_margin: Option<f64>,
     /// Servo gains `(kp N·m/rad, kd N·m·s/rad)` of the two ankle roll joints
     /// ([`ankle_roll_joints`]), unless `sim.joint_gains` names them; `None`:
-    /// the common `sim.kp`, `sim.kd`. Default `Some((3000, 30))`, a compliant
+    /// the common `sim.kp`, `sim.kd`. Default `Some((6000, 60))`, a compliant
     /// ankle roll (HRP-2-class feet carry rubber bushings for the same
-    /// reason). Why (measured, `tests/walk.rs`): with the 3e4 of every other
-    /// joint the whole stiff robot tips onto the outer edge of its stance
-    /// sole in the first half of every single support and onto the inner
-    /// edge in the second, the ZMP on that edge; with 3000 the sole stays
-    /// flat (lateral ZMP inside), and the paper's K_zmp = −1.5 walks.
+    /// reason). Why compliant (measured, `tests/walk.rs`): with the 3e4 of
+    /// every other joint the whole stiff robot tips onto the outer edge of its
+    /// stance sole in the first half of every single support and onto the
+    /// inner edge in the second, the ZMP on that edge. Why 6000 (measured on
+    /// the default walk and `sqd robustness`, 2026-12-12): kp 3000 keeps the
+    /// ZMP inside slightly more often (93.9 % against 92.7 %) but the walk
+    /// then slows in its last single support and crawls to its last node at
+    /// 9.1 s (the pattern's t_N is 6.9 s), and lateral pushes of 0.05–0.14 m/s
+    /// topple it during that crawl (5 of 8 push cases at 0.15 m/s); with
+    /// 6000 the last node comes at 6.4 s and 7 of 8 push cases pass
+    /// (5000–8000 give 6–7 of 8: the push margins are that sensitive).
     pub ankle_roll_servo: Option<(f64, f64)>,
 }
 
@@ -129,7 +135,7 @@ impl Default for WalkSettings {
             input_noise: InputNoise::default(),
             sole_anchor: true,
             zmp_command_margin: Some(0.02),
-            ankle_roll_servo: Some((3000.0, 30.0)),
+            ankle_roll_servo: Some((6000.0, 60.0)),
         }
     }
 }

@@ -29,18 +29,18 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 /// (D = 1.5 m), the paper's gains K_v = −0.03 and K_zmp = −1.5, the
 /// stabilizer on (LIPM tracking realised by ankle damping control,
 /// `StabilizerSettings::default`), stiff servos kp 3e4 / kd 300 with a
-/// compliant ankle roll (kp 3000 / kd 30), toe-off angle 0.3 rad
+/// compliant ankle roll (kp 6000 / kd 60), toe-off angle 0.3 rad
 /// (`FootstepPlan::default`), CoM and ZMP compared with the pattern relative
 /// to the loaded soles, ZMP commands held 2 cm inside the support polygon.
 /// Measured 2026-12-12 (`cargo run --release -p sqd-sim --example
-/// walk_debug`): no fall, CoM travel 1.4853 m, support knee ≤ 0.10°, heel
-/// strike and toe-off on the three full steps, sole slip 5.9 mm, CoM speed
-/// 0.0005 m/s 1 s after the end, Algorithm 1 at the last node at 9.13 s (the
-/// pattern's own t_N is 6.86 s: the walk slows in its last single support
-/// and crawls its last 8 cm), ZMP strictly inside the measured support
-/// polygon in 93.9 % of the cycles with a measured ZMP, min margin −0.8 mm.
-/// By phase: single support 86 %, flat double support 100 %, heel/toe
-/// double support 48 %.
+/// walk_debug`): no fall, CoM travel 1.4867 m, support knee ≤ 0.10°, heel
+/// strike and toe-off on the three full steps, sole slip 4.9 mm, CoM speed
+/// 0.0013 m/s 1 s after the end, Algorithm 1 at the last node at 6.43 s (the
+/// pattern's own t_N is 6.86 s), ZMP strictly inside the measured support
+/// polygon in 92.7 % of the cycles with a measured ZMP, min margin −2.4 mm.
+/// By phase: single support 93 %, flat double support 100 %, heel/toe
+/// double support 18 %; 53 cycles airborne (both feet unloaded, not counted),
+/// about 30 ms after each heel strike.
 /// NOT met and not asserted: ZMP inside ≥ 99 %. The misses: (1) in single
 /// support the stiff robot still rocks in pitch on its stance sole (the ZMP
 /// on the heel edge after the landing, on the toe edge before the next);
@@ -49,28 +49,35 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 /// edge has its ZMP on that edge by definition. (2) is the stretched-knee
 /// singularity the paper's unpublished stabilizer overcomes; leg lengths
 /// cannot change, so foot-force difference control is not available.
+/// Almost every miss is on an edge: the median miss is 0.09 mm outside.
 ///
 /// Ablations (same run, one change; the closing note):
-/// - stabilizer off: no fall, 1.4789 m, ZMP 90.5 %, slip 4.9 mm, last node
-///   at 6.09 s; but 3 solver substeps fall without it;
-/// - K_v = K_zmp = 0: falls (4.6 s, test below);
+/// - stabilizer off: no fall, 1.4820 m, ZMP 90.6 %, slip 4.3 mm, last node
+///   at 5.68 s; with 3 solver substeps as well it stays up but is still
+///   moving at 0.013 m/s 1 s after the end;
+/// - K_v = K_zmp = 0: falls (5.2 s, test below);
 /// - world-frame CoM/ZMP (`sole_anchor: false`): no fall, but Algorithm 1
-///   crawls to its last node at 14.8 s (a foot that lands short reads as a
-///   constant ZMP error), ZMP 95.2 % over that longer, mostly standing run;
-/// - no ZMP command bound (`zmp_command_margin: None`): falls (6.7 s);
+///   crawls to its last node at 14.1 s (a foot that lands short reads as a
+///   constant ZMP error), ZMP 95.6 % over that longer, mostly standing run;
+/// - no ZMP command bound (`zmp_command_margin: None`): falls (6.1 s);
 /// - stiff ankle roll (`ankle_roll_servo: None`): no fall, ZMP 90.1 %;
-/// - the stabilizer's CoM shift (`com_share` 1): falls;
-/// - toe-off 0.2 rad: no fall, but slip 1.4 cm and ZMP 68 %.
+/// - ankle roll kp 3000 / kd 30 (the default until 2026-12-12): no fall,
+///   ZMP 93.9 %, but Algorithm 1 crawls its last 8 cm to 9.13 s, and 5 of 8
+///   push cases of `sqd robustness` pass 0.15 m/s (7 of 8 with 6000);
+/// - the stabilizer's CoM shift (`com_share` 1): falls (4.9 s);
+/// - toe-off 0.2 rad: no fall, but slip 1.1 cm, ZMP 63 %, and the CoM still
+///   moves at 0.12 m/s 1 s after the end.
 ///
 /// Robustness of the default (all stay up, slip < 1 cm): 2 and 3 solver
-/// substeps (ZMP 92 %, 90 %), physics step 0.5 ms (92 %), friction 0.9 and
-/// 1.2 (93 %), two and four steps (1.98 m, 92 %), the simulator's default
-/// servos kp 1e4 / kd 100 (knee 0.30°, 94 %), K_zmp −0.9 and −2, K_v −0.1
-/// and −0.3. The walk time is sensitive (6–10.8 s across these variants).
+/// substeps (ZMP 93 %, 93 %), physics step 0.5 ms (93 %), friction 0.9 and
+/// 1.2 (93 %, 92 %), two and four steps (0.99 m, 95 %; 1.98 m, 91 %), the
+/// simulator's default servos kp 1e4 / kd 100 (knee 0.25°, 1.466 m, 93 %),
+/// K_zmp −0.9 and −2, K_v −0.1 and −0.3. The walk time ranges over 5.9–7.6 s
+/// across these variants.
 ///
 /// Why the toe-off angle is 0.3. With today's defaults 0.2 stays up but
-/// slips 1.4 cm (above the 1 cm) and keeps the ZMP inside only 68 %
-/// of the time. Found first in the earlier configuration (world-frame
+/// slips 1.1 cm (above the 1 cm), keeps the ZMP inside only 63 %
+/// of the time and does not come to rest. Found first in the earlier configuration (world-frame
 /// feedback, no stabilizer, K_zmp −0.9), where 0.2 fell; the mechanism,
 /// measured then with the sole yaw, pitch and loaded contact points of
 /// `WalkRecord`: with 0.2 the trailing sole is unloaded before the leading
@@ -124,8 +131,8 @@ fn the_paper_walk() {
 }
 
 /// Ablation: the same walk with K_v = K_zmp = 0 falls — the feedback of
-/// eqs 11–12 is what keeps it up (measured 2026-12-12: falls at 4.6 s, CoM
-/// travel 0.79 m, slip 14 cm).
+/// eqs 11–12 is what keeps it up (measured 2026-12-12: falls at 5.2 s, CoM
+/// travel 1.09 m, slip 4.9 cm).
 #[test]
 fn without_the_feedback_of_eqs_11_12_the_paper_walk_falls() {
     let settings = WalkSettings {
