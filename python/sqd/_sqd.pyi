@@ -469,6 +469,7 @@ def simulate(
     stabilizer_gains: dict[str, float] | None = None,
     sole_anchor: bool = True,
     zmp_command_margin: float | None = 0.02,
+    com_bias_calibration: float | None = 0.4,
     ankle_roll_servo: tuple[float, float] | None = (6000.0, 60.0),
     settle_time: float = 1.5,
     max_time: float = 30.0,

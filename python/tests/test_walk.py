@@ -62,15 +62,29 @@ def test_bad_margin_and_ankle_servo_are_rejected_naming_them():
         sqd.simulate(robot, plan, progress=False, max_time=0.1, zmp_command_margin=-0.01)
     with pytest.raises(sqd.InvalidInputError, match="ankle_roll_servo"):
         sqd.simulate(robot, plan, progress=False, max_time=0.1, ankle_roll_servo=(float("nan"), 30.0))
+    for bad in (0.0, -0.4, float("inf"), 11.0):
+        with pytest.raises(sqd.InvalidInputError, match="com_bias_calibration"):
+            sqd.simulate(robot, plan, progress=False, max_time=0.1, com_bias_calibration=bad)
 
 
 def test_the_run_reports_its_settings():
     robot = sqd.Robot.default()
     plan = sqd.plan_walk(robot)
     s = sqd.simulate(robot, plan, progress=False, max_time=0.1, zmp_command_margin=None,
-                     ankle_roll_servo=None, sole_anchor=False)["summary"]
+                     ankle_roll_servo=None, sole_anchor=False, com_bias_calibration=None)["summary"]
     assert s["zmp_command_margin"] is None and s["ankle_roll_servo"] is None
     assert s["sole_anchor"] is False and s["kzmp"] == -1.5
+    assert s["com_bias_calibration"] is None and s["com_bias_m"] == [0.0, 0.0]
+
+
+def test_the_com_bias_is_calibrated_while_the_robot_stands(short_run):
+    # The built-in robot is its own model: the calibrated bias is the small
+    # dynamic CoM error of the standing start (the lateral sway begins), far
+    # below the centimetres it exists for (crates/sqd-sim/tests/walk.rs).
+    _, run = short_run
+    s = run["summary"]
+    assert s["com_bias_calibration"] == 0.4
+    assert len(s["com_bias_m"]) == 2 and all(abs(b) < 2e-3 for b in s["com_bias_m"])
 
 
 def test_stabilizer_gains_are_settable_and_checked_by_name():

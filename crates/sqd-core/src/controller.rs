@@ -3,6 +3,7 @@
 //!
 //! ```text
 //! sensors ─► sole anchor (sole_anchor.rs)                → CoM, ZMP on the pattern's soles
+//!         ─► CoM bias calibration (com_bias.rs)           → CoM bias b (x: sensor offset, y: pelvis)
 //!         ─► Algorithm 1 (tracker.rs; eqs 8, 6, 11, 12)  → k, h, p_k, v_k
 //!         ─► Algorithm 2 (previewed_zmp.rs)               → p_y^prev[0..=L]
 //!         ─► cart-table preview control (preview.rs)      → lateral CoM y, ẏ
@@ -19,11 +20,12 @@
 //! shifted horizontally by
 //!
 //! ```text
-//! Δ = (δ_x,  y_com − y*_com + δ_y)
+//! Δ = (δ_x,  y_com − y*_com + δ_y − b_y)
 //! ```
 //!
 //! (`y_com` from the preview controller, `y*_com` the pattern's own lateral CoM,
-//! `δ` the stabilizer's CoM offset), the soles are kept at the pattern's poses
+//! `δ` the stabilizer's CoM offset, `b_y` the calibrated lateral CoM bias,
+//! faded in; the sagittal one is a sensor offset, [`crate::com_bias`]), the soles are kept at the pattern's poses
 //! (rotated by the stabilizer's ankle offsets), and the legs are re-solved:
 //!
 //! - every loaded leg is solved by [`Leg::inverse_stretched`]: its five other
@@ -50,7 +52,7 @@
 //! - Algorithm 2: at most `min(N − k, nodes within T_prev)` SQD steps plus
 //!   `L + 1` samples;
 //! - preview control: one dot product of length `L`;
-//! - sole anchor and stabilizer: constant;
+//! - sole anchor, CoM bias and stabilizer: constant;
 //! - IK: at most `4 · ik.max_iterations` Newton iterations (two stretched
 //!   solves and up to two free solves), each a 6 × 6 Jacobian and solve.
 //!
@@ -60,6 +62,7 @@
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
+use crate::com_bias::ComBias;
 use crate::kinematics::{IkSettings, IkStatus, Leg, KNEE};
 use crate::preview::PreviewController;
 use crate::preview_gains::{preview_gains, preview_len, PreviewParams};
@@ -127,6 +130,14 @@ pub struct GaitSettings {
     /// CoM error (measured − reference, horizontal or vertical) beyond which a
     /// fall is reported (m), `> 0`. Default 0.15.
     pub fall_com_error: f64,
+    /// Length of the CoM bias calibration at the start of the walk (s, in
+    /// `(0, 10]`; [`crate::com_bias`]): the horizontal CoM error is averaged
+    /// over this long, and the pelvis shift that removes it is faded in over
+    /// the same time again. The robot should stand still meanwhile (the
+    /// pattern's initial double support). `None`: no calibration. Default
+    /// `Some(0.4)`. Measured on the built-in robot (`sqd robustness`): without
+    /// it a CoM 1.4 cm behind the model's makes the walk fall.
+    pub com_bias_calibration: Option<f64>,
 }
 
 impl GaitSettings {
@@ -162,6 +173,7 @@ impl GaitSettings {
             zmp_command_margin: Some(0.02),
             stretched_knee_band: 0.05,
             fall_com_error: 0.15,
+            com_bias_calibration: Some(0.4),
         }
     }
 }
@@ -298,6 +310,10 @@ pub struct GaitOutput<'b> {
     /// The anchor `a` added to the measured CoM and ZMP (m, x and y;
     /// [`crate::sole_anchor`]; zero without [`GaitInput::sole_position`]).
     pub sole_anchor: [f64; 2],
+    /// The CoM bias in effect this cycle (m, x and y; [`crate::com_bias`]):
+    /// zero during the calibration and without it, then the calibrated `b`
+    /// faded in.
+    pub com_bias: [f64; 2],
     /// Degraded modes.
     pub flags: GaitFlags,
 }
@@ -320,6 +336,7 @@ impl<'b> GaitOutput<'b> {
             ik_error: [0.0; 2],
             ik_iterations: 0,
             sole_anchor: [0.0; 2],
+            com_bias: [0.0; 2],
             flags: GaitFlags::default(),
         }
     }
@@ -357,6 +374,9 @@ pub struct GaitController<'a> {
     stabilizer: Stabilizer,
     q_legs: [[f64; 6]; 2],
     anchor: SoleAnchor,
+    com_bias: ComBias,
+    /// The faded-in CoM bias of the last cycle (m, x and y).
+    com_bias_applied: [f64; 2],
     /// Bound of the preview controller's ZMP (m, y) from the last cycle's
     /// support polygon ([`GaitSettings::zmp_command_margin`]).
     lateral_zmp_range: Option<[f64; 2]>,
@@ -429,6 +449,15 @@ impl<'a> GaitController<'a> {
         }
         Error::check_at_least("stretched_knee_band", s.stretched_knee_band, 0.0)?;
         Error::check_positive("fall_com_error", s.fall_com_error)?;
+        let com_bias_window = match s.com_bias_calibration {
+            Some(t) => {
+                Error::check_positive("com_bias_calibration", t)?;
+                Error::check_range("com_bias_calibration", t, &(0.0..=10.0))?;
+                // dt was checked positive by the tracker: at least one cycle.
+                libm::round(t / s.tracker.dt).max(1.0) as usize
+            }
+            None => 0,
+        };
         Error::check_positive("ik_accept_error", s.ik_accept_error)?;
         Error::check_positive("sole.toe", robot.sole.toe)?;
         Error::check_positive("sole.heel", robot.sole.heel)?;
@@ -482,6 +511,8 @@ impl<'a> GaitController<'a> {
             stabilizer,
             q_legs: first.q,
             anchor: SoleAnchor::new(),
+            com_bias: ComBias::new(com_bias_window),
+            com_bias_applied: [0.0; 2],
             lateral_zmp_range: None,
             planned_soles: sole_xy(&first),
         })
@@ -502,6 +533,8 @@ impl<'a> GaitController<'a> {
         let _ = self.preview.reset([first.com.y, 0.0, 0.0]);
         self.q_legs = first.q;
         self.anchor.reset();
+        self.com_bias = ComBias::new(self.com_bias.window());
+        self.com_bias_applied = [0.0; 2];
         self.lateral_zmp_range = None;
         self.planned_soles = sole_xy(&first);
     }
@@ -606,12 +639,14 @@ impl<'a> GaitController<'a> {
             ),
             None => [0.0; 2],
         };
+        // The sagittal CoM bias is a sensor offset (com_bias.rs).
+        let bias_x = self.com_bias_applied[0];
         let com = [
-            input.com[0] + anchor[0],
+            input.com[0] + anchor[0] - bias_x,
             input.com[1] + anchor[1],
             input.com[2],
         ];
-        let zmp = [input.zmp[0] + anchor[0], input.zmp[1] + anchor[1]];
+        let zmp = [input.zmp[0] + anchor[0] - bias_x, input.zmp[1] + anchor[1]];
 
         // Algorithm 1.
         let pattern = self.pattern;
@@ -705,10 +740,12 @@ impl<'a> GaitController<'a> {
             .iter()
             .any(|e| e.is_finite() && e.abs() > self.settings.fall_com_error);
 
+        self.com_bias_applied = self.com_bias.update([err[0], err[1]]);
+
         // Merge: shift the pelvis, keep the soles, re-solve the legs.
         let shift = Vector3::new(
             stab.com_offset[0],
-            lateral.state[0] - reference.com.y + stab.com_offset[1],
+            lateral.state[0] - reference.com.y + stab.com_offset[1] - self.com_bias_applied[1],
             0.0,
         );
         let ankle = [stab.ankle_left, stab.ankle_right];
@@ -743,6 +780,7 @@ impl<'a> GaitController<'a> {
         out.ik_error = ik.error;
         out.ik_iterations = ik.iterations;
         out.sole_anchor = anchor;
+        out.com_bias = self.com_bias_applied;
         out.flags = flags;
     }
 
@@ -1034,7 +1072,12 @@ mod tests {
     #[test]
     fn the_sole_anchor_makes_the_feedback_independent_of_where_the_robot_stands() {
         let w = walk();
-        let settings = GaitSettings::new(w.com_height);
+        let settings = GaitSettings {
+            // The CoM bias calibration would read the world-frame shift as a
+            // bias and remove part of it: this test is about the anchor alone.
+            com_bias_calibration: None,
+            ..GaitSettings::new(w.com_height)
+        };
         let sizes = WorkspaceSizes::new(w.nodes.len(), 0.002, 1.6).unwrap();
         let pattern = GaitPattern {
             v_star: &w.v,
@@ -1223,8 +1266,8 @@ mod tests {
                     assert_eq!(out.q[6 * leg + KNEE], 0.0, "cycle {cycles}");
                 }
             }
-            // The pelvis follows the preview CoM laterally.
-            let dy = out.lateral_com[0] - r.com.y + out.stabilizer.com_offset[1];
+            // The pelvis follows the preview CoM laterally, less the CoM bias.
+            let dy = out.lateral_com[0] - r.com.y + out.stabilizer.com_offset[1] - out.com_bias[1];
             assert!((out.base_position[1] - dy).abs() < 1e-12);
             max_lateral = max_lateral.max(out.lateral_com[0].abs());
             ideal_sensors(&out, &mut input, stabilizer);

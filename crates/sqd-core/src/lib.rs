@@ -14,6 +14,7 @@
 #![deny(missing_docs)]
 
 pub mod cart_table;
+pub mod com_bias;
 pub mod commands;
 pub mod controller;
 pub mod dare;

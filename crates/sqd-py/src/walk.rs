@@ -89,6 +89,9 @@ fn stabilizer_settings(
 ///     zmp_command_margin: keep the ZMP command of eq 12 and the lateral
 ///         preview ZMP this far (m) inside the pattern's support polygon;
 ///         None leaves them unbounded (eq 12 as printed).
+///     com_bias_calibration: length (s) of the CoM bias calibration at the
+///         start of the walk (sqd_core::com_bias): the CoM offset from the
+///         model measured while the robot stands, then removed; None: off.
 ///     ankle_roll_servo: (kp N·m/rad, kd N·m·s/rad) of the two ankle roll
 ///         servos, a compliant ankle roll; None gives them the stiff gains
 ///         of every other joint (kp 3e4, kd 300).
@@ -102,7 +105,7 @@ fn stabilizer_settings(
 ///     walk_time_s, pattern_time_s, final_com_speed_mps, max_support_knee_deg,
 ///     zmp_inside_ratio, min_zmp_margin_m, zmp_cycles, airborne_cycles,
 ///     max_foot_slip_m, max_sqd_iterations, sim_realtime_factor,
-///     max_cycle_us, ...) and
+///     max_cycle_us, com_bias_m, ...) and
 ///     "record" (dict of per-cycle float64 arrays: t (n,), k, iterations,
 ///     speed, speed_ref, zmp_sqd, zmp_ref_x, com (n, 3), com_velocity (n, 3),
 ///     zmp (n, 2), com_ref (n, 3), zmp_preview_y, foot_force (n, 2), knee
@@ -117,7 +120,7 @@ fn stabilizer_settings(
 #[pyfunction]
 #[pyo3(signature = (robot, plan, *, log=None, progress=true, kv=-0.03, kzmp=-1.5,
                     stabilizer=true, stabilizer_gains=None, sole_anchor=true, zmp_command_margin=Some(0.02),
-                    ankle_roll_servo=Some((6000.0, 60.0)), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001))]
+                    com_bias_calibration=Some(0.4), ankle_roll_servo=Some((6000.0, 60.0)), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -131,6 +134,7 @@ pub fn simulate<'py>(
     stabilizer_gains: Option<Bound<'py, PyDict>>,
     sole_anchor: bool,
     zmp_command_margin: Option<f64>,
+    com_bias_calibration: Option<f64>,
     ankle_roll_servo: Option<(f64, f64)>,
     settle_time: f64,
     max_time: f64,
@@ -155,6 +159,7 @@ pub fn simulate<'py>(
         stabilizer_settings: stabilizer_settings(py, stabilizer_gains.as_ref())?,
         sole_anchor,
         zmp_command_margin,
+        com_bias_calibration,
         ankle_roll_servo,
         settle_time,
         max_time,
@@ -210,6 +215,8 @@ pub fn simulate<'py>(
     summary.set_item("stabilizer", stabilizer)?;
     summary.set_item("sole_anchor", sole_anchor)?;
     summary.set_item("zmp_command_margin", zmp_command_margin)?;
+    summary.set_item("com_bias_calibration", com_bias_calibration)?;
+    summary.set_item("com_bias_m", s.com_bias_m)?;
     summary.set_item("ankle_roll_servo", ankle_roll_servo)?;
 
     let r = &result.record;

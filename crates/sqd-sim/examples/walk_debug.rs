@@ -6,9 +6,10 @@
 //! `KZMP`, `STAB` (0/1), `KP`, `KD` (servo gains), `EVERY` (print period,
 //! cycles), `MU` (friction), `ANKLEKP`, `ANKLEKD` (ankle servo gains), `ROLLKP`, `ROLLKD`, `PITCHKP`, `PITCHKD`, `HIPRKP`, `HIPRKD` (ankle roll, ankle pitch, hip roll servo gains), `HEEL`, `TOE` (heel-strike and toe-off angles,
 //! rad), `SWING` (swing height, m), `DS` (double support, m), `TMAX` (s), `PDT`
-//! (physics step, s), `SUB` (substeps), `ANCHOR` (0/1: sole anchor), `ZMARGIN` (m; < 0: no ZMP command bound), `PUSH` (`t,dvx,dvy`: an impulse of M·dv at t s), `NOROLL` (1: no ankle roll servo default), `ADP` (stabilizer ankle
-//! damping, N·m·s/rad), `DCM` (stabilizer DCM pole, rad/s), `CS` (com_share), `ADPP`, `ADPR` (ankle damping pitch, roll), `ZPOLE` (ZMP pole), `TC` (ankle return time, s), `LOG` (path: write the walk's MCAP log there).
+//! (physics step, s), `SUB` (substeps), `ANCHOR` (0/1: sole anchor), `COMBIAS` (s; ≤ 0: no CoM bias calibration), `ZMARGIN` (m; < 0: no ZMP command bound), `PUSH` (`t,dvx,dvy`: an impulse of M·dv at t s), `NOROLL` (1: no ankle roll servo default), `ADP` (stabilizer ankle
+//! damping, N·m·s/rad), `DCM` (stabilizer DCM pole, rad/s), `CS` (com_share), `ADPP`, `ADPR` (ankle damping pitch, roll), `ZPOLE` (ZMP pole), `TC` (ankle return time, s), `LOG` (path: write the walk's MCAP log there), `MODEL` (`kind,value`: the simulated robot off from the model, as in `sqd robustness`: mass, com_x, com_y, inertia).
 use sqd_sim::robot_model::RobotModel;
+use sqd_sim::robustness::{ModelError, ModelErrorKind};
 use sqd_sim::sim::RobotDescription;
 use sqd_sim::spatial_pattern::{plan_walk, WalkOptions};
 use sqd_sim::walk::{walk, WalkSettings};
@@ -74,6 +75,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(v) = env("ZMARGIN") {
         s.zmp_command_margin = (v >= 0.0).then_some(v);
     }
+    if let Some(v) = env("COMBIAS") {
+        s.com_bias_calibration = (v > 0.0).then_some(v);
+    }
     if let Some(v) = env("ANCHOR") {
         s.sole_anchor = v != 0.0;
     }
@@ -106,13 +110,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     s.max_time = env("TMAX").unwrap_or(s.max_time);
     let every = env("EVERY").unwrap_or(50.0) as usize;
-    let r = walk(
-        &model,
-        RobotDescription::from_model(&model),
-        &pattern,
-        &s,
-        |_| {},
-    )?;
+    let mut description = RobotDescription::from_model(&model);
+    if let Ok(spec) = std::env::var("MODEL") {
+        // "kind,value": the simulated robot off from the model (robustness::ModelError).
+        let (kind, value) = spec.split_once(',').ok_or("MODEL is kind,value")?;
+        let kind = ModelErrorKind::ALL
+            .into_iter()
+            .find(|k| k.name() == kind)
+            .ok_or("MODEL kind is mass, com_x, com_y or inertia")?;
+        description = ModelError {
+            kind,
+            value: value.parse()?,
+        }
+        .apply(&description, model.root_link())?;
+    }
+    let r = walk(&model, description, &pattern, &s, |_| {})?;
     let rec = &r.record;
     println!(
         "com_height {:.4}  base_z0 {:.4}  nodes {}  pattern time t_N {:.3} s",

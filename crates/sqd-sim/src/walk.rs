@@ -85,6 +85,8 @@ pub struct WalkSettings {
     pub sole_anchor: bool,
     /// [`GaitSettings::zmp_command_margin`] (m). Default `Some(0.02)`.
     pub zmp_command_margin: Option<f64>,
+    /// [`GaitSettings::com_bias_calibration`] (s). Default `Some(0.4)`.
+    pub com_bias_calibration: Option<f64>,
     /// Servo gains `(kp N·m/rad, kd N·m·s/rad)` of the two ankle roll joints
     /// ([`ankle_roll_joints`]), unless `sim.joint_gains` names them; `None`:
     /// the common `sim.kp`, `sim.kd`. Default `Some((6000, 60))`, a compliant
@@ -94,11 +96,11 @@ pub struct WalkSettings {
     /// stance sole in the first half of every single support and onto the
     /// inner edge in the second, the ZMP on that edge. Why 6000 (measured on
     /// the default walk and `sqd robustness`, 2026-12-12): kp 3000 keeps the
-    /// ZMP inside slightly more often (93.9 % against 92.7 %) but the walk
+    /// ZMP inside slightly more often (93.6 % against 92.4 %) but the walk
     /// then slows in its last single support and crawls to its last node at
-    /// 9.1 s (the pattern's t_N is 6.9 s), and lateral pushes of 0.05–0.14 m/s
+    /// 8.3 s (the pattern's t_N is 6.9 s), and lateral pushes of 0.05–0.14 m/s
     /// topple it during that crawl (5 of 8 push cases at 0.15 m/s); with
-    /// 6000 the last node comes at 6.4 s and 7 of 8 push cases pass
+    /// 6000 the last node comes at 6.3 s and 7 of 8 push cases pass
     /// (5000–8000 give 6–7 of 8: the push margins are that sensitive).
     pub ankle_roll_servo: Option<(f64, f64)>,
 }
@@ -135,6 +137,7 @@ impl Default for WalkSettings {
             input_noise: InputNoise::default(),
             sole_anchor: true,
             zmp_command_margin: Some(0.02),
+            com_bias_calibration: Some(0.4),
             ankle_roll_servo: Some((6000.0, 60.0)),
         }
     }
@@ -268,6 +271,9 @@ pub struct WalkSummary {
     pub controller_fall_time_s: Option<f64>,
     /// Cycles in which a joint target of the controller was not finite.
     pub nonfinite_target_cycles: usize,
+    /// The CoM bias the controller calibrated and applied (m, x and y; its
+    /// value in the last cycle, [`sqd_core::com_bias`]).
+    pub com_bias_m: [f64; 2],
     /// Simulated time (s).
     pub sim_time_s: f64,
 }
@@ -563,6 +569,7 @@ pub fn walk(
     gait.stabilizer = settings.stabilizer_settings;
     gait.stabilizer_enabled = settings.stabilizer;
     gait.zmp_command_margin = settings.zmp_command_margin;
+    gait.com_bias_calibration = settings.com_bias_calibration;
     let sole = model
         .sole()
         .ok_or_else(|| WalkError::Mismatch("the robot has no sole box".into()))?;
@@ -633,6 +640,7 @@ pub fn walk(
     let mut degraded = 0usize;
     let mut controller_fall = None;
     let mut nonfinite_targets = 0usize;
+    let mut com_bias = [0.0; 2];
     let noise = settings.input_noise;
     let mut rng = Gaussian::new(noise.seed);
     let wall = Instant::now();
@@ -686,6 +694,7 @@ pub fn walk(
             out.stabilizer.com_offset,
         );
         let anchor = out.sole_anchor;
+        com_bias = out.com_bias;
         to_sim(&q_model, &mut q_sim);
         let kk = st.k.min(n_nodes - 1);
         if let Some(log) = sim.log_mut() {
@@ -856,6 +865,7 @@ pub fn walk(
     let mut summary = summarize(&rec, finished_at, fall_time, wall_time, dt, degraded);
     summary.controller_fall_time_s = controller_fall;
     summary.nonfinite_target_cycles = nonfinite_targets;
+    summary.com_bias_m = com_bias;
     summary.pattern_time_s = pattern.t.last().copied().unwrap_or(0.0);
     Ok(WalkResult {
         summary,

@@ -2,6 +2,7 @@
 //! (Algorithm 1 + 2, preview control, leg IK; stabilizer per the settings).
 
 use sqd_sim::robot_model::RobotModel;
+use sqd_sim::robustness::{ModelError, ModelErrorKind};
 use sqd_sim::sim::RobotDescription;
 use sqd_sim::spatial_pattern::{plan_walk, WalkOptions};
 use sqd_sim::walk::{walk, WalkSettings, WalkSummary};
@@ -31,16 +32,19 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 /// `StabilizerSettings::default`), stiff servos kp 3e4 / kd 300 with a
 /// compliant ankle roll (kp 6000 / kd 60), toe-off angle 0.3 rad
 /// (`FootstepPlan::default`), CoM and ZMP compared with the pattern relative
-/// to the loaded soles, ZMP commands held 2 cm inside the support polygon.
+/// to the loaded soles, ZMP commands held 2 cm inside the support polygon,
+/// the CoM bias calibrated in the first 0.4 s.
 /// Measured 2026-12-12 (`cargo run --release -p sqd-sim --example
-/// walk_debug`): no fall, CoM travel 1.4867 m, support knee ≤ 0.10°, heel
-/// strike and toe-off on the three full steps, sole slip 4.9 mm, CoM speed
-/// 0.0013 m/s 1 s after the end, Algorithm 1 at the last node at 6.43 s (the
-/// pattern's own t_N is 6.86 s), ZMP strictly inside the measured support
-/// polygon in 92.7 % of the cycles with a measured ZMP, min margin −2.4 mm.
+/// walk_debug`): no fall, CoM travel 1.4865 m, support knee ≤ 0.10°, heel
+/// strike and toe-off on the three full steps, sole slip 5.2 mm, CoM speed
+/// 0.0015 m/s 1 s after the end, Algorithm 1 at the last node at 6.30 s (the
+/// pattern's own t_N is 6.86 s; the CoM still moves at 0.087 m/s there,
+/// the pattern's v* is 0.005), ZMP strictly inside the measured support
+/// polygon in 92.4 % of the cycles with a measured ZMP, min margin −1.9 mm.
 /// By phase: single support 93 %, flat double support 100 %, heel/toe
-/// double support 18 %; 53 cycles airborne (both feet unloaded, not counted),
-/// about 30 ms after each heel strike.
+/// double support 19 %; 50 cycles airborne (both feet unloaded, not
+/// counted), about 30 ms after each heel strike. Calibrated CoM bias
+/// (−0.01, −0.9) mm: the robot is its own model.
 /// NOT met and not asserted: ZMP inside ≥ 99 %. The misses: (1) in single
 /// support the stiff robot still rocks in pitch on its stance sole (the ZMP
 /// on the heel edge after the landing, on the toe edge before the next);
@@ -52,31 +56,32 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 /// Almost every miss is on an edge: the median miss is 0.09 mm outside.
 ///
 /// Ablations (same run, one change; the closing note):
-/// - stabilizer off: no fall, 1.4820 m, ZMP 90.6 %, slip 4.3 mm, last node
-///   at 5.68 s; with 3 solver substeps as well it stays up but is still
-///   moving at 0.013 m/s 1 s after the end;
-/// - K_v = K_zmp = 0: falls (5.2 s, test below);
+/// - stabilizer off: no fall, 1.4794 m, ZMP 78.7 %, slip 6.8 mm, last node
+///   at 5.43 s, but the CoM still moves at 0.11 m/s 1 s after the end;
+/// - K_v = K_zmp = 0: falls (5.1 s, test below);
 /// - world-frame CoM/ZMP (`sole_anchor: false`): no fall, but Algorithm 1
-///   crawls to its last node at 14.1 s (a foot that lands short reads as a
+///   crawls to its last node at 14.0 s (a foot that lands short reads as a
 ///   constant ZMP error), ZMP 95.6 % over that longer, mostly standing run;
-/// - no ZMP command bound (`zmp_command_margin: None`): falls (6.1 s);
-/// - stiff ankle roll (`ankle_roll_servo: None`): no fall, ZMP 90.1 %;
+/// - no ZMP command bound (`zmp_command_margin: None`): falls (6.0 s);
+/// - stiff ankle roll (`ankle_roll_servo: None`): no fall, ZMP 90.8 %;
 /// - ankle roll kp 3000 / kd 30 (the default until 2026-12-12): no fall,
-///   ZMP 93.9 %, but Algorithm 1 crawls its last 8 cm to 9.13 s, and 5 of 8
-///   push cases of `sqd robustness` pass 0.15 m/s (7 of 8 with 6000);
-/// - the stabilizer's CoM shift (`com_share` 1): falls (4.9 s);
-/// - toe-off 0.2 rad: no fall, but slip 1.1 cm, ZMP 63 %, and the CoM still
-///   moves at 0.12 m/s 1 s after the end.
+///   ZMP 93.6 %, but Algorithm 1 crawls its last 8 cm to 8.27 s, and 5 of 8
+///   push cases of `sqd robustness` passed 0.15 m/s (7 of 8 with 6000);
+/// - no CoM bias calibration: the same walk within 0.3 % (ZMP 92.7 %, last
+///   node 6.43 s); what it is for is the test further below;
+/// - the stabilizer's CoM shift (`com_share` 1): falls (5.5 s);
+/// - toe-off 0.2 rad: no fall, but slip 4.7 cm, ZMP 55 %, and the CoM still
+///   moves at 0.09 m/s 1 s after the end.
 ///
 /// Robustness of the default (all stay up, slip < 1 cm): 2 and 3 solver
 /// substeps (ZMP 93 %, 93 %), physics step 0.5 ms (93 %), friction 0.9 and
-/// 1.2 (93 %, 92 %), two and four steps (0.99 m, 95 %; 1.98 m, 91 %), the
-/// simulator's default servos kp 1e4 / kd 100 (knee 0.25°, 1.466 m, 93 %),
-/// K_zmp −0.9 and −2, K_v −0.1 and −0.3. The walk time ranges over 5.9–7.6 s
+/// 1.2 (92 %, 92 %), two and four steps (0.99 m, 95 %; 1.98 m, 92 %), the
+/// simulator's default servos kp 1e4 / kd 100 (knee 0.26°, 1.467 m, 92 %),
+/// K_zmp −0.9 and −2, K_v −0.1 and −0.3. The walk time ranges over 5.8–7.8 s
 /// across these variants.
 ///
 /// Why the toe-off angle is 0.3. With today's defaults 0.2 stays up but
-/// slips 1.1 cm (above the 1 cm), keeps the ZMP inside only 63 %
+/// slips 4.7 cm (above the 1 cm), keeps the ZMP inside only 55 %
 /// of the time and does not come to rest. Found first in the earlier configuration (world-frame
 /// feedback, no stabilizer, K_zmp −0.9), where 0.2 fell; the mechanism,
 /// measured then with the sole yaw, pitch and loaded contact points of
@@ -131,8 +136,8 @@ fn the_paper_walk() {
 }
 
 /// Ablation: the same walk with K_v = K_zmp = 0 falls — the feedback of
-/// eqs 11–12 is what keeps it up (measured 2026-12-12: falls at 5.2 s, CoM
-/// travel 1.09 m, slip 4.9 cm).
+/// eqs 11–12 is what keeps it up (measured 2026-12-12: falls at 5.1 s, CoM
+/// travel 1.08 m, slip 4.0 cm).
 #[test]
 fn without_the_feedback_of_eqs_11_12_the_paper_walk_falls() {
     let settings = WalkSettings {
@@ -142,6 +147,49 @@ fn without_the_feedback_of_eqs_11_12_the_paper_walk_falls() {
     };
     let s = run(0.5, &settings);
     assert!(s.fell);
+}
+
+/// Walks the paper's plan on a simulated robot whose whole-body CoM is off
+/// the controller's model by `offset` (m, x forward and y left; the root
+/// link's CoM moved, as `sqd robustness` does).
+fn run_with_com_offset(offset: [f64; 2], settings: &WalkSettings) -> WalkSummary {
+    let model = RobotModel::builtin().unwrap();
+    let pattern = plan_walk(&model, &WalkOptions::default()).unwrap();
+    let mut robot = RobotDescription::builtin().unwrap();
+    for (kind, value) in [
+        (ModelErrorKind::ComX, offset[0]),
+        (ModelErrorKind::ComY, offset[1]),
+    ] {
+        robot = ModelError { kind, value }
+            .apply(&robot, model.root_link())
+            .unwrap();
+    }
+    let r = walk(&model, robot, &pattern, settings, |_| {}).unwrap();
+    eprintln!("{:#?}", r.summary);
+    r.summary
+}
+
+/// The CoM bias calibration (`sqd_core::com_bias`) against the issue's
+/// ±2 cm CoM model error. Measured 2026-12-12: a CoM 2 cm behind and 2 cm
+/// right of the model's walks with it (bias measured within 0.2 mm; CoM
+/// travel 1.488 m) and falls without it (5.5 s; 1.4 cm behind alone stalls
+/// and falls backwards over the last stance foot at 9.1 s, 2.4 cm right
+/// alone falls in the second step). Further margins are in
+/// docs/robustness.md.
+#[test]
+fn the_com_bias_calibration_walks_a_robot_whose_com_is_off_the_model() {
+    let offset = [-0.02, -0.02];
+    let s = run_with_com_offset(offset, &WalkSettings::default());
+    assert!(!s.fell && s.finished, "fell at {:?} s", s.fall_time_s);
+    for (b, o) in s.com_bias_m.iter().zip(offset) {
+        assert!((b - o).abs() < 1e-3, "bias {b} for an offset {o}");
+    }
+    let without = WalkSettings {
+        com_bias_calibration: None,
+        ..WalkSettings::default()
+    };
+    let s = run_with_com_offset(offset, &without);
+    assert!(s.fell || !s.finished);
 }
 
 /// The support polygon and margin of the ZMP metric against closed forms:
