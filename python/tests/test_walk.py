@@ -77,15 +77,19 @@ def test_the_run_reports_its_settings():
     assert s["com_bias_calibration"] is None and s["com_bias_m"] == [0.0, 0.0]
 
 
-def test_the_com_bias_is_calibrated_while_the_robot_stands(short_run):
-    # The built-in robot is its own model: the calibrated bias is the small
-    # dynamic CoM error of the standing start (the lateral sway begins), far
-    # below the centimetres it exists for (crates/sqd-sim/tests/walk.rs).
-    _, run = short_run
-    s = run["summary"]
+def test_the_com_bias_is_calibrated_while_the_robot_stands():
+    # Plumbing only (the physics, a 2 cm offset recovered within 1 mm, is in
+    # crates/sqd-sim/tests/walk.rs). After 0.4 s of calibration and 0.4 s of
+    # fade the bias is in full effect; the built-in robot is its own model, so
+    # it is the standing start's own dynamic CoM error (the lateral sway
+    # begins): measured (-0.01, -0.9) mm, under 2 mm.
+    robot = sqd.Robot.default()
+    plan = sqd.plan_walk(robot)
+    s = sqd.simulate(robot, plan, progress=False, max_time=1.0)["summary"]
     assert s["com_bias_calibration"] == 0.4
-    assert len(s["com_bias_m"]) == 2 and all(abs(b) < 2e-3 for b in s["com_bias_m"])
-
+    b = s["com_bias_m"]
+    assert len(b) == 2 and all(np.isfinite(b)) and all(abs(v) < 2e-3 for v in b)
+    assert b != [0.0, 0.0]  # it ran: zero only without calibration (test above)
 
 def test_stabilizer_gains_are_settable_and_checked_by_name():
     robot = sqd.Robot.default()

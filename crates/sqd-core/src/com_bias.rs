@@ -41,7 +41,10 @@
 //!   margins (the step width) are what keeps it up (measured: ±3 cm walk this
 //!   way, while as a sensor offset ±3 cm fall).
 //!
-//! Non-finite errors (sensor faults) are not averaged.
+//! Non-finite errors (sensor faults, or no sole positions: the controller
+//! then passes NaN) are not averaged. With `com_share > 0` the stabilizer's
+//! CoM shift already corrects part of the offset during the window, and the
+//! estimate comes out low (the default `com_share` is 0).
 //!
 //! # Bound on the work per cycle
 //! Constant: two axes, no loops over data.
@@ -49,16 +52,23 @@
 //! [`GaitSettings::com_bias_calibration`]: crate::controller::GaitSettings::com_bias_calibration
 
 /// Largest CoM bias (m, per axis) the calibration removes. A larger estimate
-/// is clamped to it: an offset that large is a wrong model, not a calibration.
+/// is clamped to it: an offset that large is a wrong model, not a
+/// calibration. What is left over beyond it is carried by the walk's own
+/// margin (`sqd robustness` reports the sum).
 pub const MAX_COM_BIAS: f64 = 0.05;
 
 /// The estimator of the module docs, persistent between cycles.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ComBias {
+    /// Calibration window `n`, cycles.
     window: usize,
+    /// Cycles seen so far (counts up to `2n`, then stops).
     cycle: usize,
+    /// Sum of the finite errors of the window (m, x and y).
     sum: [f64; 2],
+    /// Number of finite errors summed.
     count: usize,
+    /// The estimate `b` (m, x and y), zero before the window ends.
     bias: [f64; 2],
 }
 
@@ -73,6 +83,11 @@ impl ComBias {
             count: 0,
             bias: [0.0; 2],
         }
+    }
+
+    /// Back to the state of [`Self::new`] (same window).
+    pub fn reset(&mut self) {
+        *self = Self::new(self.window);
     }
 
     /// Length of the calibration window, cycles.
@@ -109,7 +124,8 @@ impl ComBias {
             }
             return [0.0; 2];
         }
-        let ramp = if self.cycle < 2 * n {
+        // `cycle >= n` here; `cycle - n < n` cannot overflow.
+        let ramp = if self.cycle - n < n {
             self.cycle += 1;
             let r = (self.cycle - n) as f64 / n as f64;
             r * r * (3.0 - 2.0 * r)

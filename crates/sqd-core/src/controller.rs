@@ -76,6 +76,9 @@ use crate::tracker::{SqdTracker, TrackerSettings, TrackerStatus};
 use crate::walking_pattern::{Contact, PatternNode, SoleGeometry};
 use crate::Error;
 
+/// Longest [`GaitSettings::com_bias_calibration`] (s).
+pub const MAX_COM_BIAS_CALIBRATION: f64 = 10.0;
+
 /// Settings of [`GaitController`]. [`GaitSettings::new`] gives the defaults
 /// documented on each field.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -131,12 +134,16 @@ pub struct GaitSettings {
     /// fall is reported (m), `> 0`. Default 0.15.
     pub fall_com_error: f64,
     /// Length of the CoM bias calibration at the start of the walk (s, in
-    /// `(0, 10]`; [`crate::com_bias`]): the horizontal CoM error is averaged
-    /// over this long, and the pelvis shift that removes it is faded in over
-    /// the same time again. The robot should stand still meanwhile (the
-    /// pattern's initial double support). `None`: no calibration. Default
-    /// `Some(0.4)`. Measured on the built-in robot (`sqd robustness`): without
-    /// it a CoM 1.4 cm behind the model's makes the walk fall.
+    /// `(0, MAX_COM_BIAS_CALIBRATION]`; [`crate::com_bias`]): the horizontal
+    /// CoM error relative to the loaded soles is averaged over this long, and
+    /// the correction (x: a sensor offset, y: a pelvis shift) is faded in
+    /// over the same time again. Twice this should fit in the pattern's
+    /// initial double support, while the robot stands (1.7 s on the built-in
+    /// walk); a longer window averages walking errors too. Only with
+    /// [`GaitInput::sole_position`]: without it the bias stays zero. `None`:
+    /// no calibration. Default `Some(0.4)`. Measured on the built-in robot
+    /// (`sqd robustness`): without it a CoM 1.4 cm behind the model's makes
+    /// the walk fall.
     pub com_bias_calibration: Option<f64>,
 }
 
@@ -312,7 +319,8 @@ pub struct GaitOutput<'b> {
     pub sole_anchor: [f64; 2],
     /// The CoM bias in effect this cycle (m, x and y; [`crate::com_bias`]):
     /// zero during the calibration and without it, then the calibrated `b`
-    /// faded in.
+    /// faded in (x one cycle behind y: it corrects the readings before the
+    /// bias is updated).
     pub com_bias: [f64; 2],
     /// Degraded modes.
     pub flags: GaitFlags,
@@ -451,8 +459,15 @@ impl<'a> GaitController<'a> {
         Error::check_positive("fall_com_error", s.fall_com_error)?;
         let com_bias_window = match s.com_bias_calibration {
             Some(t) => {
-                Error::check_positive("com_bias_calibration", t)?;
-                Error::check_range("com_bias_calibration", t, &(0.0..=10.0))?;
+                if !(t > 0.0 && t <= MAX_COM_BIAS_CALIBRATION) {
+                    return Err(Error::OutOfRange {
+                        name: "com_bias_calibration",
+                        value: t,
+                        min: 0.0,
+                        max: MAX_COM_BIAS_CALIBRATION,
+                        strict: true,
+                    });
+                }
                 // dt was checked positive by the tracker: at least one cycle.
                 libm::round(t / s.tracker.dt).max(1.0) as usize
             }
@@ -533,7 +548,7 @@ impl<'a> GaitController<'a> {
         let _ = self.preview.reset([first.com.y, 0.0, 0.0]);
         self.q_legs = first.q;
         self.anchor.reset();
-        self.com_bias = ComBias::new(self.com_bias.window());
+        self.com_bias.reset();
         self.com_bias_applied = [0.0; 2];
         self.lateral_zmp_range = None;
         self.planned_soles = sole_xy(&first);
@@ -707,9 +722,17 @@ impl<'a> GaitController<'a> {
         let com_ref = [reference.com.x, lateral.state[0], reference.com.z];
         let zmp_ref = [status.zmp, lateral.zmp];
         let support = self.support(&reference);
+        // The support box as the biased feedback sees it (com_bias.rs: the
+        // measured x is less the bias, so the soles are too).
+        let support_seen = [
+            support[0] - bias_x,
+            support[1] - bias_x,
+            support[2],
+            support[3],
+        ];
         if let Some(m) = self.settings.zmp_command_margin {
             // For the next cycle.
-            let range = shrunk_range(support[0], support[1], m);
+            let range = shrunk_range(support_seen[0], support_seen[1], m);
             if self.tracker.set_zmp_command_range(Some(range)).is_err() {
                 flags.internal_error = true;
             }
@@ -723,7 +746,7 @@ impl<'a> GaitController<'a> {
             com_velocity: [input.com_velocity[0], input.com_velocity[1]],
             zmp,
             foot_force: input.foot_force,
-            support,
+            support: support_seen,
         };
         let mut stab = StabilizerOutput::default();
         if self.settings.stabilizer_enabled {
@@ -740,7 +763,14 @@ impl<'a> GaitController<'a> {
             .iter()
             .any(|e| e.is_finite() && e.abs() > self.settings.fall_com_error);
 
-        self.com_bias_applied = self.com_bias.update([err[0], err[1]]);
+        // Calibrated relative to the loaded soles only: in the world frame a
+        // robot standing off the pattern's origin would read as a CoM bias.
+        let bias_error = if input.sole_position.is_some() {
+            [err[0], err[1]]
+        } else {
+            [f64::NAN; 2]
+        };
+        self.com_bias_applied = self.com_bias.update(bias_error);
 
         // Merge: shift the pelvis, keep the soles, re-solve the legs.
         let shift = Vector3::new(
@@ -780,7 +810,7 @@ impl<'a> GaitController<'a> {
         out.ik_error = ik.error;
         out.ik_iterations = ik.iterations;
         out.sole_anchor = anchor;
-        out.com_bias = self.com_bias_applied;
+        out.com_bias = [bias_x, self.com_bias_applied[1]];
         out.flags = flags;
     }
 
@@ -793,6 +823,7 @@ impl<'a> GaitController<'a> {
                 }
             }
         }
+        out.com_bias = self.com_bias_applied;
         out.flags = flags;
     }
 
@@ -1062,6 +1093,44 @@ mod tests {
             let p = (base * legs[leg].forward(&q)).translation.vector;
             [p.x, p.y]
         })
+    }
+
+    /// A bad CoM bias calibration length is a typed error naming it.
+    #[test]
+    fn a_bad_com_bias_calibration_is_rejected_naming_it() {
+        let w = walk();
+        let sizes = WorkspaceSizes::new(w.nodes.len(), 0.002, 1.6).unwrap();
+        let pattern = GaitPattern {
+            v_star: &w.v,
+            px_star: &w.p,
+            nodes: &w.nodes,
+        };
+        for bad in [
+            0.0,
+            -0.4,
+            f64::NAN,
+            f64::INFINITY,
+            MAX_COM_BIAS_CALIBRATION + 0.1,
+        ] {
+            let (mut gp, mut window, mut py) = (
+                vec![0.0; sizes.preview_gains],
+                vec![0.0; sizes.previewed_zmp],
+                vec![0.0; sizes.py_star],
+            );
+            let settings = GaitSettings {
+                com_bias_calibration: Some(bad),
+                ..GaitSettings::new(w.com_height)
+            };
+            let ws = GaitWorkspace {
+                preview_gains: &mut gp,
+                previewed_zmp: &mut window,
+                py_star: &mut py,
+            };
+            match GaitController::new(settings, robot(), pattern, ws) {
+                Err(Error::OutOfRange { name, .. }) => assert_eq!(name, "com_bias_calibration"),
+                other => panic!("{bad}: {other:?}"),
+            }
+        }
     }
 
     /// Translation invariance from the sole anchor: a robot standing 1 cm

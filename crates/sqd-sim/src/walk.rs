@@ -95,13 +95,14 @@ pub struct WalkSettings {
     /// every other joint the whole stiff robot tips onto the outer edge of its
     /// stance sole in the first half of every single support and onto the
     /// inner edge in the second, the ZMP on that edge. Why 6000 (measured on
-    /// the default walk and `sqd robustness`, 2026-12-12): kp 3000 keeps the
-    /// ZMP inside slightly more often (93.6 % against 92.4 %) but the walk
-    /// then slows in its last single support and crawls to its last node at
-    /// 8.3 s (the pattern's t_N is 6.9 s), and lateral pushes of 0.05–0.14 m/s
-    /// topple it during that crawl (5 of 8 push cases at 0.15 m/s); with
-    /// 6000 the last node comes at 6.3 s and 7 of 8 push cases pass
-    /// (5000–8000 give 6–7 of 8: the push margins are that sensitive).
+    /// the default walk and `sqd robustness`, 2026-12-12): with kp 3000 the
+    /// walk slows in its last single support and crawls to its last node at
+    /// 8.4 s (the pattern's t_N is 6.9 s; ZMP inside 92.4 %); with 6000 the
+    /// last node comes at 6.2 s (ZMP inside 92.3 %). Pushes (`sqd robustness`, measured before the CoM bias
+    /// calibration existed): with 3000 lateral pushes of 0.05–0.14 m/s
+    /// toppled it during the crawl and 5 of 8 push cases passed 0.15 m/s;
+    /// 6000 passed 7 of 8 (as it does with the calibration), 5000 and 7000
+    /// 6 of 8, 8000 7 of 8: the push margins are that sensitive.
     pub ankle_roll_servo: Option<(f64, f64)>,
 }
 

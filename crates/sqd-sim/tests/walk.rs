@@ -35,14 +35,15 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 /// to the loaded soles, ZMP commands held 2 cm inside the support polygon,
 /// the CoM bias calibrated in the first 0.4 s.
 /// Measured 2026-12-12 (`cargo run --release -p sqd-sim --example
-/// walk_debug`): no fall, CoM travel 1.4865 m, support knee ≤ 0.10°, heel
-/// strike and toe-off on the three full steps, sole slip 5.2 mm, CoM speed
-/// 0.0015 m/s 1 s after the end, Algorithm 1 at the last node at 6.30 s (the
-/// pattern's own t_N is 6.86 s; the CoM still moves at 0.087 m/s there,
-/// the pattern's v* is 0.005), ZMP strictly inside the measured support
-/// polygon in 92.4 % of the cycles with a measured ZMP, min margin −1.9 mm.
-/// By phase: single support 93 %, flat double support 100 %, heel/toe
-/// double support 19 %; 50 cycles airborne (both feet unloaded, not
+/// walk_debug`): no fall, CoM travel 1.4863 m, support knee ≤ 0.10°, heel
+/// strike and toe-off on the three full steps, sole slip 5.1 mm, CoM speed
+/// 0.0015 m/s 1 s after the end, Algorithm 1 at the last node at 6.19 s (the
+/// pattern's own t_N is 6.86 s; in the last 0.5 s before it the CoM speed
+/// differs from v* by up to 0.10 m/s: the robot arrives moving and comes to
+/// rest in the final double support), ZMP strictly inside the measured
+/// support polygon in 92.3 % of the cycles with a measured ZMP, min margin
+/// −1.2 mm. By phase: single support 92 %, flat double support 100 %,
+/// heel/toe double support 20 %; 50 cycles airborne (both feet unloaded, not
 /// counted), about 30 ms after each heel strike. Calibrated CoM bias
 /// (−0.01, −0.9) mm: the robot is its own model.
 /// NOT met and not asserted: ZMP inside ≥ 99 %. The misses: (1) in single
@@ -56,32 +57,34 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 /// Almost every miss is on an edge: the median miss is 0.09 mm outside.
 ///
 /// Ablations (same run, one change; the issue's closing note):
-/// - stabilizer off: no fall, 1.4794 m, ZMP 78.7 %, slip 6.8 mm, last node
-///   at 5.43 s, but the CoM still moves at 0.11 m/s 1 s after the end;
+/// - stabilizer off: no fall, 1.4843 m, ZMP 76.1 %, slip 7.8 mm, last node
+///   at 5.44 s, but the CoM still moves at 0.09 m/s 1 s after the end (with
+///   3 solver substeps as well: 0.004 m/s);
 /// - K_v = K_zmp = 0: falls (5.1 s, test below);
-/// - world-frame CoM/ZMP (`sole_anchor: false`): no fall, but Algorithm 1
-///   crawls to its last node at 14.0 s (a foot that lands short reads as a
-///   constant ZMP error), ZMP 95.6 % over that longer, mostly standing run;
-/// - no ZMP command bound (`zmp_command_margin: None`): falls (6.0 s);
-/// - stiff ankle roll (`ankle_roll_servo: None`): no fall, ZMP 90.8 %;
+/// - world-frame CoM/ZMP (`sole_anchor: false`; the CoM bias calibration
+///   then stays off too): no fall, but Algorithm 1 crawls to its last node
+///   at 14.1 s (a foot that lands short reads as a constant ZMP error), ZMP
+///   95.6 % over that longer, mostly standing run;
+/// - no ZMP command bound (`zmp_command_margin: None`): falls (6.1 s);
+/// - stiff ankle roll (`ankle_roll_servo: None`): no fall, ZMP 90.2 %;
 /// - ankle roll kp 3000 / kd 30 (the default until 2026-12-12): no fall,
-///   ZMP 93.6 %, but Algorithm 1 crawls its last 8 cm to 8.27 s, and 5 of 8
-///   push cases of `sqd robustness` passed 0.15 m/s (7 of 8 with 6000);
-/// - no CoM bias calibration: the same walk within 0.3 % (ZMP 92.7 %, last
-///   node 6.43 s); what it is for is the test further below;
-/// - the stabilizer's CoM shift (`com_share` 1): falls (5.5 s);
-/// - toe-off 0.2 rad: no fall, but slip 4.7 cm, ZMP 55 %, and the CoM still
-///   moves at 0.09 m/s 1 s after the end.
+///   ZMP 92.4 %, but Algorithm 1 crawls its last 8 cm to 8.42 s, and fewer
+///   push cases pass (`WalkSettings::ankle_roll_servo`);
+/// - no CoM bias calibration: ZMP 92.7 %, last node 6.43 s; what it is for
+///   is the test further below;
+/// - the stabilizer's CoM shift (`com_share` 1): falls (5.6 s);
+/// - toe-off 0.2 rad: no fall, but slip 2.8 cm, ZMP 56 %, and the CoM still
+///   moves at 0.26 m/s 1 s after the end.
 ///
 /// Robustness of the default (all stay up, slip < 1 cm): 2 and 3 solver
 /// substeps (ZMP 93 %, 93 %), physics step 0.5 ms (93 %), friction 0.9 and
 /// 1.2 (92 %, 92 %), two and four steps (0.99 m, 95 %; 1.98 m, 92 %), the
-/// simulator's default servos kp 1e4 / kd 100 (knee 0.26°, 1.467 m, 92 %),
-/// K_zmp −0.9 and −2, K_v −0.1 and −0.3. The walk time ranges over 5.8–7.8 s
+/// simulator's default servos kp 1e4 / kd 100 (knee 0.25°, 1.466 m, 92 %),
+/// K_zmp −0.9 and −2, K_v −0.1 and −0.3. The walk time ranges over 5.7–8.4 s
 /// across these variants.
 ///
 /// Why the toe-off angle is 0.3. With today's defaults 0.2 stays up but
-/// slips 4.7 cm (above the issue's 1 cm), keeps the ZMP inside only 55 %
+/// slips 2.8 cm (above the issue's 1 cm), keeps the ZMP inside only 56 %
 /// of the time and does not come to rest. Found first in the earlier configuration (world-frame
 /// feedback, no stabilizer, K_zmp −0.9), where 0.2 fell; the mechanism,
 /// measured then with the sole yaw, pitch and loaded contact points of
@@ -119,6 +122,14 @@ fn the_paper_walk() {
     );
     // The issue: support knee stretched, <= 2° in single support.
     assert!(s.max_support_knee_deg <= 2.0);
+    // No closing crawl: Algorithm 1 reaches its last node within 1 s of the
+    // pattern's own t_N (measured 0.67 s early; it crawled 1.6 s late with
+    // the ankle roll kp 3000).
+    assert!(
+        s.walk_time_s < s.pattern_time_s + 1.0,
+        "{} s",
+        s.walk_time_s
+    );
     // The issue: at rest within 1 s after the pattern ends, feet slip < 1 cm.
     assert!(s.final_com_speed_mps < 0.01);
     assert!(s.max_foot_slip_m < 0.01, "slip {}", s.max_foot_slip_m);
@@ -137,7 +148,7 @@ fn the_paper_walk() {
 
 /// Ablation: the same walk with K_v = K_zmp = 0 falls — the feedback of
 /// eqs 11–12 is what keeps it up (measured 2026-12-12: falls at 5.1 s, CoM
-/// travel 1.08 m, slip 4.0 cm).
+/// travel 1.07 m, slip 4.0 cm).
 #[test]
 fn without_the_feedback_of_eqs_11_12_the_paper_walk_falls() {
     let settings = WalkSettings {
@@ -181,6 +192,8 @@ fn the_com_bias_calibration_walks_a_robot_whose_com_is_off_the_model() {
     let offset = [-0.02, -0.02];
     let s = run_with_com_offset(offset, &WalkSettings::default());
     assert!(!s.fell && s.finished, "fell at {:?} s", s.fall_time_s);
+    // Within 1 mm: the standing start's own dynamic CoM error (0.9 mm in y
+    // on the exact model, as the lateral sway begins) is averaged in too.
     for (b, o) in s.com_bias_m.iter().zip(offset) {
         assert!((b - o).abs() < 1e-3, "bias {b} for an offset {o}");
     }
