@@ -38,9 +38,9 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 /// walk_debug`): no fall, CoM travel 1.4863 m, support knee ≤ 0.10°, heel
 /// strike and toe-off on the three full steps, sole slip 5.1 mm, CoM speed
 /// 0.0015 m/s 1 s after the end, Algorithm 1 at the last node at 6.19 s (the
-/// pattern's own t_N is 6.86 s; in the last 0.5 s before it the CoM speed
-/// differs from v* by up to 0.10 m/s: the robot arrives moving and comes to
-/// rest in the final double support), ZMP strictly inside the measured
+/// pattern's own t_N is 6.86 s; Algorithm 1's node speed there is 0.11 m/s
+/// against v* = 0.005, the CoM moves at 0.087 m/s and stops within 0.1 s in
+/// the final double support, the ZMP briefly 11 cm ahead), ZMP strictly inside the measured
 /// support polygon in 92.3 % of the cycles with a measured ZMP, min margin
 /// −1.2 mm. By phase: single support 92 %, flat double support 100 %,
 /// heel/toe double support 20 %; 50 cycles airborne (both feet unloaded, not
