@@ -597,27 +597,28 @@ impl Simulator {
     }
 
     fn apply_targets(&mut self) {
-        let joints = self.lw.joints.clone();
-        let kp = self.kp.clone();
-        // Spring rest q* + (kd/kp) q̇*: with damping kd this is kp(q* − q) + kd(q̇* − q̇).
-        let targets: Vec<f64> = (0..joints.len())
-            .map(|k| {
-                let lead = if self.kp[k] > 0.0 {
-                    self.kd[k] / self.kp[k]
-                } else {
-                    0.0
-                };
-                self.targets[k] + lead * self.target_velocity[k]
-            })
-            .collect();
-        let mb = self.multibody_mut();
-        for (k, j) in joints.iter().enumerate() {
+        let Some(mb) = self
+            .lw
+            .world
+            .multibody_joints
+            .get_multibody_mut(self.lw.multibody)
+        else {
+            unreachable!("the robot's multibody exists for the world's lifetime")
+        };
+        for (k, j) in self.lw.joints.iter().enumerate() {
             if j.mimic.is_some() {
                 continue;
             }
+            // Spring rest q* + (kd/kp) q̇*: with damping kd this is kp(q* − q) + kd(q̇* − q̇).
+            let lead = if self.kp[k] > 0.0 {
+                self.kd[k] / self.kp[k]
+            } else {
+                0.0
+            };
+            let rest = self.targets[k] + lead * self.target_velocity[k];
             if let Some(link) = mb.link_mut(j.link_id) {
                 link.joint
-                    .set_spring(j.axis, kp[k] as Real, targets[k] as Real);
+                    .set_spring(j.axis, self.kp[k] as Real, rest as Real);
             }
         }
     }
