@@ -95,8 +95,9 @@ impl JointMotion {
     }
 }
 
-fn set_pose(frame: &mut FrameTransform, stamp: Timestamp, (t, r): ([f64; 3], [f64; 4])) {
-    frame.timestamp = Some(stamp);
+/// Sets the pose (translation m, quaternion x y z w) of `frame`; the stamp is
+/// set for all frames at once by [`RobotFrames::update`].
+fn set_pose(frame: &mut FrameTransform, (t, r): ([f64; 3], [f64; 4])) {
     frame.translation = Some(Vector3 {
         x: t[0],
         y: t[1],
@@ -137,7 +138,7 @@ impl RobotFrames {
         for j in &robot.joints {
             let motion = JointMotion::new(j);
             let mut f = frame(&j.parent.link, &j.child.link);
-            set_pose(&mut f, Timestamp::default(), motion.at(0.0));
+            set_pose(&mut f, motion.at(0.0));
             if is_movable(j) {
                 movable.push((transforms.len(), motion));
             }
@@ -164,11 +165,11 @@ impl RobotFrames {
             f.timestamp = Some(stamp);
         }
         if let Some(root) = frames.first_mut() {
-            set_pose(root, stamp, base);
+            set_pose(root, base);
         }
         for (k, &(i, motion)) in self.movable.iter().enumerate() {
             if let Some(f) = frames.get_mut(i) {
-                set_pose(f, stamp, motion.at(q.get(k).copied().unwrap_or(0.0)));
+                set_pose(f, motion.at(q.get(k).copied().unwrap_or(0.0)));
             }
         }
         &self.message

@@ -307,31 +307,22 @@ impl SimLog {
         Ok(())
     }
 
-    fn put_proto(&mut self, channel_id: u16, t: f64, msg: &impl Encode) -> Result<(), LogError> {
-        self.buf.clear();
-        encode(msg, &mut self.buf)?;
-        self.put(channel_id, t)
-    }
-
     /// Writes one control cycle: `/tf`, `/joint_states`, `/sqd/joint_targets`,
     /// `/sqd/gait` always, `/sqd/scene` every `scene_every` cycles. Closes the chunk
     /// once `chunk_seconds` of simulation time have accumulated in it.
     pub(crate) fn write_cycle(&mut self, s: &Sensors, targets: &[f64]) -> Result<(), LogError> {
         let t = s.t;
         let st = stamp(t);
-        self.buf.clear();
         let frames = self
             .frames
             .update(&s.q, (s.base_position, s.base_orientation), st);
-        encode(frames, &mut self.buf)?;
+        encode_into(frames, &mut self.buf)?;
         self.put(self.ch.tf, t)?;
         set_measured(&mut self.joint_states, st, &s.q, &s.qd, &s.tau);
-        self.buf.clear();
-        encode(&self.joint_states, &mut self.buf)?;
+        encode_into(&self.joint_states, &mut self.buf)?;
         self.put(self.ch.joints, t)?;
         set_targets(&mut self.joint_targets, st, targets);
-        self.buf.clear();
-        encode(&self.joint_targets, &mut self.buf)?;
+        encode_into(&self.joint_targets, &mut self.buf)?;
         self.put(self.ch.targets, t)?;
         let f = &s.feet;
         let sim_values = [
@@ -361,7 +352,8 @@ impl SimLog {
         self.put(self.ch.gait, t)?;
         if self.cycles % u64::from(self.setup.scene_every.max(1)) == 0 {
             let sc = scene(s, &self.footsteps, self.foot_size, st);
-            self.put_proto(self.ch.scene, t, &sc)?;
+            encode_into(&sc, &mut self.buf)?;
+            self.put(self.ch.scene, t)?;
         }
         self.cycles += 1;
         if t - self.last_flush_t >= self.setup.chunk_seconds - 1e-9 {
@@ -385,8 +377,9 @@ impl SimLog {
     }
 }
 
-/// Appends the protobuf encoding of `msg` to `buf`.
-fn encode(msg: &impl Encode, buf: &mut Vec<u8>) -> Result<(), LogError> {
+/// Encodes `msg` into `buf`, replacing what it held.
+fn encode_into(msg: &impl Encode, buf: &mut Vec<u8>) -> Result<(), LogError> {
+    buf.clear();
     msg.encode(buf)
         .map_err(|e| LogError::Mcap(format!("encoding: {e}")))
 }
