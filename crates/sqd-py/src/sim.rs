@@ -673,13 +673,17 @@ impl PySimulator {
     /// Sets the footsteps drawn in the log's scene: array (k, 3) of (x m, y m, yaw rad).
     ///
     /// Raises:
-    ///     sqd.LogError: no log is attached.
+    ///     sqd.LogError: no log is attached, or the log's writer stopped on an error.
     ///     sqd.InvalidInputError: wrong shape.
     fn set_footsteps(&self, py: Python<'_>, footsteps: &Bound<'_, PyAny>) -> PyResult<()> {
         let (flat, _) = convert::matrix(footsteps, "footsteps", None, Some(3))?;
         let steps: Vec<[f64; 3]> = flat.chunks_exact(3).map(|r| [r[0], r[1], r[2]]).collect();
-        let ok = self.with(py, |s| {
-            Ok(s.log_mut().map(|l| l.set_footsteps(&steps)).is_some())
+        let ok = self.with(py, |s| match s.log_mut() {
+            Some(l) => {
+                l.set_footsteps(&steps)?;
+                Ok(true)
+            }
+            None => Ok(false),
         })?;
         if ok {
             Ok(())

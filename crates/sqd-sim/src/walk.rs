@@ -627,7 +627,7 @@ pub fn walk(
             .iter()
             .map(|f| [f[0], f[1], 0.0])
             .collect();
-        log.set_footsteps(&steps);
+        log.set_footsteps(&steps)?;
         sim.attach_log(log)?;
     }
 
@@ -861,8 +861,9 @@ pub fn walk(
         }
     }
     progress(1.0);
-    let wall_time = wall.elapsed().as_secs_f64();
+    // The log's background writer finishes the file here: its time counts.
     sim.finish_log()?;
+    let wall_time = wall.elapsed().as_secs_f64();
     let mut summary = summarize(&rec, finished_at, fall_time, wall_time, dt, degraded);
     summary.controller_fall_time_s = controller_fall;
     summary.nonfinite_target_cycles = nonfinite_targets;

@@ -43,6 +43,14 @@ pub enum LogError {
         /// Which length is wrong, and by how much.
         reason: String,
     },
+    /// The log was used after [`SimLog::finish`](super::SimLog::finish) or
+    /// after its background writer stopped on an error (reported once, by the
+    /// call that found it).
+    #[error("the log is finished (or its writer stopped on an earlier error)")]
+    Finished,
+    /// The background writer thread panicked (a bug: please report it).
+    #[error("the log's background writer thread panicked")]
+    WriterPanicked,
 }
 
 impl From<mcap::McapError> for LogError {

@@ -6,7 +6,9 @@
 //! `/sqd/gait` (JSON scalars, extensible by the caller). Every message is stamped
 //! (log time, publish time, and its own timestamp) with simulation time. Chunks are
 //! closed every `chunk_seconds` of simulation time, so a killed writer loses at most
-//! that much; [`read_log`] returns everything before the damage.
+//! that much (plus, with the default background writer, the at most
+//! `(LOG_QUEUE_BATCHES + 1) · LOG_BATCH_CYCLES` cycles not yet handed to it);
+//! [`read_log`] returns everything before the damage.
 
 mod cdr;
 mod error;
@@ -15,6 +17,7 @@ mod gait;
 mod joint_states;
 mod reader;
 mod scene;
+mod sim_log;
 mod staged_file;
 mod tf;
 mod writer;
@@ -24,5 +27,6 @@ pub use error::LogError;
 pub use framing::{MAX_CHUNK_BYTES, MAX_COMPRESSION_RATIO};
 pub use gait::{GaitRow, SIM_GAIT_FIELDS};
 pub use reader::{read_log, read_log_bytes, LogData};
+pub use sim_log::{SimLog, LOG_BATCH_CYCLES, LOG_QUEUE_BATCHES};
 pub use tf::{joint_transform, quaternion_mul, rotate, rpy_to_quaternion, RobotFrames};
-pub use writer::{topics, LogSetup, SimLog, SIM_METADATA};
+pub use writer::{topics, LogSetup, SIM_METADATA};

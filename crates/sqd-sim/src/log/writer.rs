@@ -43,17 +43,24 @@ pub const SIM_METADATA: &str = "sqd.sim";
 #[derive(Clone, Debug, PartialEq)]
 pub struct LogSetup {
     /// Gait fields beyond the simulator's own (names of `[A-Za-z0-9_]`), set with
-    /// [`SimLog::set_gait`] before each cycle.
+    /// [`SimLog::set_gait`](super::SimLog::set_gait) before each cycle.
     pub gait_fields: Vec<String>,
     /// Extra metadata records (record name → key → value), e.g. the walk's parameters.
     pub metadata: BTreeMap<String, BTreeMap<String, String>>,
     /// A chunk is closed (written whole) after this much simulation time, s (default 1.0):
-    /// a killed writer loses at most this much of the log.
+    /// a killed writer loses at most this much of the log (and the background
+    /// writer's queue, see `background`).
     pub chunk_seconds: f64,
     /// `/sqd/scene` is written every this many cycles (default 10: 50 Hz at T = 2 ms).
     pub scene_every: u32,
     /// Compress chunks with zstd (default true).
     pub compress: bool,
+    /// Encode, compress and write on a background thread (default true), so the
+    /// simulation loop only copies each cycle's sensors into a recycled buffer
+    /// and hands them over in batches of [`super::LOG_BATCH_CYCLES`]; the file
+    /// is identical either way. At most [`super::LOG_QUEUE_BATCHES`] batches
+    /// wait (the loop waits when the writer falls that far behind).
+    pub background: bool,
 }
 
 impl Default for LogSetup {
@@ -64,6 +71,7 @@ impl Default for LogSetup {
             chunk_seconds: 1.0,
             scene_every: 10,
             compress: true,
+            background: true,
         }
     }
 }
@@ -76,9 +84,10 @@ struct Channels {
     gait: u16,
 }
 
-/// An open MCAP log of one simulation. Created with [`SimLog::create`] and handed to
-/// [`Simulator::attach_log`]; the simulator writes one sample per control cycle.
-pub struct SimLog {
+/// The MCAP writer of one simulation log: it encodes and writes each cycle on
+/// the thread that calls it ([`super::SimLog`] runs it inline or on its own
+/// thread).
+pub(super) struct LogWriter {
     writer: Writer<StagedFile>,
     path: PathBuf,
     ch: Channels,
@@ -104,16 +113,10 @@ fn stamp(t: f64) -> Timestamp {
     Timestamp::new((n / 1_000_000_000) as u32, (n % 1_000_000_000) as u32)
 }
 
-impl SimLog {
-    /// Creates (or overwrites) `path` and writes the header records: schemas,
-    /// channels, the metadata (every simulator parameter, the robot, the load
-    /// report, and `setup.metadata`), the URDF as an attachment and on
-    /// `/robot_description`.
-    ///
-    /// # Errors
-    /// [`LogError::Io`] if the file cannot be created, [`LogError::Mcap`] on a write
-    /// error, [`LogError::UnknownGaitField`] for a gait field name outside `[A-Za-z0-9_]`.
-    pub fn create(path: &Path, sim: &Simulator, setup: LogSetup) -> Result<Self, LogError> {
+impl LogWriter {
+    /// Creates (or overwrites) `path` and writes the header records (see
+    /// [`super::SimLog::create`]).
+    pub(super) fn create(path: &Path, sim: &Simulator, setup: LogSetup) -> Result<Self, LogError> {
         for f in &setup.gait_fields {
             if f.is_empty() || !f.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
                 return Err(LogError::UnknownGaitField(f.clone()));
@@ -264,32 +267,20 @@ impl SimLog {
         })
     }
 
-    /// The file being written.
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
-
     /// Gait field names, in column order.
-    pub fn gait_fields(&self) -> &[String] {
+    pub(super) fn gait_fields(&self) -> &[String] {
         self.gait.names()
     }
 
-    /// Sets gait field `name` for the following cycles (until set again).
-    ///
-    /// # Errors
-    /// [`LogError::UnknownGaitField`] if the log was not created with that field.
-    pub fn set_gait(&mut self, name: &str, value: f64) -> Result<(), LogError> {
-        let i = self
-            .gait
-            .index(name)
-            .ok_or_else(|| LogError::UnknownGaitField(name.to_owned()))?;
+    /// Sets gait column `i` (an index into [`Self::gait_fields`]) for the
+    /// following cycles (until set again).
+    pub(super) fn set_gait(&mut self, i: usize, value: f64) {
         self.gait.set(i, value);
-        Ok(())
     }
 
     /// Sets the footsteps drawn in `/sqd/scene`: (x m, y m, yaw rad) each.
-    pub fn set_footsteps(&mut self, footsteps: &[[f64; 3]]) {
-        self.footsteps = footsteps.to_vec();
+    pub(super) fn set_footsteps(&mut self, footsteps: Vec<[f64; 3]>) {
+        self.footsteps = footsteps;
     }
 
     fn put(&mut self, channel_id: u16, t: f64) -> Result<(), LogError> {
@@ -310,7 +301,7 @@ impl SimLog {
     /// Writes one control cycle: `/tf`, `/joint_states`, `/sqd/joint_targets`,
     /// `/sqd/gait` always, `/sqd/scene` every `scene_every` cycles. Closes the chunk
     /// once `chunk_seconds` of simulation time have accumulated in it.
-    pub(crate) fn write_cycle(&mut self, s: &Sensors, targets: &[f64]) -> Result<(), LogError> {
+    pub(super) fn write_cycle(&mut self, s: &Sensors, targets: &[f64]) -> Result<(), LogError> {
         let t = s.t;
         let st = stamp(t);
         let frames = self
@@ -364,10 +355,7 @@ impl SimLog {
     }
 
     /// Writes the summary, index and footer, and closes the file.
-    ///
-    /// # Errors
-    /// [`LogError::Mcap`] on a write error.
-    pub fn finish(mut self) -> Result<(), LogError> {
+    pub(super) fn finish(mut self) -> Result<(), LogError> {
         self.writer.finish()?;
         let path = self.path.clone();
         self.writer

@@ -10,8 +10,14 @@ use sqd_sim::sim::{SensorNoise, SimConfig, Simulator};
 use super::common::{builtin, tmp};
 
 /// Runs `cycles` cycles with a little feedback from the (noisy) sensors, so that the
-/// noise seed reaches the physics, and logs them to `path`. Returns the true states.
-fn run_logged(path: &Path, seed: u64, cycles: usize) -> (Simulator, Vec<sqd_sim::sim::Sensors>) {
+/// noise seed reaches the physics, and logs them to `path` (on the log's background
+/// thread or inline). Returns the true states.
+fn run_logged(
+    path: &Path,
+    seed: u64,
+    cycles: usize,
+    background: bool,
+) -> (Simulator, Vec<sqd_sim::sim::Sensors>) {
     let cfg = SimConfig {
         seed,
         noise: SensorNoise {
@@ -23,13 +29,15 @@ fn run_logged(path: &Path, seed: u64, cycles: usize) -> (Simulator, Vec<sqd_sim:
     let mut sim = builtin(cfg);
     let setup = LogSetup {
         gait_fields: vec!["speed".into(), "k".into()],
+        background,
         ..LogSetup::default()
     };
     let log = SimLog::create(path, &sim, setup).unwrap();
     sim.attach_log(log).unwrap();
     sim.log_mut()
         .unwrap()
-        .set_footsteps(&[[0.0, 0.1, 0.0], [0.0, -0.1, 0.0]]);
+        .set_footsteps(&[[0.0, 0.1, 0.0], [0.0, -0.1, 0.0]])
+        .unwrap();
     let mut truth = vec![sim.true_sensors().clone()];
     let n = sim.joint_names().len();
     for i in 0..cycles {
@@ -48,9 +56,9 @@ fn run_logged(path: &Path, seed: u64, cycles: usize) -> (Simulator, Vec<sqd_sim:
 #[test]
 fn log_round_trips_and_is_bit_identical_for_the_same_seed() {
     let (a, b, c) = (tmp("a.mcap"), tmp("b.mcap"), tmp("c.mcap"));
-    let (sim, truth) = run_logged(&a, 7, 600);
-    run_logged(&b, 7, 600);
-    run_logged(&c, 8, 600);
+    let (sim, truth) = run_logged(&a, 7, 600, true);
+    run_logged(&b, 7, 600, true);
+    run_logged(&c, 8, 600, true);
     let (ba, bb, bc) = (
         std::fs::read(&a).unwrap(),
         std::fs::read(&b).unwrap(),
@@ -90,6 +98,18 @@ fn log_round_trips_and_is_bit_identical_for_the_same_seed() {
         log.robot_description.as_deref(),
         Some(sim.description().urdf_text.as_str())
     );
+}
+
+#[test]
+fn the_background_writer_writes_the_same_bytes_as_the_inline_one() {
+    // 600 cycles: 37 full batches and a partial one, and a chunk closed every
+    // 500 cycles, so batch and chunk boundaries both fall mid-run.
+    let (a, b) = (tmp("background.mcap"), tmp("inline.mcap"));
+    run_logged(&a, 3, 600, true);
+    run_logged(&b, 3, 600, false);
+    let (ba, bb) = (std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    assert!(!ba.is_empty());
+    assert!(ba == bb, "background and inline logs differ");
 }
 
 const CHILD_ENV: &str = "SQD_LOG_CHILD_PATH";
