@@ -53,6 +53,21 @@ def test_bad_pushes_raise():
         sqd.push_walks(robot, plan, pushes=[("left", "flight", 0.1)])
 
 
+@pytest.mark.parametrize("dv", [1e34, 10.5, float("nan"), -0.1])
+def test_a_push_outside_the_range_is_rejected_before_any_walk(dv):
+    # 1e34 m/s used to vanish in the simulator's f32 and "survive"; NaN was
+    # rejected only after the unpushed walk. Now both fail at once.
+    import time
+
+    robot = sqd.Robot.default()
+    plan = sqd.plan_walk(robot, n_steps=3, step_length=WALK_STEP_LENGTH)
+    start = time.perf_counter()
+    with pytest.raises(sqd.InvalidInputError, match="dv"):
+        sqd.push_walks(robot, plan, pushes=[("left", "single_support", dv)])
+    # No walk ran (one takes about 0.5 s here): a generous bound, not a timing test.
+    assert time.perf_counter() - start < 0.3
+
+
 def test_the_robustness_command_is_registered():
     from sqd.cli import _parser
 

@@ -108,6 +108,9 @@ def test_invalid_inputs_raise_typed_errors(sim, tmp_path):
         sqd.Simulator(str(bad))
     with pytest.raises(FileNotFoundError):
         sqd.Simulator(str(tmp_path / "missing.urdf"))
+    # The OSError subclass of the cause, not FileNotFoundError for every I/O error.
+    with pytest.raises(IsADirectoryError):
+        sqd.Simulator(str(tmp_path))
     with pytest.raises(sqd.LogError):
         sim.set_gait("speed", 1.0)
 
@@ -206,3 +209,25 @@ def test_foxglove_layout_refers_to_logged_topics_and_fields(tmp_path):
     urdf = [layer for layer in three_d["layers"].values() if layer["layerId"] == "foxglove.Urdf"]
     assert urdf and urdf[0]["topic"] == "/robot_description"
     assert "/sqd/scene" in three_d["topics"]
+
+
+@pytest.mark.parametrize("bad", [
+    {"time": float("nan"), "impulse": [100.0, 0.0, 0.0]},
+    {"time": -1.0, "impulse": [100.0, 0.0, 0.0]},
+    {"time": 0.1, "impulse": [float("nan"), 0.0, 0.0]},
+    {"start": 0.1, "duration": -1.0, "force": [10.0, 0.0, 0.0]},
+    {"start": 0.1, "duration": 0.1, "force": [10.0, 0.0, 0.0], "impulse": [1.0, 0.0, 0.0]},
+    {"time": 0.1, "impulse": [1.0, 0.0, 0.0], "duraton": 0.1},
+])
+def test_a_bad_disturbance_is_rejected_naming_it(bad):
+    # These were accepted: the push never happened, or the run diverged later,
+    # or a key was silently dropped.
+    with pytest.raises(sqd.InvalidInputError, match="disturbance"):
+        sqd.Simulator(disturbances=[bad])
+
+
+def test_time_steps_are_bounded():
+    with pytest.raises(sqd.InvalidInputError, match="physics_dt"):
+        sqd.Simulator(physics_dt=1e-9)
+    with pytest.raises(sqd.InvalidInputError, match="dt"):
+        sqd.Simulator(dt=1e6, physics_dt=1e3)

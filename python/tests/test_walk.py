@@ -111,3 +111,37 @@ def test_stabilizer_gains_are_settable_and_checked_by_name():
                      stabilizer_gains={"ankle_damping_pitch": 1000.0})["record"]["zmp"]
     np.testing.assert_array_equal(a, b)
     assert not np.array_equal(np.nan_to_num(a), np.nan_to_num(c))
+
+
+def test_progress_goes_to_sys_stderr():
+    # Through Python's sys.stderr (a notebook shows it, redirect_stderr catches it),
+    # not the process's fd 2.
+    import contextlib
+    import io
+
+    robot = sqd.Robot.default()
+    plan = sqd.plan_walk(robot)
+    buf = io.StringIO()
+    with contextlib.redirect_stderr(buf):
+        sqd.simulate(robot, plan, progress=True, max_time=0.6)
+    assert "sqd walk [" in buf.getvalue() and "100%" in buf.getvalue()
+
+
+def test_ctrl_c_interrupts_a_long_walk():
+    # A walk that would run 600 s of simulated time (about 40 s here) stops
+    # within a control-cycle batch of the SIGINT.
+    import os
+    import signal
+    import threading
+    import time
+
+    robot = sqd.Robot.default()
+    plan = sqd.plan_walk(robot)
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        sqd.simulate(robot, plan, progress=False, settle_time=600.0, max_time=600.0)
+    timer.cancel()
+    # Interrupted after 0.5 s; the check runs every 250 cycles (tens of ms).
+    assert time.perf_counter() - start < 10.0

@@ -4,14 +4,15 @@
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sqd_sim::robustness::{
-    robustness, Direction, Experiment, Phase, Push, RobustnessOptions, Trial,
+    robustness, Direction, Experiment, Phase, Push, RobustnessOptions, Trial, MAX_PUSH_DV,
 };
 use sqd_sim::sim::RobotDescription;
-use sqd_sim::walk::WalkSettings;
+use sqd_sim::walk::{WalkError, WalkSettings};
+use std::ops::ControlFlow;
 
 use crate::errors;
 use crate::robot::{PyPattern, PyRobot};
-use crate::walk::walk_error;
+use crate::walk::{walk_error, write_stderr};
 
 /// Parses a JSON text into a Python object.
 fn from_json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
@@ -32,7 +33,7 @@ fn from_json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
 ///     robot: the sqd.Robot (model of the controller and, with the model
 ///         errors applied, the simulated robot).
 ///     plan: the sqd.SpatialPattern to walk (sqd.plan_walk).
-///     progress: print one line per finished search on stderr.
+///     progress: print one line per finished search on sys.stderr.
 ///
 /// Returns:
 ///     dict with "report" (the measurements as a JSON-compatible dict: SI
@@ -43,6 +44,7 @@ fn from_json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
 ///     InvalidInputError: a pattern the controller rejects.
 ///     SimulationError: the pattern does not match the robot, has no single
 ///         support followed by a double support, or a simulation diverged.
+///     KeyboardInterrupt: Ctrl-C (checked after every search, a few walks).
 #[pyfunction]
 #[pyo3(name = "robustness", signature = (robot, plan, *, progress=true))]
 pub fn robustness_report<'py>(
@@ -53,21 +55,34 @@ pub fn robustness_report<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let model = robot.model.clone();
     let pattern = plan.inner.clone();
-    let result = py.detach(move || {
-        robustness(
+    let (result, interrupt) = py.detach(move || {
+        let mut interrupt = None;
+        let result = robustness(
             &model,
             RobotDescription::from_model(&model),
             &pattern,
             &WalkSettings::default(),
             &RobustnessOptions::default(),
+            // After every search (a few walks): Ctrl-C, and the line on sys.stderr.
             |line| {
-                if progress {
-                    eprintln!("sqd robustness: {line}");
-                }
+                Python::attach(|py| {
+                    if let Err(e) = py.check_signals() {
+                        interrupt = Some(e);
+                        return ControlFlow::Break(());
+                    }
+                    if progress {
+                        write_stderr(py, &format!("sqd robustness: {line}\n"));
+                    }
+                    ControlFlow::Continue(())
+                })
             },
         )
-        .map(|r| (r.to_json().to_string(), r.markdown()))
+        .map(|r| (r.to_json().to_string(), r.markdown()));
+        (result, interrupt)
     });
+    if let Some(e) = interrupt {
+        return Err(e);
+    }
     let (json, markdown) = result.map_err(|e| walk_error(py, e))?;
     let out = PyDict::new(py);
     out.set_item("report", from_json(py, &json)?)?;
@@ -85,7 +100,7 @@ pub fn robustness_report<'py>(
 ///         "backward", "left" or "right"; phase "single_support" (middle of
 ///         the pattern's middle single support) or "double_support" (the
 ///         double support after it); dv the whole-body velocity change
-///         impulse / mass, m/s, >= 0.
+///         impulse / mass, m/s, in [0, 10].
 ///
 /// Returns:
 ///     list of dicts, one per push: survived (no fall and Algorithm 1
@@ -95,8 +110,9 @@ pub fn robustness_report<'py>(
 ///     the fall), impulse_ns ([x, y, z], N·s).
 ///
 /// Raises:
-///     InvalidInputError: an unknown direction or phase, a negative or
-///         non-finite dv.
+///     InvalidInputError: an unknown direction or phase, a dv outside
+///         [0, 10] m/s or not finite (checked before any walk).
+///     KeyboardInterrupt: Ctrl-C (checked between walks).
 ///     SimulationError: as sqd.robustness.
 #[pyfunction]
 #[pyo3(signature = (robot, plan, *, pushes))]
@@ -127,6 +143,12 @@ pub fn push_walks<'py>(
                 ))
             }
         };
+        if !(0.0..=MAX_PUSH_DV).contains(dv) {
+            return Err(errors::invalid_input(
+                py,
+                format!("`dv` = {dv:e} m/s is outside [0, {MAX_PUSH_DV}] (or not finite)"),
+            ));
+        }
         parsed.push(Push {
             direction,
             phase,
@@ -135,25 +157,37 @@ pub fn push_walks<'py>(
     }
     let model = robot.model.clone();
     let pattern = plan.inner.clone();
-    let result = py.detach(move || {
-        let ex = Experiment::new(
-            &model,
-            RobotDescription::from_model(&model),
-            &pattern,
-            &WalkSettings::default(),
-        )?;
-        parsed
-            .iter()
-            .map(|p| {
-                ex.run(&Trial {
-                    push: Some(*p),
-                    ..Trial::default()
-                })
-                .map(|o| o.to_json())
-            })
-            .collect::<Result<Vec<_>, _>>()
-            .map(|v| serde_json::Value::Array(v).to_string())
+    let (result, interrupt) = py.detach(move || {
+        let mut interrupt = None;
+        let result = (|| {
+            let ex = Experiment::new(
+                &model,
+                RobotDescription::from_model(&model),
+                &pattern,
+                &WalkSettings::default(),
+            )?;
+            let mut out = Vec::with_capacity(parsed.len());
+            for p in &parsed {
+                // Between walks: Ctrl-C.
+                if let Err(e) = Python::attach(|py| py.check_signals()) {
+                    interrupt = Some(e);
+                    return Err(WalkError::Interrupted);
+                }
+                out.push(
+                    ex.run(&Trial {
+                        push: Some(*p),
+                        ..Trial::default()
+                    })?
+                    .to_json(),
+                );
+            }
+            Ok(serde_json::Value::Array(out).to_string())
+        })();
+        (result, interrupt)
     });
+    if let Some(e) = interrupt {
+        return Err(e);
+    }
     let json = result.map_err(|e| walk_error(py, e))?;
     from_json(py, &json)
 }

@@ -24,7 +24,7 @@ use crate::errors;
 use crate::robot::PyRobot;
 
 create_exception!(
-    _sqd,
+    sqd,
     LogTruncatedWarning,
     PyUserWarning,
     "An MCAP log ended early (its writer was killed or crashed); the data up to the last complete chunk was returned."
@@ -32,9 +32,12 @@ create_exception!(
 
 /// Maps a simulator error onto the exception tree.
 pub(crate) fn sim_error(py: Python<'_>, e: SimError) -> PyErr {
+    let message = e.to_string();
     match e {
-        SimError::Load(LoadError::Urdf(sqd_sim::urdf::UrdfError::Io { .. })) => {
-            pyo3::exceptions::PyFileNotFoundError::new_err(e.to_string())
+        // The OSError subclass of the cause (FileNotFoundError, PermissionError,
+        // IsADirectoryError, ...), with the path in the message.
+        SimError::Load(LoadError::Urdf(sqd_sim::urdf::UrdfError::Io { source, .. })) => {
+            PyErr::from(std::io::Error::new(source.kind(), message))
         }
         SimError::Load(_) => errors::UrdfError::new_err(e.to_string()),
         SimError::InvalidInput { .. } | SimError::LengthMismatch { .. } => {
@@ -134,6 +137,25 @@ fn disturbances_from_list(
             errors::invalid_input(py, "each disturbance is a dict (see the docstring)".into())
         })?;
         let get = |k: &str| d.get_item(k);
+        let allowed: &[&str] = if d.contains("impulse")? {
+            &["impulse", "time"]
+        } else {
+            &["force", "start", "duration"]
+        };
+        for key in d.keys() {
+            let key: String = key
+                .extract()
+                .map_err(|_| errors::invalid_input(py, "disturbance keys are strings".into()))?;
+            if !allowed.contains(&key.as_str()) {
+                return Err(errors::invalid_input(
+                    py,
+                    format!(
+                        "disturbance key '{key}' is not one of {allowed:?} (an impulse has \
+                         'impulse' and 'time', a force 'force', 'start' and 'duration')"
+                    ),
+                ));
+            }
+        }
         if let Some(j) = get("impulse")? {
             let time = get("time")?
                 .ok_or_else(|| errors::invalid_input(py, "impulse needs 'time'".into()))?;
@@ -298,8 +320,9 @@ impl PySimulator {
     ///
     /// Args:
     ///     robot: ``sqd.Robot``, a URDF file path, URDF text, or ``None`` for the built-in robot.
-    ///     dt: control cycle T, s (targets held, sensors read once per cycle).
-    ///     physics_dt: physics step, s; ``dt`` must be an integer multiple of it.
+    ///     dt: control cycle T, s, in (0, 1] (targets held, sensors read once per cycle).
+    ///     physics_dt: physics step, s; ``dt`` must be an integer multiple of it,
+    ///         at most 1000 physics steps per cycle.
     ///     seed: seed of the sensor noise.
     ///     kp, kd: default servo gains, N·m/rad and N·m·s/rad.
     ///     joint_gains: {joint name: (kp, kd)} overrides.
@@ -307,7 +330,8 @@ impl PySimulator {
     ///     contact_threshold: normal force above which a foot is in contact, N.
     ///     noise: {"q_std", "qd_std", "force_std", "gyro_std", "delay_cycles"} (all default 0).
     ///     disturbances: list of {"time": s, "impulse": (3,) N·s} or
-    ///         {"start": s, "duration": s, "force": (3,) N} pushes on the root link.
+    ///         {"start": s, "duration": s, "force": (3,) N} pushes on the root link
+    ///         (times finite and >= 0, duration > 0, no other keys).
     ///     package_dirs: roots for ``package://`` mesh URIs.
     ///     log: path of an MCAP log to write (opens in Foxglove), or None.
     ///     gait_fields: extra scalar fields of the log's ``/sqd/gait`` channel (set with ``set_gait``).
@@ -315,6 +339,8 @@ impl PySimulator {
     ///
     /// Raises:
     ///     sqd.UrdfError: the robot cannot be loaded (malformed URDF, missing mesh, ...).
+    ///     OSError: the URDF file cannot be read (FileNotFoundError,
+    ///         PermissionError, IsADirectoryError, ... as the cause).
     ///     sqd.InvalidInputError: a parameter is out of range.
     ///     sqd.LogError: the log cannot be created.
     #[new]

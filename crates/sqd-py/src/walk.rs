@@ -1,6 +1,6 @@
 //! `sqd.simulate`: the closed-loop walk (sqd-sim `walk.rs`) for Python.
 
-use std::io::Write as _;
+use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 use pyo3::prelude::*;
@@ -12,6 +12,16 @@ use sqd_sim::walk::{walk, WalkError, WalkSettings};
 use crate::convert::{self, readonly1, readonly_rows};
 use crate::errors;
 use crate::robot::{PyPattern, PyRobot};
+
+/// Writes `text` to Python's `sys.stderr` (so that a notebook shows it and
+/// `contextlib.redirect_stderr` catches it), ignoring failures: progress
+/// output must never fail a run.
+pub(crate) fn write_stderr(py: Python<'_>, text: &str) {
+    if let Ok(err) = py.import("sys").and_then(|m| m.getattr("stderr")) {
+        let _ = err.call_method1("write", (text,));
+        let _ = err.call_method0("flush");
+    }
+}
 
 pub(crate) fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
     match e {
@@ -71,7 +81,7 @@ fn stabilizer_settings(
 ///     robot: the sqd.Robot (the same URDF drives the controller and the simulator).
 ///     plan: the sqd.SpatialPattern to walk (sqd.plan_walk).
 ///     log: path of the MCAP log to write, or None.
-///     progress: print a progress bar on stderr.
+///     progress: print a progress bar on sys.stderr.
 ///     kv: speed feedback gain K_v of eq 11 (the paper's -0.03).
 ///     kzmp: ZMP feedback gain K_zmp of eq 12 (the paper's -1.5).
 ///     stabilizer: run the stabilizer (LIPM tracking realised by ankle
@@ -117,10 +127,13 @@ fn stabilizer_settings(
 ///     InvalidInputError: bad gains or times, or a pattern the controller rejects.
 ///     SimulationError: the pattern does not match the robot, or the simulation diverged.
 ///     LogError: the log cannot be written.
+///     KeyboardInterrupt: Ctrl-C (checked every 250 control cycles; the log
+///         is finished up to there).
 #[pyfunction]
 #[pyo3(signature = (robot, plan, *, log=None, progress=true, kv=-0.03, kzmp=-1.5,
                     stabilizer=true, stabilizer_gains=None, sole_anchor=true, zmp_command_margin=Some(0.02),
-                    com_bias_calibration=Some(0.4), ankle_roll_servo=Some((6000.0, 60.0)), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001))]
+                    com_bias_calibration=Some(0.4), ankle_roll_servo=Some((6000.0, 60.0)), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001),
+       text_signature = "(robot, plan, *, log=None, progress=True, kv=-0.03, kzmp=-1.5, stabilizer=True, stabilizer_gains=None, sole_anchor=True, zmp_command_margin=0.02, com_bias_calibration=0.4, ankle_roll_servo=(6000.0, 60.0), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001)")]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -168,23 +181,35 @@ pub fn simulate<'py>(
     };
     settings.sim.dt = dt;
     settings.sim.physics_dt = physics_dt;
-    let result = py.detach(move || {
+    let (result, interrupt) = py.detach(move || {
         let mut last = -1i64;
-        walk(&model, description, &pattern, &settings, |f| {
-            if progress {
-                let pct = (f * 100.0).round() as i64;
-                if pct != last {
-                    last = pct;
-                    let bars = (pct / 2) as usize;
-                    let mut err = std::io::stderr();
-                    let _ = write!(err, "\rsqd walk [{:<50}] {:3}%", "#".repeat(bars), pct);
-                    if pct >= 100 {
-                        let _ = writeln!(err);
-                    }
+        let mut interrupt = None;
+        let result = walk(&model, description, &pattern, &settings, |f| {
+            // Every 250 control cycles: Ctrl-C, and the bar on sys.stderr.
+            Python::attach(|py| {
+                if let Err(e) = py.check_signals() {
+                    interrupt = Some(e);
+                    return ControlFlow::Break(());
                 }
-            }
-        })
+                let pct = (f * 100.0).round() as i64;
+                if progress && pct != last {
+                    last = pct;
+                    let bar = format!(
+                        "\rsqd walk [{:<50}] {:3}%{}",
+                        "#".repeat((pct / 2) as usize),
+                        pct,
+                        if pct >= 100 { "\n" } else { "" }
+                    );
+                    write_stderr(py, &bar);
+                }
+                ControlFlow::Continue(())
+            })
+        });
+        (result, interrupt)
     });
+    if let Some(e) = interrupt {
+        return Err(e);
+    }
     let result = result.map_err(|e| walk_error(py, e))?;
     let s = &result.summary;
     let summary = PyDict::new(py);

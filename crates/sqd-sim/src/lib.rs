@@ -9,6 +9,7 @@
 
 pub mod log;
 pub mod offline;
+pub mod progress;
 pub mod robot_model;
 pub mod robustness;
 pub mod sim;

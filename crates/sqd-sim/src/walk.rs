@@ -22,6 +22,7 @@ use sqd_core::stabilizer::StabilizerSettings;
 use sqd_core::walking_pattern::{Contact, FootPose, PatternNode, SoleGeometry};
 
 use crate::log::{LogSetup, SimLog};
+use crate::progress::Progress;
 use crate::robot_model::RobotModel;
 use crate::sim::{check_servo_gains, Gaussian, RobotDescription, SimConfig, SimError, Simulator};
 use crate::spatial_pattern::SpatialPattern;
@@ -42,6 +43,9 @@ pub enum WalkError {
     /// The pattern, the robot model and the simulated robot disagree.
     #[error("pattern and robot do not match: {0}")]
     Mismatch(String),
+    /// The progress callback asked to stop ([`crate::progress::Progress`]).
+    #[error("interrupted by the caller")]
+    Interrupted,
 }
 
 /// Settings of the walk. `Default` is the paper's experiment (K_v = −0.03,
@@ -536,13 +540,15 @@ fn servo_config(model: &RobotModel, settings: &WalkSettings) -> Result<SimConfig
 
 /// Runs the walk of `pattern` on the robot (`model` for the controller,
 /// `description` for the simulator, both from the same URDF), calling
-/// `progress(fraction)` now and then.
-pub fn walk(
+/// `progress(fraction)` every 250 control cycles; a callback returning
+/// `ControlFlow::Break(())` stops the walk with [`WalkError::Interrupted`]
+/// (the log, if any, is finished up to that cycle).
+pub fn walk<R: Progress>(
     model: &RobotModel,
     description: RobotDescription,
     pattern: &SpatialPattern,
     settings: &WalkSettings,
-    mut progress: impl FnMut(f64),
+    mut progress: impl FnMut(f64) -> R,
 ) -> Result<WalkResult, WalkError> {
     let nodes = pattern_nodes(model, pattern)?;
     let n_nodes = nodes.len();
@@ -846,7 +852,10 @@ pub fn walk(
                 Some(c0) => ((cycle - c0) as f64 / settle_cycles as f64).min(1.0),
                 None => st.k as f64 / (n_nodes - 1) as f64,
             };
-            progress(frac);
+            if progress(frac).stop() {
+                sim.finish_log()?;
+                return Err(WalkError::Interrupted);
+            }
         }
         if let Some(c0) = finished_at {
             if cycle >= c0 + settle_cycles {
@@ -860,7 +869,8 @@ pub fn walk(
             }
         }
     }
-    progress(1.0);
+    // The last report: the walk is done, so a request to stop changes nothing.
+    let _ = progress(1.0);
     // The log's background writer finishes the file here: its time counts.
     sim.finish_log()?;
     let wall_time = wall.elapsed().as_secs_f64();

@@ -243,3 +243,72 @@ fn support_polygon_of_flat_and_rolling_soles() {
     assert!(support_polygon(&[flat, away], [false, false], &sole, 0.05).is_empty());
     assert!(support_margin(&[], [0.0, 0.0]).is_nan());
 }
+
+#[test]
+fn a_progress_callback_stops_the_walk_and_the_log_is_finished() {
+    use std::ops::ControlFlow;
+    let model = RobotModel::builtin().unwrap();
+    let pattern = plan_walk(&model, &WalkOptions::default()).unwrap();
+    let path = std::env::temp_dir().join(format!("sqd-walk-stop-{}.mcap", std::process::id()));
+    let settings = WalkSettings {
+        log: Some(path.clone()),
+        ..WalkSettings::default()
+    };
+    let mut calls = 0;
+    let r = walk(
+        &model,
+        RobotDescription::builtin().unwrap(),
+        &pattern,
+        &settings,
+        |_| {
+            calls += 1;
+            if calls == 2 {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        },
+    );
+    assert!(matches!(r, Err(sqd_sim::walk::WalkError::Interrupted)));
+    // Stopped at the second report, 500 cycles in; the file is complete
+    // (footer written), not cut: the log of the 500 cycles, plus the first sample.
+    let log = sqd_sim::log::read_log(&path).unwrap();
+    assert_eq!(log.truncated, None);
+    assert_eq!(log.len(), 501);
+    std::fs::remove_file(&path).ok();
+}
+
+#[test]
+fn a_push_beyond_the_accepted_range_is_an_error_not_a_no_op() {
+    use sqd_sim::robustness::{Direction, Experiment, Phase, Push, Trial, MAX_PUSH_DV};
+    let model = RobotModel::builtin().unwrap();
+    let pattern = plan_walk(&model, &WalkOptions::default()).unwrap();
+    let ex = Experiment::new(
+        &model,
+        RobotDescription::builtin().unwrap(),
+        &pattern,
+        &WalkSettings::default(),
+    )
+    .unwrap();
+    // From about 1e30 m/s the impulse vanished in the simulator's f32 and the
+    // walk "survived".
+    for dv in [1e34, MAX_PUSH_DV * 1.01, f64::NAN, -0.1] {
+        let trial = Trial {
+            push: Some(Push {
+                direction: Direction::Left,
+                phase: Phase::SingleSupport,
+                dv,
+            }),
+            ..Trial::default()
+        };
+        assert!(
+            matches!(
+                ex.run(&trial),
+                Err(sqd_sim::walk::WalkError::Core(
+                    sqd_core::Error::OutOfRange { name: "dv", .. }
+                ))
+            ),
+            "dv = {dv}"
+        );
+    }
+}

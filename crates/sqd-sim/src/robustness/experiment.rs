@@ -3,7 +3,7 @@
 
 use super::instant::{PushInstant, PushPhases};
 use super::outcome::{survived, Outcome};
-use super::push::Phase;
+use super::push::{Phase, MAX_PUSH_DV};
 use super::trial::Trial;
 use crate::robot_model::RobotModel;
 use crate::sim::{Disturbance, RobotDescription};
@@ -88,13 +88,21 @@ impl<'a> Experiment<'a> {
     ///
     /// # Errors
     /// The errors of [`walk`] and [`ModelError::apply`](super::ModelError::apply); `OutOfRange` for a
-    /// negative or non-finite push, a negative or non-finite noise or delay.
+    /// push `dv` outside `[0, MAX_PUSH_DV]` or not finite, a negative or non-finite noise or delay.
     pub fn run(&self, trial: &Trial) -> Result<Outcome, WalkError> {
         let mut settings = self.settings.clone();
         let mut push_time = None;
         let mut impulse = None;
         if let Some(p) = trial.push {
-            check_nonnegative("dv", p.dv)?;
+            if !(0.0..=MAX_PUSH_DV).contains(&p.dv) {
+                return Err(WalkError::Core(sqd_core::Error::OutOfRange {
+                    name: "dv",
+                    value: p.dv,
+                    min: 0.0,
+                    max: MAX_PUSH_DV,
+                    strict: false,
+                }));
+            }
             let t = self.instant(p.phase).time_s;
             let u = p.direction.unit();
             let j = [u[0] * p.dv * self.mass, u[1] * p.dv * self.mass, 0.0];

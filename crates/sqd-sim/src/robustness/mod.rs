@@ -51,7 +51,7 @@ pub use instant::PushInstant;
 pub use model_error::{ModelError, ModelErrorKind};
 pub use options::{ModelSearch, RobustnessOptions};
 pub use outcome::{survived, Outcome};
-pub use push::{Direction, Phase, Push};
+pub use push::{Direction, Phase, Push, MAX_PUSH_DV};
 pub use report::{ModelMargin, PushMargin, RobustnessReport};
 pub use search::robustness;
 pub use trial::{SensorError, Trial};

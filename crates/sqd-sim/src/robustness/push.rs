@@ -66,6 +66,11 @@ impl Phase {
     }
 }
 
+/// Largest push `dv` a trial accepts (m/s): ten times what any humanoid
+/// survives, and far below where the impulse `M·dv` would vanish in the
+/// simulator's f32 (from about 1e30 m/s a push silently did nothing).
+pub const MAX_PUSH_DV: f64 = 10.0;
+
 /// An impulse on the root link.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Push {
@@ -73,6 +78,6 @@ pub struct Push {
     pub direction: Direction,
     /// Phase (the instant is the experiment's [`PushInstant`](super::PushInstant) of this phase).
     pub phase: Phase,
-    /// Whole-body velocity change `Δv = J / M` (m/s), `>= 0`.
+    /// Whole-body velocity change `Δv = J / M` (m/s), in `[0, MAX_PUSH_DV]`.
     pub dv: f64,
 }

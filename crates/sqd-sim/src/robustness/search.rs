@@ -9,6 +9,7 @@ use super::outcome::{survived, Outcome};
 use super::push::{Direction, Phase, Push};
 use super::report::{ModelMargin, PushMargin, RobustnessReport};
 use super::trial::Trial;
+use crate::progress::Progress;
 use crate::robot_model::RobotModel;
 use crate::sim::RobotDescription;
 use crate::spatial_pattern::SpatialPattern;
@@ -39,25 +40,34 @@ fn search_margin(
 }
 
 /// Runs every experiment of the module docs on `pattern` with `settings`,
-/// reporting each finished search with `progress(line)`.
+/// reporting each finished search with `progress(line)`; a callback returning
+/// `ControlFlow::Break(())` stops the run there ([`crate::progress::Progress`]).
 ///
 /// # Errors
-/// The errors of [`Experiment::new`], [`Experiment::run`] and [`bisect`].
-pub fn robustness(
+/// The errors of [`Experiment::new`], [`Experiment::run`] and [`bisect`];
+/// [`WalkError::Interrupted`] when the callback asked to stop.
+pub fn robustness<R: Progress>(
     model: &RobotModel,
     description: RobotDescription,
     pattern: &SpatialPattern,
     settings: &WalkSettings,
     options: &RobustnessOptions,
-    mut progress: impl FnMut(&str),
+    mut report: impl FnMut(&str) -> R,
 ) -> Result<RobustnessReport, WalkError> {
+    let mut progress = |line: &str| {
+        if report(line).stop() {
+            Err(WalkError::Interrupted)
+        } else {
+            Ok(())
+        }
+    };
     let ex = Experiment::new(model, description, pattern, settings)?;
     let mut walks = 1usize;
     progress(&format!(
         "unpushed walk: survived {}, distance {:.3} m",
         survived(ex.nominal()),
         ex.nominal().distance_m
-    ));
+    ))?;
     let mut pushes = Vec::new();
     for direction in Direction::ALL {
         for phase in Phase::ALL {
@@ -84,7 +94,7 @@ pub fn robustness(
                 phase.name(),
                 margin.largest_survived,
                 margin.runs
-            ));
+            ))?;
             pushes.push(PushMargin {
                 direction,
                 phase,
@@ -113,7 +123,7 @@ pub fn robustness(
                 if sign > 0.0 { "+" } else { "-" },
                 margin.largest_survived,
                 margin.runs
-            ));
+            ))?;
             model_margins.push(ModelMargin {
                 kind: search.kind,
                 sign,
@@ -129,7 +139,7 @@ pub fn robustness(
             ..Trial::default()
         })?;
         walks += 1;
-        progress(&format!("sensor error {s:?}: survived {}", o.survived));
+        progress(&format!("sensor error {s:?}: survived {}", o.survived))?;
         sensors.push((*s, o));
     }
     let fall = ex.run(&Trial {
@@ -140,7 +150,7 @@ pub fn robustness(
     progress(&format!(
         "fall push: fell {}, controller fall flag at {:?} s",
         fall.summary.fell, fall.summary.controller_fall_time_s
-    ));
+    ))?;
     Ok(RobustnessReport {
         options: options.clone(),
         mass: ex.mass(),

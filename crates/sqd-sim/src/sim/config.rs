@@ -118,20 +118,35 @@ impl Default for SimConfig {
     }
 }
 
+/// Largest control cycle `dt` (s): a humanoid control loop runs at 100 Hz or
+/// faster; a larger value is a unit mistake.
+pub const MAX_CONTROL_DT: f64 = 1.0;
+
+/// Largest number of physics steps per control cycle, `dt / physics_dt`: at
+/// the default 1 ms physics a 1 s cycle. Beyond it one `step` would run for
+/// minutes with no chance to interrupt it.
+pub const MAX_STEPS_PER_CYCLE: usize = 1000;
+
 impl SimConfig {
     /// Number of physics steps per control cycle, `dt / physics_dt`.
     ///
     /// # Errors
     /// [`SimError::InvalidInput`](crate::sim::SimError::InvalidInput) if a time step is
-    /// not positive and finite, `dt` is not an integer multiple of `physics_dt`
-    /// (within 1e-9 relative), a gain or threshold is negative, or `substeps` is 0.
+    /// not positive and finite, `dt` exceeds [`MAX_CONTROL_DT`], is not an
+    /// integer multiple of `physics_dt` (within 1e-9 relative) or more than
+    /// [`MAX_STEPS_PER_CYCLE`] of them, a gain or threshold is negative,
+    /// `substeps` is 0, or a disturbance has a negative or non-finite time, a
+    /// non-positive or non-finite duration, or a non-finite impulse or force.
     pub fn steps_per_cycle(&self) -> Result<usize, super::SimError> {
         let bad = |name, reason: &str| super::SimError::InvalidInput {
             name,
             reason: reason.to_owned(),
         };
-        if !(self.dt.is_finite() && self.dt > 0.0) {
-            return Err(bad("dt", "must be positive and finite"));
+        if !(self.dt.is_finite() && self.dt > 0.0 && self.dt <= MAX_CONTROL_DT) {
+            return Err(super::SimError::InvalidInput {
+                name: "dt",
+                reason: format!("= {:e} s must be in (0, {MAX_CONTROL_DT}]", self.dt),
+            });
         }
         if !(self.physics_dt.is_finite() && self.physics_dt > 0.0) {
             return Err(bad("physics_dt", "must be positive and finite"));
@@ -140,6 +155,15 @@ impl SimConfig {
         let n = ratio.round();
         if n < 1.0 || (ratio - n).abs() > 1e-9 * ratio {
             return Err(bad("dt", "must be an integer multiple of physics_dt"));
+        }
+        if n > MAX_STEPS_PER_CYCLE as f64 {
+            return Err(super::SimError::InvalidInput {
+                name: "physics_dt",
+                reason: format!(
+                    "= {:e} s gives {n} physics steps per control cycle, more than {MAX_STEPS_PER_CYCLE}",
+                    self.physics_dt
+                ),
+            });
         }
         if self.substeps == 0 {
             return Err(bad("substeps", "must be at least 1"));
@@ -163,6 +187,33 @@ impl SimConfig {
             .any(|s| !(s.is_finite() && *s >= 0.0))
         {
             return Err(bad("noise", "standard deviations must be finite and >= 0"));
+        }
+        for d in &self.disturbances {
+            let finite = |v: &[f64; 3]| v.iter().all(|x| x.is_finite());
+            let ok = match d {
+                Disturbance::Impulse { time, impulse } => {
+                    time.is_finite() && *time >= 0.0 && finite(impulse)
+                }
+                Disturbance::Force {
+                    start,
+                    duration,
+                    force,
+                } => {
+                    start.is_finite()
+                        && *start >= 0.0
+                        && duration.is_finite()
+                        && *duration > 0.0
+                        && finite(force)
+                }
+            };
+            if !ok {
+                return Err(super::SimError::InvalidInput {
+                    name: "disturbances",
+                    reason: format!(
+                        "{d:?}: times must be finite and >= 0, a duration > 0, impulse and force finite"
+                    ),
+                });
+            }
         }
         Ok(n as usize)
     }

@@ -14,7 +14,9 @@ mod noise;
 mod sensors;
 mod simulator;
 
-pub use config::{check_servo_gains, Disturbance, SensorNoise, SimConfig};
+pub use config::{
+    check_servo_gains, Disturbance, SensorNoise, SimConfig, MAX_CONTROL_DT, MAX_STEPS_PER_CYCLE,
+};
 pub use contact::{convex_hull, zmp, FootContact};
 pub use description::{is_movable, validate, RobotDescription};
 pub use error::{LoadError, SimError};

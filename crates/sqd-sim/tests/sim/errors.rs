@@ -200,3 +200,74 @@ fn bad_configuration_and_arguments_are_typed() {
         Err(SimError::Load(LoadError::BadFootLink(_)))
     ));
 }
+
+#[test]
+fn time_steps_and_disturbances_out_of_range_are_typed() {
+    use sqd_sim::sim::Disturbance;
+    let desc = RobotDescription::builtin().unwrap();
+    let err = |cfg: SimConfig| match Simulator::new(desc.clone(), cfg) {
+        Err(SimError::InvalidInput { name, .. }) => name,
+        Err(e) => panic!("expected InvalidInput, got {e}"),
+        Ok(_) => panic!("accepted"),
+    };
+    // A 2 ms cycle of 2000 physics steps, a 10 s cycle: minutes per step.
+    let fine = SimConfig {
+        physics_dt: 1e-6,
+        ..SimConfig::default()
+    };
+    assert_eq!(err(fine), "physics_dt");
+    let slow = SimConfig {
+        dt: 10.0,
+        physics_dt: 0.01,
+        ..SimConfig::default()
+    };
+    assert_eq!(err(slow), "dt");
+    // The largest accepted: 1000 steps per cycle.
+    let most = SimConfig {
+        physics_dt: 2e-6,
+        ..SimConfig::default()
+    };
+    assert!(Simulator::new(desc.clone(), most).is_ok());
+
+    let with = |d: Disturbance| SimConfig {
+        disturbances: vec![d],
+        ..SimConfig::default()
+    };
+    for d in [
+        Disturbance::Impulse {
+            time: f64::NAN,
+            impulse: [10.0, 0.0, 0.0],
+        },
+        Disturbance::Impulse {
+            time: -1.0,
+            impulse: [10.0, 0.0, 0.0],
+        },
+        Disturbance::Impulse {
+            time: 0.1,
+            impulse: [f64::NAN, 0.0, 0.0],
+        },
+        Disturbance::Force {
+            start: 0.1,
+            duration: -1.0,
+            force: [10.0, 0.0, 0.0],
+        },
+        Disturbance::Force {
+            start: 0.1,
+            duration: f64::INFINITY,
+            force: [10.0, 0.0, 0.0],
+        },
+        Disturbance::Force {
+            start: 0.1,
+            duration: 0.1,
+            force: [0.0, f64::INFINITY, 0.0],
+        },
+    ] {
+        assert_eq!(err(with(d)), "disturbances", "{d:?}");
+    }
+    let ok = Disturbance::Force {
+        start: 0.0,
+        duration: 0.1,
+        force: [10.0, 0.0, 0.0],
+    };
+    assert!(Simulator::new(desc, with(ok)).is_ok());
+}
