@@ -3,6 +3,11 @@
 //! One iteration = 1 s of simulated time (500 control cycles of 2 ms, 1000 physics
 //! steps of 1 ms), so the real-time factor is `1 s / median`. Issue 5 asks for ≥ 20×.
 //!
+//! `sensing+logging` uses the default log writer, which encodes, compresses and
+//! writes on a thread of its own (a second core; at most 48 cycles behind, so an
+//! iteration of 500 cycles measures its throughput too); `sensing+logging_inline`
+//! does all of it on the simulation's thread (one core).
+//!
 //! `bare_rapier_18dof` is the floor under both: rapier alone, no sqd code, on a
 //! humanoid of the same structure (floating base + two 6-joint legs = 13 bodies,
 //! 18 DoF, implicit spring servos, box feet on the ground, one solver iteration,
@@ -17,15 +22,21 @@ use rapier3d::prelude::*;
 use sqd_sim::log::{LogSetup, SimLog};
 use sqd_sim::sim::{RobotDescription, SimConfig, Simulator};
 
-fn standing(log: bool) -> Simulator {
+/// The built-in robot standing; `log`: `None` no log, `Some(background)` a log
+/// written on its own thread (`true`) or inline (`false`).
+fn standing(log: Option<bool>) -> Simulator {
     let mut sim = Simulator::new(
         RobotDescription::builtin().expect("built-in URDF"),
         SimConfig::default(),
     )
     .expect("built-in robot");
-    if log {
+    if let Some(background) = log {
         let path = std::env::temp_dir().join(format!("sqd-bench-sim-{}.mcap", std::process::id()));
-        let l = SimLog::create(&path, &sim, LogSetup::default()).expect("log file");
+        let setup = LogSetup {
+            background,
+            ..LogSetup::default()
+        };
+        let l = SimLog::create(&path, &sim, setup).expect("log file");
         sim.attach_log(l).expect("log");
     }
     sim
@@ -34,7 +45,11 @@ fn standing(log: bool) -> Simulator {
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("sim_standing_1s");
     g.sample_size(10);
-    for (name, log) in [("sensing+logging", true), ("sensing_only", false)] {
+    for (name, log) in [
+        ("sensing+logging", Some(true)),
+        ("sensing+logging_inline", Some(false)),
+        ("sensing_only", None),
+    ] {
         let mut sim = standing(log);
         let q0 = vec![0.0; sim.joint_names().len()];
         g.bench_function(name, |b| {
