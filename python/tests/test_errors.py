@@ -160,3 +160,79 @@ def test_the_largest_seed_is_accepted():
 def test_impossible_step_plans_are_invalid_input(kw, match):
     with pytest.raises(sqd.InvalidInputError, match=match):
         sqd.plan_walk(sqd.Robot.default(), **kw)
+
+
+# ---------------------------------------------------------------------------
+# Every exception and warning class lives in module `sqd` (review item 6):
+# pickle finds a class by `__module__` + `__qualname__`, so a class whose
+# `__module__` was `_sqd` could not be pickled, a worker process raising it
+# gave the parent a PicklingError, and tracebacks printed `_sqd.SqdError`.
+
+import concurrent.futures
+import multiprocessing
+import pickle
+
+#: Every exception or warning class the package exports.
+EXCEPTION_CLASSES = sorted(
+    (getattr(sqd, n) for n in sqd.__all__
+     if isinstance(getattr(sqd, n), type) and issubclass(getattr(sqd, n), BaseException)),
+    key=lambda c: c.__name__,
+)
+
+#: Classes whose module is fixed in a file outside this change.
+_PENDING_MODULE_FIX = {
+    # crates/sqd-py/src/sim.rs:26 still says `create_exception!(_sqd, ...)`;
+    # sim.rs belongs to the integrator. Strict: XPASS (a failure) once it is
+    # changed to `sqd`, so this marker gets removed then.
+    "LogTruncatedWarning": pytest.mark.xfail(
+        strict=True, reason="sim.rs:26 creates LogTruncatedWarning in module `_sqd`"),
+}
+
+
+def test_every_error_class_is_listed():
+    names = {c.__name__ for c in EXCEPTION_CLASSES}
+    assert names == {"SqdError", "InvalidInputError", "UrdfError", "RiccatiError", "PatternFileError",
+                     "LogError", "SimulationError", "LogTruncatedWarning"}
+
+
+@pytest.mark.parametrize("cls", [
+    pytest.param(c, marks=_PENDING_MODULE_FIX.get(c.__name__, ()), id=c.__name__) for c in EXCEPTION_CLASSES
+])
+def test_every_error_class_is_in_module_sqd_and_pickles(cls):
+    assert cls.__module__ == "sqd"
+    assert f"{cls.__module__}.{cls.__qualname__}" == f"sqd.{cls.__name__}"
+    err = cls("bad `dx` = -1")
+    back = pickle.loads(pickle.dumps(err))
+    assert type(back) is cls
+    assert back.args == err.args
+
+
+def _raise_from_rust(which):
+    """Runs in a worker process: raises an sqd error from the bindings."""
+    if which == "urdf":
+        sqd.Robot.from_urdf("/nonexistent/robot.urdf")
+    sqd.sagittal_commands(dx=-1.0)
+
+
+@pytest.mark.parametrize("which,cls", [("urdf", sqd.UrdfError), ("invalid", sqd.InvalidInputError)])
+def test_an_error_raised_in_a_worker_process_reaches_the_parent(which, cls):
+    ctx = multiprocessing.get_context("fork")
+    with concurrent.futures.ProcessPoolExecutor(max_workers=1, mp_context=ctx) as pool:
+        with pytest.raises(cls) as info:
+            pool.submit(_raise_from_rust, which).result(timeout=60)
+    assert "nonexistent" in str(info.value) or "`dx`" in str(info.value)
+
+
+def test_tracebacks_name_the_class_in_module_sqd():
+    import traceback
+
+    try:
+        sqd.sagittal_commands(dx=-1.0)
+    except sqd.InvalidInputError as e:
+        text = "".join(traceback.format_exception_only(type(e), e))
+    assert text.startswith("sqd.InvalidInputError: ")
+    try:
+        sqd.Robot.from_urdf("/nonexistent/robot.urdf")
+    except sqd.UrdfError as e:
+        text = "".join(traceback.format_exception_only(type(e), e))
+    assert text.startswith("sqd.UrdfError: ")

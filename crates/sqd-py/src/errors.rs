@@ -20,44 +20,42 @@ use pyo3::types::PyType;
 /// does not depend on the module attribute (which user code can rebind).
 static INVALID_INPUT: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 
+// Every class is created in module `sqd` (its `__module__`), where the package
+// re-exports it: pickle finds a class by `__module__` and `__qualname__`, so
+// the exceptions cross process boundaries (multiprocessing, concurrent.futures)
+// and tracebacks print `sqd.SqdError`.
 create_exception!(
-    _sqd,
+    sqd,
     SqdError,
     PyException,
     "Base class of every error raised by sqd."
 );
 create_exception!(
-    _sqd,
-    InvalidInputError,
-    SqdError,
-    "An argument is out of range, non-finite, or has the wrong shape. Also a ValueError."
-);
-create_exception!(
-    _sqd,
+    sqd,
     UrdfError,
     SqdError,
     "A URDF file is malformed or describes an unusable robot."
 );
 create_exception!(
-    _sqd,
+    sqd,
     RiccatiError,
     SqdError,
     "The discrete algebraic Riccati equation has no usable solution."
 );
 create_exception!(
-    _sqd,
+    sqd,
     PatternFileError,
     SqdError,
     "A spatial walking pattern file is wrong, truncated or mismatched."
 );
 create_exception!(
-    _sqd,
+    sqd,
     LogError,
     SqdError,
     "An MCAP log cannot be written or read."
 );
 create_exception!(
-    _sqd,
+    sqd,
     SimulationError,
     SqdError,
     "The simulation cannot continue."
