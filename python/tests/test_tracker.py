@@ -231,3 +231,51 @@ def test_zmp_command_range_matches_the_reference():
     with pytest.raises(sqd.InvalidInputError, match="zmp_command_range"):
         trk.set_zmp_command_range((math.nan, 0.1))
     trk.set_zmp_command_range(None)
+
+
+def test_previewed_zmp_refuses_a_horizon_beyond_the_preview_limit():
+    """Review item 1: SqdTracker.previewed_zmp allocated L + 1 samples without
+    the 10**7-sample cap of sqd.previewed_zmp / sqd.preview_gains, so a huge
+    horizon aborted the interpreter on the failed allocation. Now the same
+    InvalidInputError naming `horizon`, before anything is allocated."""
+    v_star, p_star = fig4_commands()
+    trk = sqd.SqdTracker(v_star, p_star, com_height=Z)
+    py_star = np.zeros_like(v_star)
+    # One sample past the limit (L = 10**7 + 1 at dt = 2 ms), and absurd.
+    for horizon in (T * (10**7 + 1), 1e6, 1e300):
+        with pytest.raises(sqd.InvalidInputError, match="`horizon`") as info:
+            trk.previewed_zmp(py_star, horizon=horizon)
+        assert "10000000" in str(info.value)
+    # The same limit as the standalone binding, which already had it.
+    with pytest.raises(sqd.InvalidInputError, match="`horizon`"):
+        sqd.previewed_zmp(v_star, p_star, py_star, k=0, t_k=0.0, v_k=EPS, t_now=0.0, com_height=Z,
+                          horizon=1e6)
+    assert trk.previewed_zmp(py_star, horizon=1.6).shape == (801,)
+
+
+def test_previewed_zmp_with_a_huge_horizon_does_not_abort_under_a_memory_limit():
+    """The review's repro: under a 3 GB address-space limit, horizon = 1e6 s
+    (5e8 samples, 4 GB) used to kill the interpreter (rc 134). Run in a child
+    so that a regression fails this test instead of killing pytest."""
+    import resource
+    import subprocess
+    import sys
+    import textwrap
+
+    script = textwrap.dedent("""
+        import numpy as np, sqd
+        v = np.full(101, 0.1)
+        tr = sqd.SqdTracker(v, np.zeros(101), com_height=0.8, dx=0.01)
+        try:
+            tr.previewed_zmp(np.zeros(101), horizon=1e6)
+        except sqd.InvalidInputError as e:
+            print("InvalidInputError", e)
+    """)
+
+    def limit():
+        resource.setrlimit(resource.RLIMIT_AS, (3_000_000_000, 3_000_000_000))
+
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
+                         preexec_fn=limit)
+    assert out.returncode == 0, f"interpreter died (code {out.returncode}): {out.stderr[-2000:]}"
+    assert out.stdout.startswith("InvalidInputError `horizon`"), out.stdout

@@ -90,6 +90,18 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
+/// `value` as Python's `repr` writes a float, for messages: positional between
+/// 1e-4 and 1e16 in magnitude (`0.002`, `20000.5`), else in exponent form
+/// (`1e300`, `5e-7`), never the 300 digits of Rust's `{}` for `1e300`.
+pub fn short_float(value: f64) -> String {
+    let magnitude = value.abs();
+    if magnitude == 0.0 || !value.is_finite() || (1e-4..1e16).contains(&magnitude) {
+        format!("{value}")
+    } else {
+        format!("{value:e}")
+    }
+}
+
 /// Raises `sqd.InvalidInputError` with `message` (a plain `ValueError` before
 /// the module is initialised, which cannot happen from Python).
 pub fn invalid_input(py: Python<'_>, message: String) -> PyErr {

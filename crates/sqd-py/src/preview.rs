@@ -19,16 +19,30 @@ use crate::errors;
 /// error here, not an out-of-memory abort.
 const MAX_PREVIEW_LEN: usize = 10_000_000;
 
-/// `L = floor(horizon / dt + 1e-9)`, refused above [`MAX_PREVIEW_LEN`].
-fn checked_len(py: Python<'_>, dt: f64, horizon: f64) -> PyResult<usize> {
-    let len = preview_len(dt, horizon).map_err(|e| errors::core_error(py, e))?;
-    if len > MAX_PREVIEW_LEN {
-        return Err(errors::invalid_input(
+/// `L = floor(horizon / dt + 1e-9)`, refused above [`MAX_PREVIEW_LEN`]: every
+/// binding that allocates a preview of `L + 1` samples calls this first.
+pub(crate) fn checked_len(py: Python<'_>, dt: f64, horizon: f64) -> PyResult<usize> {
+    let too_long = || {
+        errors::invalid_input(
             py,
-            format!("horizon / dt = {len} samples exceeds the limit of {MAX_PREVIEW_LEN}"),
-        ));
+            format!(
+                "`horizon` = {} s is {} samples of dt = {} s, more than the limit of {MAX_PREVIEW_LEN}",
+                errors::short_float(horizon),
+                errors::short_float((horizon / dt).floor()),
+                errors::short_float(dt),
+            ),
+        )
+    };
+    match preview_len(dt, horizon) {
+        Ok(len) if len <= MAX_PREVIEW_LEN => Ok(len),
+        Ok(_) => Err(too_long()),
+        // The core's own cap (u32::MAX samples) lies beyond this one.
+        Err(sqd_core::Error::OutOfRange {
+            name: "horizon / dt",
+            ..
+        }) => Err(too_long()),
+        Err(e) => Err(errors::core_error(py, e)),
     }
-    Ok(len)
 }
 
 /// Registers the classes and functions of this module.

@@ -8,6 +8,7 @@ use sqd_core::tracker::{SqdTracker, TrackerSettings, TrackerStatus};
 
 use crate::convert::{self, readonly1, Int};
 use crate::errors;
+use crate::preview;
 
 /// Algorithm 1 of the paper ("SQD gait control") with the speed and ZMP
 /// feedback of eqs 11-12, stepped one control cycle at a time.
@@ -293,8 +294,8 @@ impl PySqdTracker {
     ///     Previewed lateral ZMP (m), shape (L+1,), L = floor(horizon/dt + 1e-9).
     ///
     /// Raises:
-    ///     InvalidInputError: py_star of the wrong shape or non-finite, a bad
-    ///         horizon.
+    ///     InvalidInputError: py_star of the wrong shape or non-finite, a
+    ///         horizon not finite, negative, or longer than 10**7 samples of dt.
     #[pyo3(signature = (py_star, *, horizon=1.6))]
     fn previewed_zmp<'py>(
         &self,
@@ -302,10 +303,12 @@ impl PySqdTracker {
         py_star: &Bound<'_, PyAny>,
         horizon: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let dt = self.tracker.settings().dt;
+        // Before allocating the L + 1 samples: an absurd horizon is an error.
+        preview::checked_len(py, dt, horizon)?;
         let py_star = convert::vector(py_star, "py_star")?;
         let err = |e| errors::core_error(py, e);
-        let alg = PreviewedZmp::new(*self.tracker.sqd(), self.tracker.settings().dt, horizon)
-            .map_err(err)?;
+        let alg = PreviewedZmp::new(*self.tracker.sqd(), dt, horizon).map_err(err)?;
         let pattern = PatternView::new(&self.v_star, &self.p_star, &py_star).map_err(err)?;
         let state = self.tracker.state();
         let start = PreviewStart {
