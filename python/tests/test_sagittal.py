@@ -195,3 +195,63 @@ def test_cli_fig4_writes_the_figure(tmp_path, capsys):
     assert "converged" in out
     png = tmp_path / "fig4.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+#: The node cap of sqd.plan_walk (sqd_sim::spatial_pattern::MAX_PLAN_NODES).
+MAX_PLAN_NODES = 10**6
+
+#: Grids beyond the cap: the review's repro dx = 1e-9 (a MemoryError before,
+#: or at N ~ 1e9 the OOM killer), beyond the core's u32 count, 5e7 nodes at the
+#: default dx, one interval too many.
+_TOO_FINE = {
+    "1e-9": dict(dx=1e-9),
+    "1e-12": dict(dx=1e-12),
+    "n_steps": dict(n_steps=100_000),
+    "limit+1": dict(step_length=1.5, n_steps=1, dx=1.5 / (MAX_PLAN_NODES + 1)),
+}
+
+
+def test_sagittal_commands_refuses_more_nodes_than_plan_walk():
+    """Review item 10: sagittal_commands had no node cap. Now the cap of
+    plan_walk, an InvalidInputError naming `dx`. Run in a child under a 2 GB
+    address-space limit: without the cap these grids allocate gigabytes (the
+    OOM killer took pytest when this was first tried in-process)."""
+    import resource
+    import subprocess
+    import sys
+    import textwrap
+
+    script = textwrap.dedent(f"""
+        import sqd
+        for name, kw in {_TOO_FINE!r}.items():
+            try:
+                sqd.sagittal_commands(**kw)
+                print(name, "accepted")
+            except Exception as e:
+                print(name, type(e).__name__, e)
+    """)
+
+    def limit():
+        resource.setrlimit(resource.RLIMIT_AS, (2_000_000_000, 2_000_000_000))
+
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
+                         preexec_fn=limit)
+    assert out.returncode == 0, f"interpreter died (code {out.returncode}): {out.stderr[-2000:]}"
+    lines = out.stdout.splitlines()
+    assert [line.split()[0] for line in lines] == list(_TOO_FINE), out.stdout
+    for line in lines:
+        name, cls, message = line.split(" ", 2)
+        assert cls == "InvalidInputError", line
+        assert message.startswith("`dx` = "), line
+        assert str(MAX_PLAN_NODES) in message, line
+        assert len(message) < 200, line  # short numbers, never 300 digits
+    # In-process, the error is in the documented tree.
+    with pytest.raises(sqd.InvalidInputError, match="`dx`"):
+        sqd.sagittal_commands(**_TOO_FINE["limit+1"])
+
+
+def test_sagittal_commands_accepts_the_largest_grid():
+    # Exactly MAX_PLAN_NODES intervals (1e6 * 1.5e-6 = 1.5 m; the 1e-9 of
+    # DESIGN §3 item 1 keeps the ratio whole).
+    x, p_cmd, v_cmd = sqd.sagittal_commands(step_length=1.5, n_steps=1, dx=1.5 / MAX_PLAN_NODES)
+    assert len(x) == len(p_cmd) == len(v_cmd) == MAX_PLAN_NODES + 1

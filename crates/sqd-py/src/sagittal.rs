@@ -6,6 +6,7 @@ use pyo3::types::{PyDict, PyTuple};
 use sqd_core::commands::StepPlan;
 use sqd_core::ddp::{DdpSettings, DdpStatus};
 use sqd_sim::offline::{self, OfflineError, PatternOptimizer};
+use sqd_sim::spatial_pattern::MAX_PLAN_NODES;
 
 use crate::convert::{readonly1 as output, sqd_model, vector, Int};
 use crate::errors;
@@ -22,6 +23,36 @@ fn offline_error(py: Python<'_>, err: OfflineError) -> PyErr {
     }
 }
 
+/// Validates `plan` and refuses a grid of more than [`MAX_PLAN_NODES`]
+/// intervals (the cap of `sqd.plan_walk`), before anything is allocated: a
+/// tiny `dx` is an `InvalidInputError` naming it, not a `MemoryError` or the
+/// OOM killer.
+fn check_grid(py: Python<'_>, plan: &StepPlan) -> PyResult<()> {
+    let distance = plan.n_steps as f64 * plan.step_length;
+    let too_fine = || {
+        errors::invalid_input(
+            py,
+            format!(
+                "`dx` = {} m gives {} grid intervals over n_steps * step_length = {} m, \
+                 more than the limit of {MAX_PLAN_NODES}",
+                errors::short_float(plan.dx),
+                errors::short_float((distance / plan.dx).floor()),
+                errors::short_float(distance),
+            ),
+        )
+    };
+    match plan.node_len() {
+        Ok(len) if len - 1 <= MAX_PLAN_NODES => Ok(()),
+        Ok(_) => Err(too_fine()),
+        // The core's own cap (u32::MAX intervals) lies beyond this one.
+        Err(sqd_core::Error::OutOfRange {
+            name: "distance / dx",
+            ..
+        }) => Err(too_fine()),
+        Err(e) => Err(errors::core_error(py, e)),
+    }
+}
+
 /// Commanded sagittal ZMP and speed of a straight-line step plan (the paper's
 /// Fig. 4 example with the defaults).
 ///
@@ -35,7 +66,8 @@ fn offline_error(py: Python<'_>, err: OfflineError) -> PyErr {
 ///     step_length: step length (m), > 0.
 ///     n_steps: number of steps, 1..=100000.
 ///     v_max: top commanded speed (m/s), >= eps.
-///     dx: grid size (m), > 0.
+///     dx: grid size (m), > 0, with 1 <= N <= 10**6 (the node cap of
+///         ``plan_walk``).
 ///     eps: lowest speed (m/s), > 0.
 ///
 /// Returns:
@@ -44,7 +76,7 @@ fn offline_error(py: Python<'_>, err: OfflineError) -> PyErr {
 ///
 /// Raises:
 ///     InvalidInputError: a parameter is non-finite or out of range, or the grid
-///         has fewer than 2 nodes.
+///         has fewer than 2 nodes or more than 10**6 + 1.
 #[pyfunction]
 #[pyo3(signature = (*, step_length=0.5, n_steps=Int::new(3), v_max=0.5, dx=0.001, eps=0.005),
        text_signature = "(*, step_length=0.5, n_steps=3, v_max=0.5, dx=0.001, eps=0.005)")]
@@ -63,6 +95,7 @@ fn sagittal_commands<'py>(
         dx,
         eps,
     };
+    check_grid(py, &plan)?;
     let c = offline::sagittal_commands(&plan).map_err(|e| offline_error(py, e))?;
     PyTuple::new(
         py,
