@@ -337,11 +337,11 @@ class PreviewController:
         gains: PreviewGains | None = None,
         *,
         com_height: float | None = None,
-        dt: float = 0.002,
-        horizon: float = 1.6,
-        qe: float = 1.0,
-        r: float = 1e-6,
-        g: float = 9.81,
+        dt: float | None = None,
+        horizon: float | None = None,
+        qe: float | None = None,
+        r: float | None = None,
+        g: float | None = None,
     ) -> None: ...
     def step(self, p_ref: npt.ArrayLike, *, zmp_range: tuple[float, float] | None = None) -> _F64: ...  # (L+1,) -> (3,)
     def reset(self, y: npt.ArrayLike | None = None) -> None: ...

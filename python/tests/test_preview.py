@@ -5,6 +5,8 @@ analytic time shift of a constant-speed pattern."""
 import numpy as np
 import pytest
 import scipy.linalg
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import sqd
 from reference_algorithm2 import reference_algorithm2
@@ -265,3 +267,45 @@ def test_controller_zmp_range_holds_the_new_zmp():
     assert free.zmp == pytest.approx(0.1, abs=2e-3) and a[0] > 0.09
     with pytest.raises(sqd.InvalidInputError, match="zmp_range"):
         ranged.step(refs[: gains.l + 1], zmp_range=(0.1, 0.0))
+
+
+_CONTROLLER_KEYWORDS = dict(dt=0.01, horizon=3.0, qe=5.0, r=1e-5, g=9.7)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.sets(st.sampled_from(sorted(_CONTROLLER_KEYWORDS)), min_size=1))
+def test_controller_refuses_keywords_it_would_ignore_with_gains(names):
+    """Review item 8: PreviewController(g, dt=0.01, horizon=3.0, qe=5.0) ran
+    with the gains' dt 0.002, horizon 1.6, qe 1 and said nothing. Any of those
+    keywords next to `gains` is now an InvalidInputError naming each."""
+    gains = _default_gains()
+    kw = {n: _CONTROLLER_KEYWORDS[n] for n in names}
+    with pytest.raises(sqd.InvalidInputError) as info:
+        sqd.PreviewController(gains, **kw)
+    for n in names:
+        assert f"`{n}`" in str(info.value)
+    with pytest.raises(sqd.InvalidInputError, match="not both"):
+        sqd.PreviewController(gains, com_height=0.8)
+
+
+def test_controller_keywords_are_used_and_default_as_preview_gains():
+    ctl = sqd.PreviewController(com_height=0.7, **_CONTROLLER_KEYWORDS)
+    g = ctl.gains
+    assert (g.com_height, g.dt, g.horizon, g.qe, g.r, g.g) == (0.7, 0.01, 3.0, 5.0, 1e-5, 9.7)
+    assert g.l == 300 and ctl.window_len == 301
+    # The same gains as sqd.preview_gains with those keywords.
+    np.testing.assert_array_equal(g.gp, sqd.preview_gains(com_height=0.7, **_CONTROLLER_KEYWORDS).gp)
+    # Left out, each keyword takes sqd.preview_gains' default.
+    d, ref = sqd.PreviewController(com_height=0.7).gains, sqd.preview_gains(com_height=0.7)
+    assert (d.dt, d.horizon, d.qe, d.r, d.g) == (ref.dt, ref.horizon, ref.qe, ref.r, ref.g)
+    # From gains, the controller uses them unchanged.
+    assert sqd.PreviewController(g).gains.dt == 0.01
+
+
+_GAINS = []
+
+
+def _default_gains():
+    if not _GAINS:
+        _GAINS.append(sqd.preview_gains(com_height=0.8))
+    return _GAINS[0]

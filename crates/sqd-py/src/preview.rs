@@ -208,13 +208,20 @@ fn preview_gains(
 /// Kajita 2003 signs): one `step` per control cycle with the previewed ZMP
 /// window p_ref (L+1,), p_ref[0] being the reference now.
 ///
-/// Build it from `gains` (a PreviewGains) or from the keywords of
-/// `sqd.preview_gains` (then `com_height` is required). Starts at rest at the
-/// origin.
+/// Build it from `gains` (a PreviewGains, which fixes every parameter) or from
+/// the keywords of `sqd.preview_gains` (then `com_height` is required and the
+/// others default as there: dt 0.002 s, horizon 1.6 s, qe 1, r 1e-6,
+/// g 9.81 m/s²). Starts at rest at the origin.
+///
+/// Args:
+///     gains: PreviewGains, or None to compute them from the keywords.
+///     com_height, dt, horizon, qe, r, g: as for `sqd.preview_gains`; only
+///         without `gains`.
 ///
 /// Raises:
-///     InvalidInputError: both or neither of `gains` / `com_height` given, or
-///         invalid parameters.
+///     InvalidInputError: both or neither of `gains` / `com_height` given,
+///         `gains` with any of dt, horizon, qe, r, g (they would be ignored),
+///         or invalid parameters.
 ///     RiccatiError: the Riccati equation has no usable solution.
 #[pyclass(module = "sqd")]
 pub struct PreviewController {
@@ -225,24 +232,64 @@ pub struct PreviewController {
 #[pymethods]
 impl PreviewController {
     #[new]
-    #[pyo3(signature = (gains=None, *, com_height=None, dt=0.002, horizon=1.6, qe=1.0, r=1e-6, g=9.81))]
+    #[pyo3(signature = (gains=None, *, com_height=None, dt=None, horizon=None, qe=None, r=None, g=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         gains: Option<Py<PreviewGains>>,
         com_height: Option<f64>,
-        dt: f64,
-        horizon: f64,
-        qe: f64,
-        r: f64,
-        g: f64,
+        dt: Option<f64>,
+        horizon: Option<f64>,
+        qe: Option<f64>,
+        r: Option<f64>,
+        g: Option<f64>,
     ) -> PyResult<Self> {
         let gains = match (gains, com_height) {
-            (Some(gains), None) => gains,
-            (None, Some(com_height)) => {
-                Py::new(py, preview_gains(py, com_height, dt, horizon, qe, r, g)?)?
+            (Some(gains), None) => {
+                let given: Vec<&str> = [
+                    ("dt", dt),
+                    ("horizon", horizon),
+                    ("qe", qe),
+                    ("r", r),
+                    ("g", g),
+                ]
+                .iter()
+                .filter(|(_, value)| value.is_some())
+                .map(|(name, _)| *name)
+                .collect();
+                if !given.is_empty() {
+                    return Err(errors::invalid_input(
+                        py,
+                        format!(
+                            "`{}` cannot be given with `gains`, which fix every parameter: \
+                             pass them to sqd.preview_gains instead",
+                            given.join("`, `")
+                        ),
+                    ));
+                }
+                gains
             }
-            _ => {
+            (None, Some(com_height)) => {
+                let d = PreviewParams::new(com_height);
+                let gains = preview_gains(
+                    py,
+                    com_height,
+                    dt.unwrap_or(d.dt),
+                    horizon.unwrap_or(d.horizon),
+                    qe.unwrap_or(d.qe),
+                    r.unwrap_or(d.r),
+                    g.unwrap_or(d.g),
+                )?;
+                Py::new(py, gains)?
+            }
+            (Some(_), Some(_)) => {
+                return Err(errors::invalid_input(
+                    py,
+                    "give either `gains` or `com_height` (with the other keywords), not both"
+                        .to_string(),
+                ))
+            }
+            (None, None) => {
                 return Err(errors::invalid_input(
                     py,
                     "give either `gains` or `com_height` (with the other keywords)".to_string(),
