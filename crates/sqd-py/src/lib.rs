@@ -20,6 +20,12 @@ mod walk;
 #[pymodule]
 fn _sqd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // The numpy crate loads numpy's C-API capsule on first use, and loading it
+    // runs Python code (an import): were that first use inside a binding with a
+    // SIGINT pending (Ctrl-C during a long call with the GIL released), the
+    // KeyboardInterrupt would surface as a panic of the numpy crate
+    // (PanicException). One array here loads the capsule at import instead.
+    numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     errors::register(m)?;
     sim::register(m)?;
     tracker::register(m)?;
