@@ -24,7 +24,10 @@ fn _sqd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // runs Python code (an import): were that first use inside a binding with a
     // SIGINT pending (Ctrl-C during a long call with the GIL released), the
     // KeyboardInterrupt would surface as a panic of the numpy crate
-    // (PanicException). One array here loads the capsule at import instead.
+    // (PanicException). One array here loads the capsule at import instead,
+    // after importing numpy the fallible way: a Ctrl-C during that (slow)
+    // import is then a KeyboardInterrupt from `import sqd`.
+    m.py().import("numpy")?;
     numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     errors::register(m)?;
     sim::register(m)?;
