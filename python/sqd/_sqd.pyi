@@ -180,7 +180,14 @@ class Log:
     def error(self) -> str | None: ...
     def __len__(self) -> int: ...
 
-def load_log(path: str | os.PathLike[str], *, strict: bool = False) -> Log: ...
+def load_log(path: str | os.PathLike[str], *, strict: bool = False) -> Log:
+    """Reads an sqd simulation log (MCAP); a file cut short is read up to its
+    last complete chunk (``strict=True``: ``LogError`` with ``partial``).
+
+    A file cut before its first complete chunk holds no sqd data: it raises
+    ``LogError`` ("not an sqd simulation log" or a record error) in both
+    modes, without a ``partial`` attribute.
+    """
 class TrackerStatus:
     """What one control cycle of Algorithm 1 did."""
 

@@ -218,6 +218,23 @@ pub fn float(value: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
     })
 }
 
+/// Each `(name, value)` must be finite. The bindings check their float
+/// parameters here before handing them to the core, so that a NaN or infinite
+/// scalar is reported as such (the core's `NonFinite` carries an element
+/// index, 0 for a scalar, and its message reads "element 0 is not").
+///
+/// # Errors
+/// `sqd.InvalidInputError` naming the first non-finite parameter and its value.
+pub fn finite(py: Python<'_>, values: &[(&str, f64)]) -> PyResult<()> {
+    match values.iter().find(|(_, v)| !v.is_finite()) {
+        Some((name, v)) => Err(errors::invalid_input(
+            py,
+            format!("`{name}` must be finite, got {}", errors::short_float(*v)),
+        )),
+        None => Ok(()),
+    }
+}
+
 /// Marks a fresh numpy array read-only (`setflags(write=False)`).
 pub fn set_readonly(array: &Bound<'_, PyAny>) -> PyResult<()> {
     let kwargs = PyDict::new(array.py());
@@ -261,7 +278,8 @@ pub fn readonly_rows<'py, const W: usize>(
 /// (m, m, -, m/s, m/s²; see `Sqd::new`).
 ///
 /// # Errors
-/// `sqd.InvalidInputError` for the core's range and finiteness errors.
+/// `sqd.InvalidInputError` for a non-finite parameter ([`finite`]) or one
+/// outside its range (`sqd_core::sqd::DX_RANGE`, ...).
 pub fn sqd_model(
     py: Python<'_>,
     dx: f64,
@@ -270,5 +288,15 @@ pub fn sqd_model(
     eps: f64,
     g: f64,
 ) -> PyResult<Sqd> {
+    finite(
+        py,
+        &[
+            ("dx", dx),
+            ("com_height", com_height),
+            ("beta", beta),
+            ("eps", eps),
+            ("g", g),
+        ],
+    )?;
     Sqd::new(dx, com_height, beta, eps, g).map_err(|e| errors::core_error(py, e))
 }

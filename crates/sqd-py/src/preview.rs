@@ -168,10 +168,14 @@ impl PreviewGains {
 /// Args:
 ///     com_height: CoM height z of the cart-table model (m), > 0.
 ///     dt: control period T (s), > 0.
-///     horizon: preview horizon T_prev (s), >= 0; L = floor(horizon/dt + 1e-9).
+///     horizon: preview horizon T_prev (s), >= 0; L = floor(horizon/dt + 1e-9),
+///         at most 10**7.
 ///     qe: weight of the squared ZMP error, > 0.
-///     r: weight of the squared jerk increment, > 0.
+///     r: weight of the squared jerk increment, > 0 (and r / qe > 0: not
+///         underflowing).
 ///     g: gravity (m/s²), > 0.
+///
+/// Every float must be finite.
 ///
 /// Returns:
 ///     PreviewGains with gi (float), gx (3,), gp (L,), p (4, 4), l, horizon.
@@ -190,6 +194,17 @@ fn preview_gains(
     r: f64,
     g: f64,
 ) -> PyResult<PreviewGains> {
+    convert::finite(
+        py,
+        &[
+            ("com_height", com_height),
+            ("dt", dt),
+            ("horizon", horizon),
+            ("qe", qe),
+            ("r", r),
+            ("g", g),
+        ],
+    )?;
     let len = checked_len(py, dt, horizon)?;
     let params = PreviewParams {
         com_height,
@@ -307,9 +322,9 @@ impl PreviewController {
     ///
     /// Args:
     ///     p_ref: previewed ZMP (m), shape (L+1,), p_ref[j] at t_now + j*dt.
-    ///     zmp_range: (lo, hi) (m), or None: hold the new state's ZMP inside
-    ///         it (the support polygon, say) by the jerk that puts it on the
-    ///         nearer bound when eq 19's would leave it.
+    ///     zmp_range: (lo, hi) (m), finite, lo <= hi, or None: hold the new
+    ///         state's ZMP inside it (the support polygon, say) by the jerk
+    ///         that puts it on the nearer bound when eq 19's would leave it.
     ///
     /// Returns:
     ///     The new state y = [y, ẏ, ÿ] (m, m/s, m/s²), shape (3,): the lateral
@@ -325,6 +340,9 @@ impl PreviewController {
         p_ref: &Bound<'py, PyAny>,
         zmp_range: Option<(f64, f64)>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        if let Some((lo, hi)) = zmp_range {
+            convert::finite(py, &[("zmp_range.lo", lo), ("zmp_range.hi", hi)])?;
+        }
         let window = convert::vector(p_ref, "p_ref")?;
         let step = self
             .core
@@ -389,12 +407,17 @@ impl PreviewController {
 ///     v_star: pattern speeds v* (m/s), shape (N+1,).
 ///     px_star: pattern sagittal ZMP p*_x (m), shape (N+1,) or (N,).
 ///     py_star: pattern lateral ZMP p*_y (m), shape (N+1,), N >= 1.
-///     k: current node (0 <= k <= N).
-///     t_k: its node time (s).
+///     k: current node, an int in [0, N].
+///     t_k: its node time (s), in [-1e9, 1e9].
 ///     v_k: its speed (m/s), > 0.
-///     t_now: current time (s).
-///     com_height, dx, beta, eps, g: the SQD model (m, m, -, m/s, m/s²).
-///     dt: control period T (s); horizon: T_prev (s).
+///     t_now: current time (s), in [-1e9, 1e9].
+///     com_height, dx, beta, eps, g: the SQD model: com_height (m) in
+///         [0.001, 1000], dx (m) in [1e-6, 1], beta in [0, 1e12], eps (m/s)
+///         in [1e-6, 1000], g (m/s²) in [0.001, 1000].
+///     dt: control period T (s), > 0.
+///     horizon: T_prev (s), >= 0, at most 10**7 samples of dt.
+///
+/// Every float must be finite; the pattern values the integration reads too.
 ///
 /// Returns:
 ///     Previewed lateral ZMP (m), shape (L+1,), L = floor(horizon/dt + 1e-9).
@@ -422,6 +445,16 @@ fn previewed_zmp<'py>(
     horizon: f64,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let k = k.count(py, "k", 0, usize::MAX)?;
+    convert::finite(
+        py,
+        &[
+            ("t_k", t_k),
+            ("v_k", v_k),
+            ("t_now", t_now),
+            ("dt", dt),
+            ("horizon", horizon),
+        ],
+    )?;
     checked_len(py, dt, horizon)?;
     let v_star = convert::vector(v_star, "v_star")?;
     let px_star = convert::vector(px_star, "px_star")?;

@@ -307,6 +307,26 @@ fn plan_walk(
 ) -> PyResult<PyPattern> {
     let n_steps = n_steps.count(py, "n_steps", 1, MAX_STEPS)?;
     let max_iter = max_iter.count(py, "max_iter", 0, usize::MAX)?;
+    convert::finite(
+        py,
+        &[
+            ("step_length", step_length),
+            ("step_width", step_width),
+            ("swing_height", swing_height),
+            ("heel_strike_angle", heel_strike_angle),
+            ("toe_off_angle", toe_off_angle),
+            ("double_support", double_support),
+            ("dx", dx),
+            ("v_max", v_max),
+            ("eps", eps),
+            ("beta", beta),
+            ("g", g),
+            ("tol", tol),
+        ],
+    )?;
+    if let Some(z) = com_height {
+        convert::finite(py, &[("com_height", z)])?;
+    }
     let options = WalkOptions {
         plan: FootstepPlan {
             n_steps,

@@ -8,7 +8,7 @@ use sqd_core::ddp::{DdpSettings, DdpStatus};
 use sqd_sim::offline::{self, OfflineError, PatternOptimizer};
 use sqd_sim::spatial_pattern::MAX_PLAN_NODES;
 
-use crate::convert::{readonly1 as output, sqd_model, vector, Int};
+use crate::convert::{self, readonly1 as output, sqd_model, vector, Int};
 use crate::errors;
 use crate::robot::MAX_STEPS;
 
@@ -88,6 +88,15 @@ fn sagittal_commands<'py>(
     dx: f64,
     eps: f64,
 ) -> PyResult<Bound<'py, PyTuple>> {
+    convert::finite(
+        py,
+        &[
+            ("step_length", step_length),
+            ("v_max", v_max),
+            ("dx", dx),
+            ("eps", eps),
+        ],
+    )?;
     let plan = StepPlan {
         n_steps: n_steps.count(py, "n_steps", 1, MAX_STEPS)?,
         step_length,
@@ -112,11 +121,11 @@ fn sagittal_commands<'py>(
 /// Args:
 ///     p_cmd: commanded ZMP (m), shape ``(N + 1,)``.
 ///     v_cmd: commanded speed (m/s), shape ``(N + 1,)``.
-///     com_height: CoM height z of eq 3 (m), > 0.
-///     dx: grid size (m), > 0.
-///     beta: ZMP weight of eq 7, >= 0.
-///     eps: lowest speed (m/s), > 0.
-///     g: gravity (m/s^2), > 0.
+///     com_height: CoM height z of eq 3 (m), in [0.001, 1000].
+///     dx: grid size (m), in [1e-6, 1].
+///     beta: ZMP weight of eq 7, in [0, 1e12].
+///     eps: lowest speed (m/s), in [1e-6, 1000].
+///     g: gravity (m/s^2), in [0.001, 1000].
 ///
 /// Returns:
 ///     ``(v, p)``: speeds (m/s), shape ``(N + 1,)``, and ZMP (m), shape ``(N,)``
@@ -165,14 +174,14 @@ fn status_name(status: DdpStatus) -> &'static str {
 /// Args:
 ///     p_cmd: commanded ZMP (m), shape ``(N + 1,)``.
 ///     v_cmd: commanded speed (m/s), shape ``(N + 1,)``.
-///     com_height: CoM height z of eq 3 (m), > 0.
-///     dx: grid size (m), > 0.
-///     beta: ZMP weight of eq 9, >= 0.
-///     eps: lowest speed (m/s), > 0.
-///     g: gravity (m/s^2), > 0.
+///     com_height: CoM height z of eq 3 (m), in [0.001, 1000].
+///     dx: grid size (m), in [1e-6, 1].
+///     beta: ZMP weight of eq 9, in [0, 1e12].
+///     eps: lowest speed (m/s), in [1e-6, 1000].
+///     g: gravity (m/s^2), in [0.001, 1000].
 ///     p_init: initial ZMP guess (m), shape ``(N,)``, whose eq 6 rollout keeps
 ///         ``v >= eps``; ``None`` starts from the local optimisation.
-///     max_iter: largest number of DDP iterations, >= 0.
+///     max_iter: largest number of DDP iterations, an int in [0, 2**63 - 1].
 ///     tol: convergence tolerance on the predicted relative cost reduction, > 0.
 ///
 /// Returns:
@@ -207,6 +216,7 @@ fn optimize_pattern<'py>(
     tol: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
     let sqd = sqd_model(py, dx, com_height, beta, eps, g)?;
+    convert::finite(py, &[("tol", tol)])?;
     let (p_cmd, v_cmd) = (vector(p_cmd, "p_cmd")?, vector(v_cmd, "v_cmd")?);
     let p_init = p_init.map(|p| vector(p, "p_init")).transpose()?;
     let settings = DdpSettings {

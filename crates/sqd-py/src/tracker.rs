@@ -17,23 +17,31 @@ use crate::preview;
 /// t_now = n * dt. The first cycle has h = 0; once k reaches N the walk is
 /// finished and every further cycle holds q = q*_N with 0 iterations.
 ///
+/// Every float must be finite and lie in the range given (the core's
+/// validation; `[a, b]` includes its bounds, `(a, b]` excludes a).
+///
 /// Args:
-///     v_star: reference speed v*_k of the spatial walking pattern, (N+1,) m/s, > 0.
-///     p_star: reference ZMP p*_k, (N+1,) m.
-///     com_height: CoM height z of eq 3 (m), > 0.
-///     dx: grid size (m), > 0.
-///     beta: ZMP weight of eq 7, >= 0.
-///     eps: lowest speed (m/s), > 0.
-///     g: gravity (m/s^2), > 0.
-///     dt: control cycle T (s), > 0.
-///     kv: speed feedback gain K_v of eq 11 (the paper uses -0.03).
-///     kzmp: ZMP feedback gain K_zmp of eq 12 (the paper uses -1.5).
-///     q_star: optional joint angles q*_k, (N+1, n_joints) rad; when given,
-///         each status carries the interpolated q of line 24.
-///     max_speed_error: saturation of |v_sens - v*_k| in eq 11 (m/s), > 0.
-///     max_zmp_error: saturation of |p_sens - p*_k| in eq 12 (m), > 0.
-///     max_iterations: optional cap on loop passes per cycle (>= 1); None
-///         means exact Algorithm 1 (at most N - k passes).
+///     v_star: reference speed v*_k of the spatial walking pattern, (N+1,)
+///         m/s, N >= 1, each in (0, 1000].
+///     p_star: reference ZMP p*_k, (N+1,) m, each in [-1e6, 1e6].
+///     com_height: CoM height z of eq 3 (m), in [0.001, 1000].
+///     dx: grid size (m), in [1e-6, 1].
+///     beta: ZMP weight of eq 7, in [0, 1e12].
+///     eps: lowest speed (m/s), in [1e-6, 1000].
+///     g: gravity (m/s^2), in [0.001, 1000].
+///     dt: control cycle T (s), in [1e-6, 10].
+///     kv: speed feedback gain K_v of eq 11 (the paper uses -0.03), in
+///         [-1000, 1000].
+///     kzmp: ZMP feedback gain K_zmp of eq 12 (the paper uses -1.5), in
+///         [-1000, 1000].
+///     q_star: optional joint angles q*_k, (N+1, n_joints) rad, n_joints >= 1,
+///         finite; when given, each status carries the interpolated q of
+///         line 24.
+///     max_speed_error: saturation of |v_sens - v*_k| in eq 11 (m/s), in
+///         (0, 1000].
+///     max_zmp_error: saturation of |p_sens - p*_k| in eq 12 (m), in (0, 1e6].
+///     max_iterations: optional cap on loop passes per cycle, an int in
+///         [1, 2**63 - 1]; None means exact Algorithm 1 (at most N - k passes).
 ///
 /// Raises:
 ///     InvalidInputError: a parameter is non-finite or out of range, an array
@@ -180,9 +188,19 @@ impl PySqdTracker {
         let v_star = convert::vector(v_star, "v_star")?;
         let p_star = convert::vector(p_star, "p_star")?;
         let max_iterations = max_iterations
-            .map(|m| m.count(py, "max_iterations", 0, usize::MAX))
+            .map(|m| m.count(py, "max_iterations", 1, usize::MAX))
             .transpose()?;
         let sqd = convert::sqd_model(py, dx, com_height, beta, eps, g)?;
+        convert::finite(
+            py,
+            &[
+                ("dt", dt),
+                ("kv", kv),
+                ("kzmp", kzmp),
+                ("max_speed_error", max_speed_error),
+                ("max_zmp_error", max_zmp_error),
+            ],
+        )?;
         let settings = TrackerSettings {
             dt,
             kv,
@@ -266,14 +284,20 @@ impl PySqdTracker {
     /// printed.
     ///
     /// Raises:
-    ///     InvalidInputError: a bound not finite or beyond 1e6 m, or lo > hi
-    ///         (the range is then left unchanged).
+    ///     InvalidInputError: a bound not finite or outside [-1e6, 1e6] m, or
+    ///         lo > hi (the range is then left unchanged).
     #[pyo3(signature = (zmp_range))]
     fn set_zmp_command_range(
         &mut self,
         py: Python<'_>,
         zmp_range: Option<(f64, f64)>,
     ) -> PyResult<()> {
+        if let Some((lo, hi)) = zmp_range {
+            convert::finite(
+                py,
+                &[("zmp_command_range.lo", lo), ("zmp_command_range.hi", hi)],
+            )?;
+        }
         self.tracker
             .set_zmp_command_range(zmp_range.map(|(lo, hi)| [lo, hi]))
             .map_err(|e| errors::core_error(py, e))
@@ -287,8 +311,9 @@ impl PySqdTracker {
     /// v_k=..., t_now=..., ...)` with this tracker's model and dt.
     ///
     /// Args:
-    ///     py_star: pattern lateral ZMP p*_y (m), shape (N+1,).
-    ///     horizon: preview horizon T_prev (s), >= 0.
+    ///     py_star: pattern lateral ZMP p*_y (m), shape (N+1,), finite.
+    ///     horizon: preview horizon T_prev (s), >= 0 and at most 10**7
+    ///         samples of dt (horizon / dt <= 10**7).
     ///
     /// Returns:
     ///     Previewed lateral ZMP (m), shape (L+1,), L = floor(horizon/dt + 1e-9).
@@ -304,6 +329,7 @@ impl PySqdTracker {
         horizon: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let dt = self.tracker.settings().dt;
+        convert::finite(py, &[("horizon", horizon)])?;
         // Before allocating the L + 1 samples: an absurd horizon is an error.
         preview::checked_len(py, dt, horizon)?;
         let py_star = convert::vector(py_star, "py_star")?;
