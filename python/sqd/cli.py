@@ -157,10 +157,22 @@ def _parser() -> tuple[argparse.ArgumentParser, dict[str, Callable[[argparse.Nam
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``sqd`` command."""
+    """Entry point of the ``sqd`` command.
+
+    Exit codes: 0 done; 1 the result failed (the walk fell, the DDP of Fig. 4
+    did not converge); 2 bad usage: an argument argparse or sqd refuses
+    (``sqd.SqdError``, e.g. ``--com-height -1``) or an output path that cannot
+    be written (``OSError``, e.g. ``--out`` naming a file), reported as one
+    line by ``parser.error``, not a traceback.
+    """
+    import sqd
+
     parser, commands = _parser()
     args = parser.parse_args(argv)
-    return commands[args.command](args)
+    try:
+        return commands[args.command](args)
+    except (sqd.SqdError, OSError) as e:
+        parser.error(f"{args.command}: {e}")
 
 
 if __name__ == "__main__":
