@@ -1,7 +1,13 @@
-"""Type stubs of the extension module ``sqd._sqd`` (checked by mypy.stubtest)."""
+"""Type stubs of the extension module ``sqd._sqd``, checked against the runtime
+by ``python3 -m mypy.stubtest sqd._sqd`` (python/tests/test_stubs.py, with the
+allowlist python/tests/stubtest_allowlist.txt).
+
+Containers are typed as the runtime extracts them: ``Simulator``'s
+``joint_gains``, ``noise`` and ``log_metadata`` must be dicts and
+``disturbances`` a list (a tuple or a ``MappingProxyType`` is refused)."""
 
 import os
-from typing import Any, Optional, Sequence
+from typing import Any, Optional, Sequence, final
 
 import numpy as np
 import numpy.typing as npt
@@ -10,6 +16,38 @@ from ._pattern import PatternSolution
 
 #: A float64 numpy array.
 _F64 = npt.NDArray[np.float64]
+
+__all__ = [
+    "__version__",
+    "SqdError",
+    "InvalidInputError",
+    "UrdfError",
+    "RiccatiError",
+    "PatternFileError",
+    "LogError",
+    "SimulationError",
+    "Simulator",
+    "Sensors",
+    "SimRun",
+    "Log",
+    "load_log",
+    "LogTruncatedWarning",
+    "SqdTracker",
+    "TrackerStatus",
+    "simulate",
+    "sagittal_commands",
+    "local_optimization",
+    "optimize_pattern",
+    "PreviewGains",
+    "PreviewController",
+    "preview_gains",
+    "previewed_zmp",
+    "Robot",
+    "SpatialPattern",
+    "plan_walk",
+    "robustness",
+    "push_walks",
+]
 
 __version__: str
 class SqdError(Exception): ...
@@ -22,11 +60,12 @@ class SimulationError(SqdError): ...
 
 # --- simulator (sqd-sim) -------------------------------------------------------------
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 
 
 class LogTruncatedWarning(UserWarning): ...
 
+@final
 class Sensors:
     @property
     def t(self) -> float: ...
@@ -63,6 +102,7 @@ class Sensors:
     @property
     def support_polygon(self) -> _F64: ...
 
+@final
 class SimRun:
     @property
     def t(self) -> _F64: ...
@@ -88,6 +128,7 @@ class SimRun:
     def foot_contact(self) -> npt.NDArray[np.bool_]: ...
     def __len__(self) -> int: ...
 
+@final
 class Simulator:
     def __new__(
         cls,
@@ -98,15 +139,15 @@ class Simulator:
         seed: int = 0,
         kp: float = 1.0e4,
         kd: float = 100.0,
-        joint_gains: Mapping[str, tuple[float, float]] | None = None,
+        joint_gains: dict[str, tuple[float, float]] | None = None,
         friction: float = 1.0,
         contact_threshold: float = 10.0,
-        noise: Mapping[str, float] | None = None,
-        disturbances: Sequence[Mapping[str, Any]] | None = None,
+        noise: dict[str, float] | None = None,
+        disturbances: list[dict[str, Any]] | None = None,
         package_dirs: Sequence[str | os.PathLike[str]] | None = None,
         log: str | os.PathLike[str] | None = None,
         gait_fields: Sequence[str] = ...,
-        log_metadata: Mapping[str, Mapping[str, str]] | None = None,
+        log_metadata: dict[str, dict[str, str]] | None = None,
     ) -> Simulator: ...
     @property
     def joint_names(self) -> list[str]: ...
@@ -149,6 +190,7 @@ class Simulator:
     def set_footsteps(self, footsteps: npt.ArrayLike) -> None: ...
     def close_log(self) -> None: ...
 
+@final
 class Log:
     @property
     def t(self) -> _F64: ...
@@ -188,6 +230,7 @@ def load_log(path: str | os.PathLike[str], *, strict: bool = False) -> Log:
     ``LogError`` ("not an sqd simulation log" or a record error) in both
     modes, without a ``partial`` attribute.
     """
+@final
 class TrackerStatus:
     """What one control cycle of Algorithm 1 did."""
 
@@ -224,11 +267,12 @@ class TrackerStatus:
     @property
     def flags(self) -> dict[str, bool]: ...
 
+@final
 class SqdTracker:
     """Algorithm 1 (SQD gait control) with the feedback of eqs 11-12, one cycle per step."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         v_star: npt.ArrayLike,
         p_star: npt.ArrayLike,
         *,
@@ -244,7 +288,7 @@ class SqdTracker:
         max_speed_error: float = 1.0,
         max_zmp_error: float = 0.5,
         max_iterations: int | None = None,
-    ) -> None: ...
+    ) -> SqdTracker: ...
     def step(self, v_sens: float, p_sens: float) -> TrackerStatus: ...
     def set_zmp_command_range(self, zmp_range: tuple[float, float] | None) -> None: ...
     def previewed_zmp(self, py_star: npt.ArrayLike, *, horizon: float = 1.6) -> _F64:
@@ -296,6 +340,7 @@ def optimize_pattern(
 ) -> PatternSolution:
     """Eq 9 by control-limited DDP."""
 
+@final
 class PreviewGains:
     """Gains of the ZMP preview servo (Kajita 2003 signs)."""
 
@@ -336,11 +381,12 @@ def preview_gains(
     g: float = 9.81,
 ) -> PreviewGains: ...
 
+@final
 class PreviewController:
     """Cart-table ZMP preview controller (eqs 17-20)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         gains: PreviewGains | None = None,
         *,
         com_height: float | None = None,
@@ -349,7 +395,7 @@ class PreviewController:
         qe: float | None = None,
         r: float | None = None,
         g: float | None = None,
-    ) -> None: ...
+    ) -> PreviewController: ...
     def step(self, p_ref: npt.ArrayLike, *, zmp_range: tuple[float, float] | None = None) -> _F64: ...  # (L+1,) -> (3,)
     def reset(self, y: npt.ArrayLike | None = None) -> None: ...
     @property
@@ -381,6 +427,7 @@ def previewed_zmp(
     horizon: float = 1.6,
 ) -> _F64: ...  # (L+1,)
 
+@final
 class Robot:
     @staticmethod
     def default() -> Robot: ...
@@ -404,6 +451,7 @@ class Robot:
     @property
     def com(self) -> _F64: ...
 
+@final
 class SpatialPattern:
     @property
     def dx(self) -> float: ...
