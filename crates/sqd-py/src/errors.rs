@@ -20,44 +20,42 @@ use pyo3::types::PyType;
 /// does not depend on the module attribute (which user code can rebind).
 static INVALID_INPUT: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 
+// Every class is created in module `sqd` (its `__module__`), where the package
+// re-exports it: pickle finds a class by `__module__` and `__qualname__`, so
+// the exceptions cross process boundaries (multiprocessing, concurrent.futures)
+// and tracebacks print `sqd.SqdError`.
 create_exception!(
-    _sqd,
+    sqd,
     SqdError,
     PyException,
     "Base class of every error raised by sqd."
 );
 create_exception!(
-    _sqd,
-    InvalidInputError,
-    SqdError,
-    "An argument is out of range, non-finite, or has the wrong shape. Also a ValueError."
-);
-create_exception!(
-    _sqd,
+    sqd,
     UrdfError,
     SqdError,
     "A URDF file is malformed or describes an unusable robot."
 );
 create_exception!(
-    _sqd,
+    sqd,
     RiccatiError,
     SqdError,
     "The discrete algebraic Riccati equation has no usable solution."
 );
 create_exception!(
-    _sqd,
+    sqd,
     PatternFileError,
     SqdError,
     "A spatial walking pattern file is wrong, truncated or mismatched."
 );
 create_exception!(
-    _sqd,
+    sqd,
     LogError,
     SqdError,
     "An MCAP log cannot be written or read."
 );
 create_exception!(
-    _sqd,
+    sqd,
     SimulationError,
     SqdError,
     "The simulation cannot continue."
@@ -92,6 +90,20 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
+/// `value` as Python's `repr` writes a float, for messages: positional between
+/// 1e-4 and 1e16 in magnitude (`0.002`, `20000.5`), else in exponent form
+/// (`1e300`, `5e-7`), never the 300 digits of Rust's `{}` for `1e300`.
+pub fn short_float(value: f64) -> String {
+    let magnitude = value.abs();
+    if value.is_nan() {
+        "nan".to_string()
+    } else if magnitude == 0.0 || !value.is_finite() || (1e-4..1e16).contains(&magnitude) {
+        format!("{value}")
+    } else {
+        format!("{value:e}")
+    }
+}
+
 /// Raises `sqd.InvalidInputError` with `message` (a plain `ValueError` before
 /// the module is initialised, which cannot happen from Python).
 pub fn invalid_input(py: Python<'_>, message: String) -> PyErr {
@@ -101,9 +113,29 @@ pub fn invalid_input(py: Python<'_>, message: String) -> PyErr {
     }
 }
 
-/// Maps a core error onto `InvalidInputError`, keeping its message.
+/// Maps a core error onto `InvalidInputError` with its message; the numbers
+/// of a range error in [`short_float`] form (the core's `Display` writes
+/// `1e300` as 301 digits).
 pub fn core_error(py: Python<'_>, err: sqd_core::Error) -> PyErr {
-    invalid_input(py, err.to_string())
+    let message = match err {
+        sqd_core::Error::OutOfRange {
+            name,
+            value,
+            min,
+            max,
+            strict,
+        } => {
+            let (lo, hi) = if strict { ("(", ")") } else { ("[", "]") };
+            format!(
+                "`{name}` = {} is outside {lo}{}, {}{hi}",
+                short_float(value),
+                short_float(min),
+                short_float(max)
+            )
+        }
+        other => other.to_string(),
+    };
+    invalid_input(py, message)
 }
 
 /// Maps a core error from the Riccati solver or the preview gains: failures of

@@ -19,16 +19,30 @@ use crate::errors;
 /// error here, not an out-of-memory abort.
 const MAX_PREVIEW_LEN: usize = 10_000_000;
 
-/// `L = floor(horizon / dt + 1e-9)`, refused above [`MAX_PREVIEW_LEN`].
-fn checked_len(py: Python<'_>, dt: f64, horizon: f64) -> PyResult<usize> {
-    let len = preview_len(dt, horizon).map_err(|e| errors::core_error(py, e))?;
-    if len > MAX_PREVIEW_LEN {
-        return Err(errors::invalid_input(
+/// `L = floor(horizon / dt + 1e-9)`, refused above [`MAX_PREVIEW_LEN`]: every
+/// binding that allocates a preview of `L + 1` samples calls this first.
+pub(crate) fn checked_len(py: Python<'_>, dt: f64, horizon: f64) -> PyResult<usize> {
+    let too_long = || {
+        errors::invalid_input(
             py,
-            format!("horizon / dt = {len} samples exceeds the limit of {MAX_PREVIEW_LEN}"),
-        ));
+            format!(
+                "`horizon` = {} s is {} samples of dt = {} s, more than the limit of {MAX_PREVIEW_LEN}",
+                errors::short_float(horizon),
+                errors::short_float((horizon / dt).floor()),
+                errors::short_float(dt),
+            ),
+        )
+    };
+    match preview_len(dt, horizon) {
+        Ok(len) if len <= MAX_PREVIEW_LEN => Ok(len),
+        Ok(_) => Err(too_long()),
+        // The core's own cap (u32::MAX samples) lies beyond this one.
+        Err(sqd_core::Error::OutOfRange {
+            name: "horizon / dt",
+            ..
+        }) => Err(too_long()),
+        Err(e) => Err(errors::core_error(py, e)),
     }
-    Ok(len)
 }
 
 /// Registers the classes and functions of this module.
@@ -154,10 +168,14 @@ impl PreviewGains {
 /// Args:
 ///     com_height: CoM height z of the cart-table model (m), > 0.
 ///     dt: control period T (s), > 0.
-///     horizon: preview horizon T_prev (s), >= 0; L = floor(horizon/dt + 1e-9).
+///     horizon: preview horizon T_prev (s), >= 0; L = floor(horizon/dt + 1e-9),
+///         at most 10**7.
 ///     qe: weight of the squared ZMP error, > 0.
-///     r: weight of the squared jerk increment, > 0.
+///     r: weight of the squared jerk increment, > 0 (and r / qe > 0: not
+///         underflowing).
 ///     g: gravity (m/s²), > 0.
+///
+/// Every float must be finite.
 ///
 /// Returns:
 ///     PreviewGains with gi (float), gx (3,), gp (L,), p (4, 4), l, horizon.
@@ -176,6 +194,17 @@ fn preview_gains(
     r: f64,
     g: f64,
 ) -> PyResult<PreviewGains> {
+    convert::finite(
+        py,
+        &[
+            ("com_height", com_height),
+            ("dt", dt),
+            ("horizon", horizon),
+            ("qe", qe),
+            ("r", r),
+            ("g", g),
+        ],
+    )?;
     let len = checked_len(py, dt, horizon)?;
     let params = PreviewParams {
         com_height,
@@ -194,13 +223,20 @@ fn preview_gains(
 /// Kajita 2003 signs): one `step` per control cycle with the previewed ZMP
 /// window p_ref (L+1,), p_ref[0] being the reference now.
 ///
-/// Build it from `gains` (a PreviewGains) or from the keywords of
-/// `sqd.preview_gains` (then `com_height` is required). Starts at rest at the
-/// origin.
+/// Build it from `gains` (a PreviewGains, which fixes every parameter) or from
+/// the keywords of `sqd.preview_gains` (then `com_height` is required and the
+/// others default as there: dt 0.002 s, horizon 1.6 s, qe 1, r 1e-6,
+/// g 9.81 m/s²). Starts at rest at the origin.
+///
+/// Args:
+///     gains: PreviewGains, or None to compute them from the keywords.
+///     com_height, dt, horizon, qe, r, g: as for `sqd.preview_gains`; only
+///         without `gains`.
 ///
 /// Raises:
-///     InvalidInputError: both or neither of `gains` / `com_height` given, or
-///         invalid parameters.
+///     InvalidInputError: both or neither of `gains` / `com_height` given,
+///         `gains` with any of dt, horizon, qe, r, g (they would be ignored),
+///         or invalid parameters.
 ///     RiccatiError: the Riccati equation has no usable solution.
 #[pyclass(module = "sqd")]
 pub struct PreviewController {
@@ -211,24 +247,64 @@ pub struct PreviewController {
 #[pymethods]
 impl PreviewController {
     #[new]
-    #[pyo3(signature = (gains=None, *, com_height=None, dt=0.002, horizon=1.6, qe=1.0, r=1e-6, g=9.81))]
+    #[pyo3(signature = (gains=None, *, com_height=None, dt=None, horizon=None, qe=None, r=None, g=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         gains: Option<Py<PreviewGains>>,
         com_height: Option<f64>,
-        dt: f64,
-        horizon: f64,
-        qe: f64,
-        r: f64,
-        g: f64,
+        dt: Option<f64>,
+        horizon: Option<f64>,
+        qe: Option<f64>,
+        r: Option<f64>,
+        g: Option<f64>,
     ) -> PyResult<Self> {
         let gains = match (gains, com_height) {
-            (Some(gains), None) => gains,
-            (None, Some(com_height)) => {
-                Py::new(py, preview_gains(py, com_height, dt, horizon, qe, r, g)?)?
+            (Some(gains), None) => {
+                let given: Vec<&str> = [
+                    ("dt", dt),
+                    ("horizon", horizon),
+                    ("qe", qe),
+                    ("r", r),
+                    ("g", g),
+                ]
+                .iter()
+                .filter(|(_, value)| value.is_some())
+                .map(|(name, _)| *name)
+                .collect();
+                if !given.is_empty() {
+                    return Err(errors::invalid_input(
+                        py,
+                        format!(
+                            "`{}` cannot be given with `gains`, which fix every parameter: \
+                             pass them to sqd.preview_gains instead",
+                            given.join("`, `")
+                        ),
+                    ));
+                }
+                gains
             }
-            _ => {
+            (None, Some(com_height)) => {
+                let d = PreviewParams::new(com_height);
+                let gains = preview_gains(
+                    py,
+                    com_height,
+                    dt.unwrap_or(d.dt),
+                    horizon.unwrap_or(d.horizon),
+                    qe.unwrap_or(d.qe),
+                    r.unwrap_or(d.r),
+                    g.unwrap_or(d.g),
+                )?;
+                Py::new(py, gains)?
+            }
+            (Some(_), Some(_)) => {
+                return Err(errors::invalid_input(
+                    py,
+                    "give either `gains` or `com_height` (with the other keywords), not both"
+                        .to_string(),
+                ))
+            }
+            (None, None) => {
                 return Err(errors::invalid_input(
                     py,
                     "give either `gains` or `com_height` (with the other keywords)".to_string(),
@@ -246,9 +322,9 @@ impl PreviewController {
     ///
     /// Args:
     ///     p_ref: previewed ZMP (m), shape (L+1,), p_ref[j] at t_now + j*dt.
-    ///     zmp_range: (lo, hi) (m), or None: hold the new state's ZMP inside
-    ///         it (the support polygon, say) by the jerk that puts it on the
-    ///         nearer bound when eq 19's would leave it.
+    ///     zmp_range: (lo, hi) (m), finite, lo <= hi, or None: hold the new
+    ///         state's ZMP inside it (the support polygon, say) by the jerk
+    ///         that puts it on the nearer bound when eq 19's would leave it.
     ///
     /// Returns:
     ///     The new state y = [y, ẏ, ÿ] (m, m/s, m/s²), shape (3,): the lateral
@@ -264,6 +340,9 @@ impl PreviewController {
         p_ref: &Bound<'py, PyAny>,
         zmp_range: Option<(f64, f64)>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        if let Some((lo, hi)) = zmp_range {
+            convert::finite(py, &[("zmp_range.lo", lo), ("zmp_range.hi", hi)])?;
+        }
         let window = convert::vector(p_ref, "p_ref")?;
         let step = self
             .core
@@ -328,12 +407,17 @@ impl PreviewController {
 ///     v_star: pattern speeds v* (m/s), shape (N+1,).
 ///     px_star: pattern sagittal ZMP p*_x (m), shape (N+1,) or (N,).
 ///     py_star: pattern lateral ZMP p*_y (m), shape (N+1,), N >= 1.
-///     k: current node (0 <= k <= N).
-///     t_k: its node time (s).
+///     k: current node, an int in [0, N].
+///     t_k: its node time (s), in [-1e9, 1e9].
 ///     v_k: its speed (m/s), > 0.
-///     t_now: current time (s).
-///     com_height, dx, beta, eps, g: the SQD model (m, m, -, m/s, m/s²).
-///     dt: control period T (s); horizon: T_prev (s).
+///     t_now: current time (s), in [-1e9, 1e9].
+///     com_height, dx, beta, eps, g: the SQD model: com_height (m) in
+///         [0.001, 1000], dx (m) in [1e-6, 1], beta in [0, 1e12], eps (m/s)
+///         in [1e-6, 1000], g (m/s²) in [0.001, 1000].
+///     dt: control period T (s), > 0.
+///     horizon: T_prev (s), >= 0, at most 10**7 samples of dt.
+///
+/// Every float must be finite; the pattern values the integration reads too.
 ///
 /// Returns:
 ///     Previewed lateral ZMP (m), shape (L+1,), L = floor(horizon/dt + 1e-9).
@@ -361,6 +445,16 @@ fn previewed_zmp<'py>(
     horizon: f64,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let k = k.count(py, "k", 0, usize::MAX)?;
+    convert::finite(
+        py,
+        &[
+            ("t_k", t_k),
+            ("v_k", v_k),
+            ("t_now", t_now),
+            ("dt", dt),
+            ("horizon", horizon),
+        ],
+    )?;
     checked_len(py, dt, horizon)?;
     let v_star = convert::vector(v_star, "v_star")?;
     let px_star = convert::vector(px_star, "px_star")?;

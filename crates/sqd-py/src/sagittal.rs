@@ -6,8 +6,9 @@ use pyo3::types::{PyDict, PyTuple};
 use sqd_core::commands::StepPlan;
 use sqd_core::ddp::{DdpSettings, DdpStatus};
 use sqd_sim::offline::{self, OfflineError, PatternOptimizer};
+use sqd_sim::spatial_pattern::MAX_PLAN_NODES;
 
-use crate::convert::{readonly1 as output, sqd_model, vector, Int};
+use crate::convert::{self, readonly1 as output, sqd_model, vector, Int};
 use crate::errors;
 use crate::robot::MAX_STEPS;
 
@@ -19,6 +20,36 @@ fn offline_error(py: Python<'_>, err: OfflineError) -> PyErr {
             "cannot allocate a buffer of {len} values"
         )),
         other => errors::invalid_input(py, other.to_string()),
+    }
+}
+
+/// Validates `plan` and refuses a grid of more than [`MAX_PLAN_NODES`]
+/// intervals (the cap of `sqd.plan_walk`), before anything is allocated: a
+/// tiny `dx` is an `InvalidInputError` naming it, not a `MemoryError` or the
+/// OOM killer.
+fn check_grid(py: Python<'_>, plan: &StepPlan) -> PyResult<()> {
+    let distance = plan.n_steps as f64 * plan.step_length;
+    let too_fine = || {
+        errors::invalid_input(
+            py,
+            format!(
+                "`dx` = {} m gives {} grid intervals over n_steps * step_length = {} m, \
+                 more than the limit of {MAX_PLAN_NODES}",
+                errors::short_float(plan.dx),
+                errors::short_float((distance / plan.dx).floor()),
+                errors::short_float(distance),
+            ),
+        )
+    };
+    match plan.node_len() {
+        Ok(len) if len - 1 <= MAX_PLAN_NODES => Ok(()),
+        Ok(_) => Err(too_fine()),
+        // The core's own cap (u32::MAX intervals) lies beyond this one.
+        Err(sqd_core::Error::OutOfRange {
+            name: "distance / dx",
+            ..
+        }) => Err(too_fine()),
+        Err(e) => Err(errors::core_error(py, e)),
     }
 }
 
@@ -35,7 +66,8 @@ fn offline_error(py: Python<'_>, err: OfflineError) -> PyErr {
 ///     step_length: step length (m), > 0.
 ///     n_steps: number of steps, 1..=100000.
 ///     v_max: top commanded speed (m/s), >= eps.
-///     dx: grid size (m), > 0.
+///     dx: grid size (m), > 0, with 1 <= N <= 10**6 (the node cap of
+///         ``plan_walk``).
 ///     eps: lowest speed (m/s), > 0.
 ///
 /// Returns:
@@ -44,7 +76,7 @@ fn offline_error(py: Python<'_>, err: OfflineError) -> PyErr {
 ///
 /// Raises:
 ///     InvalidInputError: a parameter is non-finite or out of range, or the grid
-///         has fewer than 2 nodes.
+///         has fewer than 2 nodes or more than 10**6 + 1.
 #[pyfunction]
 #[pyo3(signature = (*, step_length=0.5, n_steps=Int::new(3), v_max=0.5, dx=0.001, eps=0.005),
        text_signature = "(*, step_length=0.5, n_steps=3, v_max=0.5, dx=0.001, eps=0.005)")]
@@ -56,6 +88,15 @@ fn sagittal_commands<'py>(
     dx: f64,
     eps: f64,
 ) -> PyResult<Bound<'py, PyTuple>> {
+    convert::finite(
+        py,
+        &[
+            ("step_length", step_length),
+            ("v_max", v_max),
+            ("dx", dx),
+            ("eps", eps),
+        ],
+    )?;
     let plan = StepPlan {
         n_steps: n_steps.count(py, "n_steps", 1, MAX_STEPS)?,
         step_length,
@@ -63,6 +104,7 @@ fn sagittal_commands<'py>(
         dx,
         eps,
     };
+    check_grid(py, &plan)?;
     let c = offline::sagittal_commands(&plan).map_err(|e| offline_error(py, e))?;
     PyTuple::new(
         py,
@@ -79,11 +121,11 @@ fn sagittal_commands<'py>(
 /// Args:
 ///     p_cmd: commanded ZMP (m), shape ``(N + 1,)``.
 ///     v_cmd: commanded speed (m/s), shape ``(N + 1,)``.
-///     com_height: CoM height z of eq 3 (m), > 0.
-///     dx: grid size (m), > 0.
-///     beta: ZMP weight of eq 7, >= 0.
-///     eps: lowest speed (m/s), > 0.
-///     g: gravity (m/s^2), > 0.
+///     com_height: CoM height z of eq 3 (m), in [0.001, 1000].
+///     dx: grid size (m), in [1e-6, 1].
+///     beta: ZMP weight of eq 7, in [0, 1e12].
+///     eps: lowest speed (m/s), in [1e-6, 1000].
+///     g: gravity (m/s^2), in [0.001, 1000].
 ///
 /// Returns:
 ///     ``(v, p)``: speeds (m/s), shape ``(N + 1,)``, and ZMP (m), shape ``(N,)``
@@ -132,14 +174,14 @@ fn status_name(status: DdpStatus) -> &'static str {
 /// Args:
 ///     p_cmd: commanded ZMP (m), shape ``(N + 1,)``.
 ///     v_cmd: commanded speed (m/s), shape ``(N + 1,)``.
-///     com_height: CoM height z of eq 3 (m), > 0.
-///     dx: grid size (m), > 0.
-///     beta: ZMP weight of eq 9, >= 0.
-///     eps: lowest speed (m/s), > 0.
-///     g: gravity (m/s^2), > 0.
+///     com_height: CoM height z of eq 3 (m), in [0.001, 1000].
+///     dx: grid size (m), in [1e-6, 1].
+///     beta: ZMP weight of eq 9, in [0, 1e12].
+///     eps: lowest speed (m/s), in [1e-6, 1000].
+///     g: gravity (m/s^2), in [0.001, 1000].
 ///     p_init: initial ZMP guess (m), shape ``(N,)``, whose eq 6 rollout keeps
 ///         ``v >= eps``; ``None`` starts from the local optimisation.
-///     max_iter: largest number of DDP iterations, >= 0.
+///     max_iter: largest number of DDP iterations, an int in [0, 2**63 - 1].
 ///     tol: convergence tolerance on the predicted relative cost reduction, > 0.
 ///
 /// Returns:
@@ -174,6 +216,7 @@ fn optimize_pattern<'py>(
     tol: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
     let sqd = sqd_model(py, dx, com_height, beta, eps, g)?;
+    convert::finite(py, &[("tol", tol)])?;
     let (p_cmd, v_cmd) = (vector(p_cmd, "p_cmd")?, vector(v_cmd, "v_cmd")?);
     let p_init = p_init.map(|p| vector(p, "p_init")).transpose()?;
     let settings = DdpSettings {
