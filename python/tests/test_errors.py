@@ -179,16 +179,6 @@ EXCEPTION_CLASSES = sorted(
     key=lambda c: c.__name__,
 )
 
-#: Classes whose module is fixed in a file outside this change.
-_PENDING_MODULE_FIX = {
-    # crates/sqd-py/src/sim.rs:26 still says `create_exception!(_sqd, ...)`;
-    # sim.rs belongs to the integrator. Strict: XPASS (a failure) once it is
-    # changed to `sqd`, so this marker gets removed then.
-    "LogTruncatedWarning": pytest.mark.xfail(
-        strict=True, reason="sim.rs:26 creates LogTruncatedWarning in module `_sqd`"),
-}
-
-
 def test_every_error_class_is_listed():
     names = {c.__name__ for c in EXCEPTION_CLASSES}
     assert names == {"SqdError", "InvalidInputError", "UrdfError", "RiccatiError", "PatternFileError",
@@ -196,7 +186,7 @@ def test_every_error_class_is_listed():
 
 
 @pytest.mark.parametrize("cls", [
-    pytest.param(c, marks=_PENDING_MODULE_FIX.get(c.__name__, ()), id=c.__name__) for c in EXCEPTION_CLASSES
+    pytest.param(c, id=c.__name__) for c in EXCEPTION_CLASSES
 ])
 def test_every_error_class_is_in_module_sqd_and_pickles(cls):
     assert cls.__module__ == "sqd"
