@@ -937,6 +937,8 @@ impl PyLog {
 /// chunk: the data is returned with ``log.truncated = True`` and ``log.error`` set,
 /// and a ``sqd.LogTruncatedWarning`` is issued. With ``strict=True`` a truncated file
 /// raises ``sqd.LogError`` instead, whose ``partial`` attribute holds the recovered ``Log``.
+/// A file cut before its first complete chunk holds no sqd data: it raises
+/// ``sqd.LogError`` ("not an sqd simulation log") in both modes, without ``partial``.
 ///
 /// Args:
 ///     path: the ``.mcap`` file.

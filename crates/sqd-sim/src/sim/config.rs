@@ -145,7 +145,7 @@ impl SimConfig {
         if !(self.dt.is_finite() && self.dt > 0.0 && self.dt <= MAX_CONTROL_DT) {
             return Err(super::SimError::InvalidInput {
                 name: "dt",
-                reason: format!("= {:e} s must be in (0, {MAX_CONTROL_DT}]", self.dt),
+                reason: format!("must be in (0, {MAX_CONTROL_DT}] s, got {:e}", self.dt),
             });
         }
         if !(self.physics_dt.is_finite() && self.physics_dt > 0.0) {
@@ -160,7 +160,7 @@ impl SimConfig {
             return Err(super::SimError::InvalidInput {
                 name: "physics_dt",
                 reason: format!(
-                    "= {:e} s gives {n} physics steps per control cycle, more than {MAX_STEPS_PER_CYCLE}",
+                    "{:e} s gives {n} physics steps per control cycle, more than {MAX_STEPS_PER_CYCLE}",
                     self.physics_dt
                 ),
             });
