@@ -22,10 +22,11 @@
 //!
 //! `H_j` is the Riccati solution of a horizon of `2^j` steps, so convergence is
 //! quadratic: the error falls like `ρ(A − B K)^(2^(j+1))`. For the preview
-//! servo at `T = 2 ms`, `R = 1e-8` (closed-loop spectral radius 0.993) that is
-//! 13 iterations. No inverse of a possibly ill-conditioned matrix is formed:
-//! `W_j` has eigenvalues `>= 1` (`G_j, H_j` are positive semidefinite), which is
-//! what keeps SDA accurate when `R` is tiny and `X` has entries spanning seven
+//! servo at `T = 2 ms`, `z = 0.8 m` (closed-loop spectral radius 0.993) that
+//! is 13 iterations at the default `R = 1e-6` and 14 at `R = 1e-8`. No
+//! inverse of a possibly ill-conditioned matrix is formed: `W_j` has
+//! eigenvalues `>= 1` (`G_j, H_j` are positive semidefinite), which is what
+//! keeps SDA accurate when `R` is tiny and `X` has entries spanning seven
 //! orders of magnitude. The result is checked by its residual and by the
 //! stability of `A − B K`.
 
@@ -196,7 +197,9 @@ pub fn solve_dare<const N: usize, const M: usize>(
 /// Whether every eigenvalue of `m` lies strictly inside the unit circle,
 /// certified by `‖m^(2^j)‖_∞ < 1` for some `j <= 64` (then
 /// `ρ(m)^(2^j) = ρ(m^(2^j)) <= ‖m^(2^j)‖ < 1`). Exact up to a margin of
-/// `4e-17` below `ρ = 1` and no eigen-decomposition needed.
+/// `4e-17` below `ρ = 1` and no eigen-decomposition needed. A matrix with a
+/// non-finite entry, or whose powers overflow (to `inf` or `inf − inf = NaN`)
+/// before the certificate holds, is reported unstable.
 pub fn is_schur_stable<const N: usize>(m: &SMatrix<f64, N, N>) -> bool {
     let mut power = *m;
     for _ in 0..=STABILITY_SQUARINGS {
@@ -258,11 +261,18 @@ fn solve_two<const N: usize>(
     Some((x, y))
 }
 
-/// `max_i Σ_j |m_ij|`.
+/// `max_i Σ_j |m_ij|`, NaN when any entry is NaN (a NaN row sum is kept, not
+/// dropped as `fmax` would, so [`is_schur_stable`] never certifies it).
 fn infinity_norm<const N: usize>(m: &SMatrix<f64, N, N>) -> f64 {
     m.row_iter()
         .map(|row| row.iter().map(|v| v.abs()).sum::<f64>())
-        .fold(0.0, libm::fmax)
+        .fold(0.0, |norm, row| {
+            if row > norm || row.is_nan() {
+                row
+            } else {
+                norm
+            }
+        })
 }
 
 /// `(m + mᵀ) / 2`.
@@ -375,6 +385,22 @@ mod tests {
         assert!(!is_schur_stable(&m(1.0001, 0.0)));
         assert!(!is_schur_stable(&m(-1.0, 1.0)));
         assert!(is_schur_stable(&Matrix2::zeros()));
+    }
+
+    #[test]
+    fn a_non_finite_matrix_or_power_is_never_certified_stable() {
+        // A NaN entry makes its row sum NaN; the norm must not drop that row.
+        assert!(!is_schur_stable(&Matrix2::new(2.0, f64::NAN, 0.0, 0.5)));
+        assert!(!is_schur_stable(&Matrix2::repeat(f64::NAN)));
+        assert!(!is_schur_stable(&Matrix2::new(
+            0.5,
+            f64::INFINITY,
+            0.0,
+            0.5
+        )));
+        // Finite, eigenvalues ±√2·1e200: the first squaring overflows to
+        // inf − inf = NaN in every row, which must not read as norm 0.
+        assert!(!is_schur_stable(&Matrix2::new(1e200, 1e200, 1e200, -1e200)));
     }
 
     fn q2() -> Matrix2<f64> {
