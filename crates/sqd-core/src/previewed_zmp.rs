@@ -233,53 +233,54 @@ impl PreviewedZmp {
 
 /// `v_{s+1}` of Algorithm 2 lines 3–9 before the `eps` floor: eq 6 applied
 /// to the ZMP of eq 8, `v + ω²(x_s − p_s) dx / v`, in closed form. With
-/// `κ = ω² dx` and `c = κ² / β`, substituting `p_s = (β p* − A(B − v*)) / (β + A²)`
-/// (eq 8) into `A p_s + B` (eq 6) and multiplying through by `v² / β` gives
+/// `κ = ω² dx`, `A = −κ / v` and `B = κ x_s / v + v`, substituting
+/// `p_s = (β p* − A(B − v*)) / (β + A²)` (eq 8) into `A p_s + B` (eq 6) and
+/// multiplying numerator and denominator by `v²` gives, for every `β >= 0`,
 ///
 /// ```text
-/// v_{s+1} = v + ((κ (x_s − p*) − c) v + c v*) / (v² + c)      (β > 0)
-/// v_{s+1} = v*                                                (β = 0)
+/// v_{s+1} = v + ((κ β (x_s − p*) − κ²) v + κ² v*) / (β v² + κ²)
 /// ```
+///
+/// (at `β = 0` this is `v*`: eq 8 then reaches the command exactly). The
+/// denominator is at least `κ² >= 1e-24` m²/s⁴ over the ranges of
+/// [`Sqd::new`], so no `β` it accepts, tiny and subnormal ones included,
+/// divides by zero or overflows (the earlier form, `c = κ² / β` in place of
+/// `β` and `κ²`, overflowed to `inf` when `β < κ² / f64::MAX`, e.g. `β = 1e-320`
+/// with the paper's `κ² = 1.5e-4` m²/s⁴).
 ///
 /// Mathematically identical to [`Sqd::local_step`]`(.., SpeedFloor::None)`'s
 /// `next_speed`, it puts one division and four flops on the node-to-node
-/// dependency chain instead of two divisions and eight (everything else depends
-/// on the node only), and that chain is what bounds this loop (1120 sequential
-/// nodes at 0.7 m/s). The prediction therefore agrees with Algorithm 1's
-/// arithmetic to a few ulps, not bit for bit.
+/// dependency chain (`v²`, `β v²`, `+ κ²`, the division, `+ v`) instead of two
+/// divisions and eight (everything else depends on the node only), and that
+/// chain is what bounds this loop (1120 sequential nodes at 0.7 m/s). The
+/// prediction therefore agrees with Algorithm 1's arithmetic to a few ulps,
+/// not bit for bit.
 #[derive(Debug, Clone, Copy)]
 struct SpeedMap {
-    /// `κ = ω² dx` (m/s²·m).
-    kappa: f64,
-    /// `c = κ² / β` (m²/s²), unused when `β = 0`.
-    c: f64,
-    /// `β = 0`: eq 8 reaches `v*` exactly.
-    exact: bool,
+    /// `κ β = ω² dx β` (m/s⁴).
+    kappa_beta: f64,
+    /// `κ² = (ω² dx)²` (m²/s⁴).
+    kappa2: f64,
+    /// `β` of eqs 7 and 9 (1/s²: it weighs a squared ZMP error, m², against a
+    /// squared speed error, m²/s²).
+    beta: f64,
 }
 
 impl SpeedMap {
     fn new(sqd: &Sqd) -> Self {
         let kappa = sqd.omega2() * sqd.dx();
-        let beta = sqd.beta();
         Self {
-            kappa,
-            c: if beta > 0.0 {
-                kappa * kappa / beta
-            } else {
-                0.0
-            },
-            exact: beta == 0.0,
+            kappa_beta: kappa * sqd.beta(),
+            kappa2: kappa * kappa,
+            beta: sqd.beta(),
         }
     }
 
-    /// `v_{s+1}` from `v = v_s` at `x = x_s` with commands `v_cmd = v*_s`,
-    /// `p_cmd = p*_x,s`.
+    /// `v_{s+1}` (m/s) from `v = v_s` (m/s) at `x = x_s` (m) with commands
+    /// `v_cmd = v*_s` (m/s), `p_cmd = p*_x,s` (m).
     fn next_speed(&self, x: f64, v: f64, v_cmd: f64, p_cmd: f64) -> f64 {
-        if self.exact {
-            return v_cmd;
-        }
-        let slope = self.kappa * (x - p_cmd) - self.c;
-        (slope * v + self.c * v_cmd) / (v * v + self.c) + v
+        let slope = self.kappa_beta * (x - p_cmd) - self.kappa2;
+        (slope * v + self.kappa2 * v_cmd) / (self.beta * (v * v) + self.kappa2) + v
     }
 }
 
@@ -300,6 +301,7 @@ fn non_finite_at(pattern: &PatternView<'_>, s: usize) -> Error {
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
     use super::*;
 
     const DX: f64 = 0.001;
@@ -381,7 +383,9 @@ mod tests {
         use crate::sqd::SpeedFloor;
         // Sweep of states and commands, including beta = 0 and speeds far from
         // the command: the one-division form equals local_step to rounding.
-        for &beta in &[0.0, 0.3, 1.0, 10.0] {
+        // A subnormal beta (accepted by Sqd::new) must give Algorithm 1's
+        // speed too, not the NaN of an overflowing kappa² / beta.
+        for &beta in &[0.0, 1e-320, 1e-12, 0.3, 1.0, 10.0, 1e12] {
             let m = Sqd::new(DX, 0.8, beta, 0.005, 9.81).unwrap();
             for s in (0..=N).step_by(97) {
                 for &v in &[0.005, 0.05, 0.3, 0.7, 1.5] {
@@ -398,6 +402,73 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    /// The form with `c = κ² / β` that [`SpeedMap`] used before it was
+    /// multiplied through by `β` (kept here as the reference).
+    fn speed_with_kappa2_over_beta(m: &Sqd, x: f64, v: f64, v_cmd: f64, p_cmd: f64) -> f64 {
+        let kappa = m.omega2() * m.dx();
+        let c = kappa * kappa / m.beta();
+        let slope = kappa * (x - p_cmd) - c;
+        (slope * v + c * v_cmd) / (v * v + c) + v
+    }
+
+    #[test]
+    fn the_one_division_form_equals_the_kappa2_over_beta_form() {
+        let mut worst: f64 = 0.0;
+        for &(dx, z) in &[(DX, 0.8), (0.01, 0.3), (1e-4, 2.0)] {
+            for &beta in &[1e-8, 1e-4, 0.01, 0.3, 1.0, 3.0, 10.0, 1e3, 1e6, 1e9, 1e12] {
+                let m = Sqd::new(dx, z, beta, 0.005, 9.81).unwrap();
+                let map = SpeedMap::new(&m);
+                for s in (0..=N).step_by(61) {
+                    let x = m.position(s);
+                    for &v in &[0.005, 0.02, 0.1, 0.3, 0.7, 1.5, 5.0] {
+                        for &(dv, dp) in &[(0.0, 0.0), (0.1, -0.05), (-0.3, 0.2), (0.002, 0.5)] {
+                            let (v_cmd, p_cmd) = (libm::fabs(v + dv), x + dp);
+                            let old = speed_with_kappa2_over_beta(&m, x, v, v_cmd, p_cmd);
+                            let new = map.next_speed(x, v, v_cmd, p_cmd);
+                            // Both are v plus a quotient: rounding is relative
+                            // to the larger of the two summands.
+                            let scale = libm::fmax(libm::fabs(v), libm::fabs(old - v));
+                            let rel = libm::fabs(new - old) / scale;
+                            assert!(
+                                rel < 1e-12,
+                                "dx={dx} beta={beta} s={s} v={v}: {new} vs {old} ({rel:e})"
+                            );
+                            worst = libm::fmax(worst, rel);
+                        }
+                    }
+                }
+            }
+        }
+        std::eprintln!("largest relative difference {worst:e}");
+    }
+
+    #[test]
+    fn a_subnormal_beta_predicts_like_beta_zero() {
+        // beta = 1e-320 is inside BETA_RANGE; kappa² / beta would be inf.
+        let tiny = Sqd::new(DX, 0.8, 1e-320, 0.005, 9.81).unwrap();
+        let zero = Sqd::new(DX, 0.8, 0.0, 0.005, 9.81).unwrap();
+        let vs = [0.3; 101];
+        let px: [f64; 101] = core::array::from_fn(|k| DX * k as f64 + 0.01);
+        let py: [f64; 101] = core::array::from_fn(|k| 0.001 * k as f64);
+        let pattern = PatternView::new(&vs, &px, &py).unwrap();
+        let start = PreviewStart {
+            k: 10,
+            t_k: 0.0,
+            v_k: 0.3,
+            t_now: 0.0,
+        };
+        let (mut a, mut b) = ([0.0; L + 1], [0.0; L + 1]);
+        let alg = |m| PreviewedZmp::new(m, T, 1.6).unwrap();
+        let info = alg(tiny).compute(&pattern, &start, &mut a).unwrap();
+        alg(zero).compute(&pattern, &start, &mut b).unwrap();
+        assert_eq!(info.end_node, 100);
+        // beta v² / kappa² ~ 1e-316: the same prediction as beta = 0, to
+        // the rounding of the 90 summed node times.
+        for (j, (&p, &q)) in a.iter().zip(b.iter()).enumerate() {
+            assert!(libm::fabs(p - q) < 1e-12, "j={j}: {p} vs {q}");
         }
     }
 
