@@ -88,6 +88,19 @@ pub enum Error {
         /// Relative residual of the last iterate.
         residual: f64,
     },
+    /// A parameter lies within its documented tolerance of a value at which
+    /// a quantity the computation divides by vanishes (e.g. the control
+    /// period at which the cart-table ZMP no longer responds to the jerk).
+    Singular {
+        /// Name of the parameter.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// The value at which `what` vanishes.
+        singular: f64,
+        /// The quantity that vanishes there.
+        what: &'static str,
+    },
 }
 
 impl Error {
@@ -231,6 +244,15 @@ impl fmt::Display for Error {
                 f,
                 "the Riccati iteration did not converge in {iterations} iterations \
                  (relative residual {residual:e})"
+            ),
+            Error::Singular {
+                name,
+                value,
+                singular,
+                what,
+            } => write!(
+                f,
+                "`{name}` = {value} is too close to {singular}, where {what} vanishes"
             ),
         }
     }

@@ -74,7 +74,8 @@ impl<G: AsRef<[f64]>> PreviewController<G> {
     ///
     /// Errors (the controller is left unchanged): [`Error::LengthMismatch`] for
     /// `p_ref`, [`Error::NonFinite`] naming the first non-finite `p_ref` entry
-    /// (or `jerk` if finite inputs overflowed).
+    /// (or `jerk` if finite inputs overflowed: the jerk, or the new state it
+    /// gives). A returned step is finite.
     ///
     /// Work: one dot product of length `L` and a few flops; no allocation.
     pub fn step(&mut self, p_ref: &[f64]) -> Result<PreviewStep, Error> {
@@ -85,7 +86,9 @@ impl<G: AsRef<[f64]>> PreviewController<G> {
     /// `zmp_range = [lo, hi]` (m; the support polygon, say): when eq 19's
     /// jerk would put it outside, the jerk is the one that puts it on the
     /// nearer bound (`c y_{k+1}` is affine in `u_k`, with slope
-    /// `c b = T³/6 − z T / g ≠ 0`), and [`PreviewStep::zmp_limited`] is set.
+    /// `c b = T³/6 − z T / g`, [`CartTable::zmp_jerk_gain`], which
+    /// [`CartTable::new`] keeps away from 0), and [`PreviewStep::zmp_limited`]
+    /// is set.
     /// The cart-table CoM then never demands a ZMP the feet cannot give; the
     /// error sum keeps integrating the true error, so the servo catches up
     /// once the bound lets it. `None` is eq 19 unchanged.
@@ -116,10 +119,30 @@ impl<G: AsRef<[f64]>> PreviewController<G> {
         let error_sum = self.error_sum + zmp_error;
         let gx = &self.gains.gx;
         let feedback = gx[0] * self.y[0] + gx[1] * self.y[1] + gx[2] * self.y[2];
-        let jerk = -self.gains.gi * error_sum - feedback - dot(gp, future);
-        if !jerk.is_finite() {
-            // One scan, only on the error path: finite inputs cannot give NaN
-            // unless they overflow.
+        let eq19 = -self.gains.gi * error_sum - feedback - dot(gp, future);
+        let mut zmp_limited = false;
+        let jerk = match zmp_range {
+            Some([lo, hi]) => {
+                let free = cart.zmp(&cart.next_state(&self.y, 0.0));
+                let slope = cart.zmp_jerk_gain();
+                let next = free + slope * eq19;
+                if next < lo || next > hi {
+                    zmp_limited = true;
+                    (next.clamp(lo, hi) - free) / slope
+                } else {
+                    eq19
+                }
+            }
+            None => eq19,
+        };
+        let y = cart.next_state(&self.y, jerk);
+        let zmp = cart.zmp(&y);
+        // eq19 is checked itself, as clamping can turn an infinite jerk
+        // finite; `zmp` and `y[1]` are finite only if the new state, and so
+        // the jerk applied, are.
+        if !(eq19.is_finite() && zmp.is_finite() && y[1].is_finite()) {
+            // One scan, only on the error path: finite inputs cannot give a
+            // non-finite value unless they overflow.
             return Err(match p_ref.iter().position(|v| !v.is_finite()) {
                 Some(index) => Error::NonFinite {
                     name: "p_ref",
@@ -131,28 +154,13 @@ impl<G: AsRef<[f64]>> PreviewController<G> {
                 },
             });
         }
-        let mut zmp_limited = false;
-        let jerk = match zmp_range {
-            Some([lo, hi]) => {
-                let free = cart.zmp(&cart.next_state(&self.y, 0.0));
-                let slope = cart.zmp(&cart.next_state(&[0.0; 3], 1.0));
-                let next = free + slope * jerk;
-                if next < lo || next > hi {
-                    zmp_limited = true;
-                    (next.clamp(lo, hi) - free) / slope
-                } else {
-                    jerk
-                }
-            }
-            None => jerk,
-        };
-        self.y = cart.next_state(&self.y, jerk);
+        self.y = y;
         self.error_sum = error_sum;
         Ok(PreviewStep {
             jerk,
             zmp_error,
-            state: self.y,
-            zmp: cart.zmp(&self.y),
+            state: y,
+            zmp,
             zmp_limited,
         })
     }
@@ -410,6 +418,62 @@ mod tests {
             step.jerk
         );
         assert_eq!(step.state, gains.cart.next_state(&y, step.jerk));
+    }
+
+    #[test]
+    fn no_step_is_returned_with_a_non_finite_jerk_or_zmp() {
+        // The period at which c b = T³/6 − z T / g = 0 (T² = 6 z / g): the
+        // ZMP limit would divide by zero. The gains are refused, naming dt.
+        let singular = PreviewParams {
+            com_height: 1.0,
+            dt: 1.0,
+            horizon: 5.0,
+            qe: 1.0,
+            r: 1e-6,
+            g: 6.0,
+        };
+        assert!(matches!(
+            preview_gains(&singular, &mut [0.0; 5]),
+            Err(Error::Singular { name: "dt", .. })
+        ));
+        // Finite but huge states: eq 19's jerk is finite (tiny gains with
+        // R = 1e20), the jerk that puts the ZMP on the bound, or the state it
+        // gives, overflows. An error, and the controller is unchanged.
+        let params = PreviewParams {
+            dt: 1e-6,
+            horizon: 0.0,
+            r: 1e20,
+            ..PreviewParams::new(ZC)
+        };
+        let gains = preview_gains(&params, &mut []).unwrap();
+        let mut ctl = PreviewController::new(gains, &[][..]).unwrap();
+        for y0 in [1e299, 1e305] {
+            ctl.reset([y0, 0.0, 0.0]).unwrap();
+            let before = ctl.clone();
+            for range in [Some([-1.0, 1.0]), None] {
+                let r = ctl.step_within(&[0.0], range);
+                assert!(
+                    r.map_or(true, |s| s.jerk.is_finite()
+                        && s.zmp.is_finite()
+                        && s.state.iter().all(|v| v.is_finite())),
+                    "y0 = {y0}, range {range:?}: {r:?}"
+                );
+                if r.is_err() {
+                    assert_eq!(
+                        r,
+                        Err(Error::NonFinite {
+                            name: "jerk",
+                            index: 0
+                        })
+                    );
+                    assert_eq!(ctl, before);
+                }
+            }
+        }
+        // The limited case of y0 = 1e305 does overflow (it did return
+        // inf/NaN before): it is an error now.
+        ctl.reset([1e305, 0.0, 0.0]).unwrap();
+        assert!(ctl.step_within(&[0.0], Some([-1.0, 1.0])).is_err());
     }
 
     /// `step_within` against closed forms: inside the range it is `step`
