@@ -12,6 +12,19 @@
 //! evaluated in Algorithm 1's order (`a = ω²(x_k − p_k); Δt = dx / v_k;
 //! v_{k+1} = v_k + a Δt`, DESIGN.md §3 item 4) so that offline and real-time
 //! results agree bit for bit.
+//!
+//! # Precondition of the primitives
+//!
+//! [`Sqd::time_step`], [`Sqd::next_speed`], [`Sqd::local_zmp`] and
+//! [`Sqd::local_step`] take the node speed `v_k` (m/s) finite and `> 0`, as
+//! eq 4 does, and do not check it (they are the inner loop of every
+//! algorithm here). Their callers validate it: Algorithm 1
+//! ([`crate::tracker`]) and the local optimisation keep `v_k >= eps`,
+//! Algorithm 2 ([`crate::previewed_zmp`]) checks its start speed, and
+//! [`Sqd::node_times`] checks its speeds. A violated precondition never
+//! panics: `v_k = 0` gives `Δt = inf` and a NaN ZMP and speed, and
+//! [`SpeedFloor::Eps`] keeps a NaN speed NaN, so the caller's finiteness
+//! check sees it.
 
 use crate::Error;
 use core::ops::RangeInclusive;
@@ -159,7 +172,8 @@ impl Sqd {
         self.dx * k as f64
     }
 
-    /// Time step `Δt_k = dx / v_k` (eq 4), s. `speed` must be positive.
+    /// Time step `Δt_k = dx / v_k` (eq 4), s, for `speed` `v_k` (m/s, finite
+    /// and `> 0`: the module's precondition; `0` gives `inf`).
     pub fn time_step(&self, speed: f64) -> f64 {
         self.dx / speed
     }
@@ -200,7 +214,9 @@ impl Sqd {
         Ok(())
     }
 
-    /// The SQD update, eq 6, in Algorithm 1's order: `v_k + ω²(x_k − p_k) dx / v_k`.
+    /// The SQD update, eq 6, in Algorithm 1's order: `v_k + ω²(x_k − p_k) dx / v_k`
+    /// (m/s), at hip position `x` (`x_k`, m) with ZMP `zmp` (`p_k`, m) and
+    /// speed `speed` (`v_k`, m/s, finite and `> 0`: the module's precondition).
     pub fn next_speed(&self, x: f64, zmp: f64, speed: f64) -> f64 {
         let a = self.omega2 * (x - zmp);
         let dt = self.dx / speed;
@@ -214,6 +230,10 @@ impl Sqd {
     /// p_k = (β p_cmd − A (B − v_cmd)) / (β + A²),
     /// A = −(dx / v_k) ω²,   B = (dx / v_k) ω² x_k + v_k.
     /// ```
+    ///
+    /// `x` is `x_k` (m), `speed` is `v_k` (m/s, finite and `> 0`: the
+    /// module's precondition; `0` gives NaN), `v_cmd` m/s, `p_cmd` m; the
+    /// result is in m.
     pub fn local_zmp(&self, x: f64, speed: f64, v_cmd: f64, p_cmd: f64) -> f64 {
         let c = self.dx / speed * self.omega2;
         let a = -c;
@@ -221,8 +241,11 @@ impl Sqd {
         (self.beta * p_cmd - a * (b - v_cmd)) / (self.beta + a * a)
     }
 
-    /// One transition of node `k` with speed `v_k`: the ZMP of eq 8, `Δt_k` of
-    /// eq 4 and `v_{k+1}` of eq 6 (Algorithm 1 lines 7–16).
+    /// One transition of node `k` with speed `speed` (`v_k`, m/s, finite and
+    /// `> 0`: the module's precondition) and commands `v_cmd` (m/s), `p_cmd`
+    /// (m): the ZMP of eq 8, `Δt_k` of eq 4 and `v_{k+1}` of eq 6 (Algorithm 1
+    /// lines 7–16), floored as `floor` says. The floor keeps a NaN speed NaN
+    /// (unlike `f64::max`), so a violated precondition shows in `next_speed`.
     pub fn local_step(
         &self,
         k: usize,
@@ -237,8 +260,15 @@ impl Sqd {
         let dt = self.dx / speed;
         let raw = speed + a * dt;
         let next_speed = match floor {
-            // `f64::max` returns `eps` for a NaN `raw`, like C `fmax`, and inlines.
-            SpeedFloor::Eps => raw.max(self.eps),
+            // max(raw, eps) for every finite or infinite `raw`; a NaN `raw`
+            // fails the comparison and stays NaN (`f64::max` would give eps).
+            SpeedFloor::Eps => {
+                if raw < self.eps {
+                    self.eps
+                } else {
+                    raw
+                }
+            }
             SpeedFloor::None => raw,
         };
         NodeStep {
@@ -311,6 +341,30 @@ mod tests {
         assert!(s.next_speed < 0.005);
         let s = m.local_step(0, 0.005, 0.005, 0.5, SpeedFloor::Eps);
         assert_eq!(s.next_speed, 0.005);
+    }
+
+    #[test]
+    fn a_speed_outside_the_precondition_stays_visible_through_the_floor() {
+        let m = model();
+        // v_k = 0: Δt = dx / 0 = inf and eq 8 divides inf by inf.
+        for floor in [SpeedFloor::Eps, SpeedFloor::None] {
+            for speed in [0.0, f64::NAN] {
+                let s = m.local_step(5, speed, 0.3, 0.1, floor);
+                assert!(s.zmp.is_nan(), "{speed} {floor:?}: {s:?}");
+                assert!(s.next_speed.is_nan(), "{speed} {floor:?}: {s:?}");
+            }
+        }
+        assert_eq!(m.time_step(0.0), f64::INFINITY);
+        assert!(m.local_zmp(0.1, 0.0, 0.3, 0.1).is_nan());
+        assert!(m.next_speed(0.1, 0.1, 0.0).is_nan());
+        // The floor is still max(raw, eps) for every other raw speed.
+        let s = m.local_step(0, 0.005, 0.005, 0.5, SpeedFloor::Eps);
+        assert_eq!(s.next_speed, m.eps());
+        let s = m.local_step(300, 0.4, 0.45, 0.3, SpeedFloor::Eps);
+        let raw = m
+            .local_step(300, 0.4, 0.45, 0.3, SpeedFloor::None)
+            .next_speed;
+        assert_eq!(s.next_speed, raw.max(m.eps()));
     }
 
     #[test]
