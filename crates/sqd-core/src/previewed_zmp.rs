@@ -42,7 +42,9 @@ pub struct PreviewStart {
     pub k: usize,
     /// Node time `t_k` (s).
     pub t_k: f64,
-    /// Node speed `v_k` (m/s, `> 0`).
+    /// Node speed `v_k` (m/s, `>= eps` of the model: Algorithm 1 floors every
+    /// node speed at `eps`, and the bound keeps `t_{k+1} = t_k + dx / v_k`
+    /// finite).
     pub v_k: f64,
     /// Current time `t_now = nT` (s).
     pub t_now: f64,
@@ -135,7 +137,7 @@ impl PreviewedZmp {
     /// lateral ZMP at `t_now + jT`, `j = 0..=L`, to `out[j]` (length `L + 1`, m).
     ///
     /// Errors (nothing useful is in `out` then): [`Error::LengthMismatch`] for
-    /// `out`; [`Error::OutOfRange`] for `k > N` or `v_k <= 0`;
+    /// `out`; [`Error::OutOfRange`] for `k > N` or `v_k < eps`;
     /// `t_k` or `t_now` outside [`TIME_RANGE`];
     /// [`Error::NonFinite`] for `t_k`, `t_now`, `v_k`, or the first non-finite
     /// pattern value read (`v_star`, `px_star`, `py_star` with its node index).
@@ -158,7 +160,9 @@ impl PreviewedZmp {
         }
         Error::check_range("t_k", start.t_k, &TIME_RANGE)?;
         Error::check_range("t_now", start.t_now, &TIME_RANGE)?;
-        Error::check_positive("v_k", start.v_k)?;
+        // v_k >= eps >= 1e-6 m/s (EPS_RANGE): dx / v_k <= 1e6 s, so every
+        // node time, end_time included, stays finite.
+        Error::check_at_least("v_k", start.v_k, self.sqd.eps())?;
         let (py, vs, px) = (pattern.py_star, pattern.v_star, pattern.px_star);
 
         let limit = start.t_now + self.horizon;
@@ -540,6 +544,26 @@ mod tests {
             bad(PreviewStart { v_k: 0.0, ..start }),
             Err(Error::OutOfRange { name: "v_k", .. })
         ));
+        // Positive but below eps (Algorithm 1's floor): dx / v_k would make
+        // t_{k+1} and end_time infinite for v_k = 1e-320.
+        for v_k in [1e-320, 0.005 * (1.0 - 1e-12)] {
+            assert_eq!(
+                bad(PreviewStart { v_k, ..start }),
+                Err(Error::OutOfRange {
+                    name: "v_k",
+                    value: v_k,
+                    min: 0.005,
+                    max: f64::INFINITY,
+                    strict: false
+                })
+            );
+        }
+        let at_eps = bad(PreviewStart {
+            v_k: 0.005,
+            ..start
+        })
+        .unwrap();
+        assert!(at_eps.end_time.is_finite() && at_eps.end_time >= start.t_now + 1.6);
         assert!(matches!(
             bad(PreviewStart {
                 t_now: f64::NAN,
@@ -603,6 +627,7 @@ mod tests {
             if let Ok(info) = alg.compute(&pattern, &start, &mut out) {
                 proptest::prop_assert!(info.nodes <= 200 - k);
                 proptest::prop_assert!(out.iter().all(|p| p.is_finite()));
+                proptest::prop_assert!(info.end_time.is_finite());
             }
         }
     }
