@@ -61,20 +61,42 @@ pub struct PatternView<'a> {
 
 impl<'a> PatternView<'a> {
     /// Checks the lengths (O(1); the values are checked as Algorithm 2 reads them):
-    /// `py_star` (`p*_y`, m) has `N + 1 >= 2` entries, `v_star` (`v*`, m/s)
-    /// has `N + 1`, `px_star` (`p*_x`, m) has `N + 1` or `N` (`p*_x,N` is never
+    /// `v_star` (`v*`, m/s) and `py_star` (`p*_y`, m) have `N + 1 >= 2`
+    /// entries, `px_star` (`p*_x`, m) has `N + 1` or `N` (`p*_x,N` is never
     /// read).
+    ///
+    /// Errors: [`Error::LengthMismatch`] naming the array that is off. When
+    /// `v_star` and `py_star` differ, `py_star` is named (expected: the
+    /// length of `v_star`, the sagittal pattern the lateral one must match,
+    /// as in a tracker), unless `px_star` fits `py_star`'s length and not
+    /// `v_star`'s, which names `v_star`. Then `px_star` against `v_star`, and
+    /// [`Error::TooFewNodes`] (`py_star`) for `N + 1 < 2`.
     pub fn new(v_star: &'a [f64], px_star: &'a [f64], py_star: &'a [f64]) -> Result<Self, Error> {
+        if py_star.len() != v_star.len() {
+            let fits = |len: usize| px_star.len() == len || px_star.len() + 1 == len;
+            return Err(if fits(py_star.len()) && !fits(v_star.len()) {
+                Error::LengthMismatch {
+                    name: "v_star",
+                    expected: py_star.len(),
+                    got: v_star.len(),
+                }
+            } else {
+                Error::LengthMismatch {
+                    name: "py_star",
+                    expected: v_star.len(),
+                    got: py_star.len(),
+                }
+            });
+        }
+        if px_star.len() + 1 != v_star.len() {
+            Error::check_len("px_star", v_star.len(), px_star.len())?;
+        }
         if py_star.len() < 2 {
             return Err(Error::TooFewNodes {
                 name: "py_star",
                 min: 2,
                 got: py_star.len(),
             });
-        }
-        Error::check_len("v_star", py_star.len(), v_star.len())?;
-        if px_star.len() + 1 != py_star.len() {
-            Error::check_len("px_star", py_star.len(), px_star.len())?;
         }
         Ok(Self {
             v_star,
@@ -604,6 +626,50 @@ mod tests {
             PatternView::new(&vs[..1], &px[..1], &py[..1]),
             Err(Error::TooFewNodes { .. })
         ));
+    }
+
+    #[test]
+    fn a_lateral_pattern_of_the_wrong_length_is_named() {
+        let (vs, px, py) = constant_speed(0.5);
+        let mismatch = |name, expected, got| {
+            Err(Error::LengthMismatch {
+                name,
+                expected,
+                got,
+            })
+        };
+        // The review's case: a 5-node sagittal pattern, an 11-node py_star.
+        assert_eq!(
+            PatternView::new(&vs[..5], &px[..5], &py[..11]),
+            mismatch("py_star", 5, 11)
+        );
+        // A tracker's pattern (v*, p*_x of N + 1 nodes) with py_star one short
+        // or one long; also with p*_x of N nodes.
+        for px_len in [N + 1, N] {
+            assert_eq!(
+                PatternView::new(&vs, &px[..px_len], &py[..N]),
+                mismatch("py_star", N + 1, N)
+            );
+        }
+        let long = [0.0; N + 2];
+        assert_eq!(
+            PatternView::new(&vs, &px, &long),
+            mismatch("py_star", N + 1, N + 2)
+        );
+        // v_star off while p*_x and p*_y agree: v_star is named.
+        assert_eq!(
+            PatternView::new(&vs[..N], &px, &py),
+            mismatch("v_star", N + 1, N)
+        );
+        assert_eq!(
+            PatternView::new(&vs[..10], &px[..N], &py),
+            mismatch("v_star", N + 1, 10)
+        );
+        // p*_x off with the other two agreeing.
+        assert_eq!(
+            PatternView::new(&vs, &px[..N - 1], &py),
+            mismatch("px_star", N + 1, N - 1)
+        );
     }
 
     proptest::proptest! {
