@@ -1052,7 +1052,8 @@ mod tests {
     /// The same with the stabilizer on, and the sensors of a stiff robot
     /// (CoM moved by the commanded offset, ZMP lagging the desired one by
     /// 10 ms): the merge still keeps the loaded soles in place and the single
-    /// support knee stretched, and the corrections stay within their limits.
+    /// support knee stretched, and the corrections are active but small: the
+    /// ankles act, no cycle drives an offset to its limit.
     #[test]
     fn with_the_stabilizer_the_merge_keeps_the_soles_and_its_limits() {
         run_ideal(true);
@@ -1266,6 +1267,7 @@ mod tests {
         let legs = legs();
         let mut max_lateral: f64 = 0.0;
         let (mut max_offset, mut max_ankle) = (0.0f64, 0.0f64);
+        let mut saturated = 0usize;
         let mut cycles = 0;
         for _ in 0..20000 {
             let mut out = GaitOutput::new(&mut q);
@@ -1290,6 +1292,8 @@ mod tests {
             }
             assert!(out.tracker.iterations <= 4);
             let tol = if stabilizer {
+                saturated +=
+                    usize::from(out.stabilizer.com_saturated || out.stabilizer.ankle_saturated);
                 for v in out.stabilizer.com_offset {
                     max_offset = max_offset.max(v.abs());
                 }
@@ -1349,9 +1353,23 @@ mod tests {
             "stabilizer {stabilizer}: {cycles} cycles, max CoM offset {max_offset} m, \
              max ankle offset {max_ankle} rad, max lateral CoM {max_lateral} m"
         );
-        // The corrections respect their limits.
-        let s = settings.stabilizer;
-        assert!(max_offset <= s.max_com_offset && max_ankle <= s.max_ankle_offset);
+        if stabilizer {
+            // The stabilizer clamps its offsets at their limits, so comparing
+            // them with the limits proves nothing; what can fail: with sensors
+            // this close to the reference (the ZMP lags by 10 ms) no cycle
+            // reaches a limit (the clamp reports it), the ankles do act, and
+            // their offsets stay small (4e-4 rad measured, 0.4 % of the limit).
+            let s = settings.stabilizer;
+            assert_eq!(saturated, 0, "cycles with a saturated offset");
+            assert!(
+                max_ankle > 0.0 && max_ankle < 0.1 * s.max_ankle_offset,
+                "max ankle offset {max_ankle} rad"
+            );
+            // com_share = 0 (the default): the ankles realise all of u and
+            // the CoM offset of S4 stays exactly 0.
+            assert_eq!(s.com_share, 0.0);
+            assert_eq!(max_offset, 0.0);
+        }
         // The lateral sway reaches towards the feet at ±0.095 m (at this slow
         // pace, over them).
         assert!(max_lateral > 0.03 && max_lateral < 0.1, "{max_lateral}");

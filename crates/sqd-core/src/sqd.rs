@@ -185,8 +185,9 @@ impl Sqd {
     /// - `t`: output node times `t_0..t_N`, length `N + 1` (s).
     ///
     /// Errors: a length mismatch, an empty `v`, or a speed that is not finite
-    /// and positive (named `v`, with the node index as `NonFinite`'s index or in
-    /// the `OutOfRange` value).
+    /// and positive, named `v`: [`Error::NonFinite`] with the node index of
+    /// the first non-finite speed, else [`Error::OutOfRange`] with the first
+    /// speed `<= 0` as its value (that error has no index field).
     pub fn node_times(&self, v: &[f64], t: &mut [f64]) -> Result<(), Error> {
         if v.is_empty() {
             return Err(Error::TooFewNodes {
@@ -375,10 +376,23 @@ mod tests {
         // dx / v: 0.2 s then 0.1 s; the last speed only starts the next interval.
         assert_eq!(t[0], 0.0);
         assert!((t[1] - 0.2).abs() < 1e-15 && (t[2] - 0.3).abs() < 1e-15);
-        assert!(matches!(
-            m.node_times(&[0.005, 0.0, 0.5], &mut t),
-            Err(Error::OutOfRange { name: "v", .. })
-        ));
+        assert_eq!(
+            m.node_times(&[0.005, -0.25, 0.5], &mut t),
+            Err(Error::OutOfRange {
+                name: "v",
+                value: -0.25,
+                min: 0.0,
+                max: f64::INFINITY,
+                strict: true
+            })
+        );
+        assert_eq!(
+            m.node_times(&[0.005, 0.1, f64::NAN], &mut t),
+            Err(Error::NonFinite {
+                name: "v",
+                index: 2
+            })
+        );
         assert!(matches!(
             m.node_times(&[0.005, 0.5], &mut t),
             Err(Error::LengthMismatch { name: "t", .. })

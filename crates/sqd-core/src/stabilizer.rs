@@ -44,9 +44,12 @@
 //! makes the divergent component `Δξ = Δc + Δċ/ω` decay with a 0.25 s time
 //! constant — about half a step, fast enough to absorb a landing error within
 //! the step, slow enough that the ZMP modification of a 1 cm CoM error stays
-//! a few cm —, and `π₃ = 20 rad/s` is the ZMP loop, three times faster than
-//! the ankle damping control that realises it (`T_p = 0.05 s`).
-//! With `z = 0.86 m` this gives `k ≈ (2.56, 0.76, −0.37)`.
+//! a few cm —, and `π₃ = 20 rad/s` is the ZMP loop, at the rate `1/T_p` of
+//! the modelled ZMP lag (`T_p = 0.05 s`) and twice the rate `k_p / D = 10/s`
+//! of the ankle damping loop that realises it (the built-in robot's ankle
+//! pitch servo `k_p = 3e4 N·m/rad` in the walk, `D = 3000 N·m·s/rad`; see
+//! [`StabilizerSettings::ankle_damping_pitch`]).
+//! With `z = 0.86 m` this gives `k ≈ (2.55, 0.76, −0.37)`.
 //!
 //! `u` is clamped so that `p_ref + u` stays inside the support polygon shrunk
 //! by [`StabilizerSettings::zmp_margin`]; clamping is reported.
@@ -569,8 +572,15 @@ mod tests {
             // Scale: the polynomial's terms are ~|λ|³ ≈ 8e3 at λ = −20.
             assert!(det.abs() < 1e-9 * 8e3, "det at {lam} = {det}");
         }
-        // The documented values at z = 0.86 m.
-        assert!((k1 - 2.56).abs() < 0.01 && (k2 - 0.76).abs() < 0.01 && (k3 + 0.37).abs() < 0.01);
+        // The documented values at z = 0.86 m, (2.55, 0.76, −0.37): each
+        // within half a unit of its last digit, as a rounding must be.
+        for (k, doc) in [(k1, 2.55), (k2, 0.76), (k3, -0.37)] {
+            assert!((k - doc).abs() <= 0.005, "{k} vs the documented {doc}");
+        }
+        // π₃ against the rates the docs compare it with: 1/T_p and twice the
+        // ankle damping loop's k_p / D with the built-in robot's k_p = 3e4.
+        assert_eq!(s.zmp_pole, 1.0 / s.zmp_lag);
+        assert_eq!(s.zmp_pole, 2.0 * 3e4 / s.ankle_damping_pitch);
     }
 
     #[test]
