@@ -201,6 +201,10 @@ def test_previewed_zmp_errors():
         sqd.previewed_zmp(*args, **{**ok, "v_k": -1.0})
     with pytest.raises(sqd.InvalidInputError, match="v_star"):
         sqd.previewed_zmp(np.ones(n), *args[1:], **ok)
+    with pytest.raises(sqd.InvalidInputError, match="`py_star` has length 11, expected 101"):
+        sqd.previewed_zmp(*args[:2], np.zeros(11), **ok)
+    with pytest.raises(sqd.InvalidInputError, match="`v_k` = 0.001 is outside \\[0.005, inf\\]"):
+        sqd.previewed_zmp(*args, **{**ok, "v_k": 0.001})
     with pytest.raises(sqd.InvalidInputError, match="com_height"):
         sqd.previewed_zmp(*args, **{**ok, "com_height": 0.0})
     with pytest.raises(sqd.InvalidInputError, match="py_star"):

@@ -206,7 +206,9 @@ def test_tracker_previewed_zmp_is_algorithm2_from_its_state():
         np.testing.assert_allclose(out, ref, rtol=0, atol=1e-9)
         checked += 1
     assert checked == 12
-    with pytest.raises(sqd.InvalidInputError):
+    # The lateral pattern is named against the tracker's (review: it was
+    # reported as `v_star`).
+    with pytest.raises(sqd.InvalidInputError, match="`py_star` has length 1500, expected 1501"):
         trk.previewed_zmp(py_star[:-1])
     with pytest.raises(sqd.InvalidInputError):
         trk.previewed_zmp(py_star, horizon=-1.0)
