@@ -409,7 +409,7 @@ impl PreviewController {
 ///     py_star: pattern lateral ZMP p*_y (m), shape (N+1,), N >= 1.
 ///     k: current node, an int in [0, N].
 ///     t_k: its node time (s), in [-1e9, 1e9].
-///     v_k: its speed (m/s), > 0.
+///     v_k: its speed (m/s), >= eps (Algorithm 1's state always is).
 ///     t_now: current time (s), in [-1e9, 1e9].
 ///     com_height, dx, beta, eps, g: the SQD model: com_height (m) in
 ///         [0.001, 1000], dx (m) in [1e-6, 1], beta in [0, 1e12], eps (m/s)
