@@ -4,7 +4,7 @@
 //! steps of 1 ms), so the real-time factor is `1 s / median`. Issue 5 asks for ≥ 20×.
 //!
 //! `sensing+logging` uses the default log writer, which encodes, compresses and
-//! writes on a thread of its own (a second core; at most 48 cycles behind, so an
+//! writes on a thread of its own (a second core; at most 64 cycles behind, so an
 //! iteration of 500 cycles measures its throughput too); `sensing+logging_inline`
 //! does all of it on the simulation's thread (one core).
 //!

@@ -7,7 +7,7 @@
 //! (log time, publish time, and its own timestamp) with simulation time. Chunks are
 //! closed every `chunk_seconds` of simulation time, so a killed writer loses at most
 //! that much (plus, with the default background writer, the at most
-//! `(LOG_QUEUE_BATCHES + 1) · LOG_BATCH_CYCLES` cycles not yet handed to it);
+//! `(LOG_QUEUE_BATCHES + 2) · LOG_BATCH_CYCLES` cycles it has not written yet);
 //! [`read_log`] returns everything before the damage.
 
 mod cdr;

@@ -1,5 +1,5 @@
 //! [`SimLog`], the handle the simulator writes through: the MCAP writer runs
-//! inline or on a background thread that is fed one cycle at a time.
+//! inline or on a background thread that is fed batches of cycles.
 
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{self, Receiver, SyncSender};
@@ -13,11 +13,11 @@ use crate::sim::{Sensors, Simulator};
 /// its thread per batch, not per cycle).
 pub const LOG_BATCH_CYCLES: usize = 16;
 
-/// Batches the background writer may lag behind the simulation; beyond that
-/// the simulation loop waits for it. With the batch being filled, at most
-/// `(LOG_QUEUE_BATCHES + 1) · LOG_BATCH_CYCLES` cycles (0.096 s at T = 2 ms)
-/// are not yet in the file: a killed process loses these on top of the open
-/// chunk.
+/// Batches that may wait for the background writer; beyond that the
+/// simulation loop waits for it. With the batch being filled and the one being
+/// written, at most `(LOG_QUEUE_BATCHES + 2) · LOG_BATCH_CYCLES` cycles
+/// (64, 0.128 s at T = 2 ms) are not yet in the file: a killed process loses
+/// these on top of the open chunk.
 pub const LOG_QUEUE_BATCHES: usize = 2;
 
 /// One control cycle for the background writer.
