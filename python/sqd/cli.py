@@ -160,10 +160,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``sqd`` command.
 
     Exit codes: 0 done; 1 the result failed (the walk fell, the DDP of Fig. 4
-    did not converge); 2 bad usage: an argument argparse or sqd refuses
-    (``sqd.SqdError``, e.g. ``--com-height -1``) or an output path that cannot
-    be written (``OSError``, e.g. ``--out`` naming a file), reported as one
-    line by ``parser.error``, not a traceback.
+    did not converge; a simulation that diverges raises ``sqd.SimulationError``
+    with its traceback, also exit 1); 2 bad usage: an argument argparse or sqd
+    refuses (``sqd.InvalidInputError``, e.g. ``--com-height -1``) or an output
+    that cannot be written (``OSError`` or ``sqd.LogError``, e.g. ``--out``
+    naming a file), reported as one line by ``parser.error``, not a traceback.
     """
     import sqd
 
@@ -171,7 +172,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return commands[args.command](args)
-    except (sqd.SqdError, OSError) as e:
+    except (sqd.InvalidInputError, sqd.LogError, OSError) as e:
         parser.error(f"{args.command}: {e}")
 
 

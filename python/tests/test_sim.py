@@ -108,9 +108,16 @@ def test_invalid_inputs_raise_typed_errors(sim, tmp_path):
         sqd.Simulator(str(bad))
     with pytest.raises(FileNotFoundError):
         sqd.Simulator(str(tmp_path / "missing.urdf"))
-    # The OSError subclass of the cause, not FileNotFoundError for every I/O error.
-    with pytest.raises(IsADirectoryError):
+    # The OSError subclass of the cause, not FileNotFoundError for every I/O
+    # error, with errno and filename set.
+    import errno
+
+    with pytest.raises(IsADirectoryError) as info:
         sqd.Simulator(str(tmp_path))
+    assert info.value.errno == errno.EISDIR and info.value.filename == str(tmp_path)
+    with pytest.raises(FileNotFoundError) as info:
+        sqd.Simulator(str(tmp_path / "missing.urdf"))
+    assert info.value.errno == errno.ENOENT and info.value.filename == str(tmp_path / "missing.urdf")
     with pytest.raises(sqd.LogError):
         sim.set_gait("speed", 1.0)
 

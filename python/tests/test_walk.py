@@ -145,3 +145,29 @@ def test_ctrl_c_interrupts_a_long_walk():
     timer.cancel()
     # Interrupted after 0.5 s; the check runs every 250 cycles (tens of ms).
     assert time.perf_counter() - start < 10.0
+
+
+def test_ctrl_c_inside_a_progress_write_is_not_lost():
+    # Python runs the SIGINT handler inside sys.stderr.write when stderr is
+    # Python code (a notebook's stream): the KeyboardInterrupt it raises there
+    # used to be swallowed with the write's errors, and the walk ran on.
+    import contextlib
+
+    class Interrupting:
+        writes = 0
+
+        def write(self, text):
+            self.writes += 1
+            if self.writes == 3:
+                raise KeyboardInterrupt
+            return len(text)
+
+        def flush(self):
+            pass
+
+    robot = sqd.Robot.default()
+    plan = sqd.plan_walk(robot)
+    stream = Interrupting()
+    with contextlib.redirect_stderr(stream), pytest.raises(KeyboardInterrupt):
+        sqd.simulate(robot, plan, progress=True)
+    assert stream.writes == 3

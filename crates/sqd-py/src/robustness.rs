@@ -71,7 +71,10 @@ pub fn robustness_report<'py>(
                         return ControlFlow::Break(());
                     }
                     if progress {
-                        write_stderr(py, &format!("sqd robustness: {line}\n"));
+                        if let Err(e) = write_stderr(py, &format!("sqd robustness: {line}\n")) {
+                            interrupt = Some(e);
+                            return ControlFlow::Break(());
+                        }
                     }
                     ControlFlow::Continue(())
                 })

@@ -34,10 +34,18 @@ create_exception!(
 pub(crate) fn sim_error(py: Python<'_>, e: SimError) -> PyErr {
     let message = e.to_string();
     match e {
-        // The OSError subclass of the cause (FileNotFoundError, PermissionError,
-        // IsADirectoryError, ...), with the path in the message.
-        SimError::Load(LoadError::Urdf(sqd_sim::urdf::UrdfError::Io { source, .. })) => {
-            PyErr::from(std::io::Error::new(source.kind(), message))
+        // OSError(errno, strerror, filename): Python picks the subclass of the
+        // errno (FileNotFoundError, PermissionError, IsADirectoryError, ...) and
+        // sets `errno` and `filename`; without an errno, the subclass of the kind.
+        SimError::Load(LoadError::Urdf(sqd_sim::urdf::UrdfError::Io { path, source })) => {
+            match source.raw_os_error() {
+                Some(errno) => pyo3::exceptions::PyOSError::new_err((
+                    errno,
+                    format!("cannot read URDF: {}", source.kind()),
+                    path.display().to_string(),
+                )),
+                None => PyErr::from(std::io::Error::new(source.kind(), message)),
+            }
         }
         SimError::Load(_) => errors::UrdfError::new_err(e.to_string()),
         SimError::InvalidInput { .. } | SimError::LengthMismatch { .. } => {

@@ -14,13 +14,33 @@ use crate::errors;
 use crate::robot::{PyPattern, PyRobot};
 
 /// Writes `text` to Python's `sys.stderr` (so that a notebook shows it and
-/// `contextlib.redirect_stderr` catches it), ignoring failures: progress
-/// output must never fail a run.
-pub(crate) fn write_stderr(py: Python<'_>, text: &str) {
+/// `contextlib.redirect_stderr` catches it). An `Exception` while writing is
+/// ignored (progress output must never fail a run); anything else — a
+/// `KeyboardInterrupt` raised by the SIGINT handler that Python runs inside
+/// `write` — is returned, so that the caller stops instead of losing it.
+pub(crate) fn write_stderr(py: Python<'_>, text: &str) -> PyResult<()> {
+    let keep = |r: PyResult<Bound<'_, PyAny>>| match r {
+        Err(e) if !e.is_instance_of::<pyo3::exceptions::PyException>(py) => Err(e),
+        _ => Ok(()),
+    };
     if let Ok(err) = py.import("sys").and_then(|m| m.getattr("stderr")) {
-        let _ = err.call_method1("write", (text,));
-        let _ = err.call_method0("flush");
+        keep(err.call_method1("write", (text,)))?;
+        keep(err.call_method0("flush"))?;
     }
+    Ok(())
+}
+
+/// The `KeyboardInterrupt` (or other signal exception) that stopped a run,
+/// with the `LogError` of finishing its log as its cause if that failed too.
+pub(crate) fn interrupted(
+    py: Python<'_>,
+    interrupt: PyErr,
+    result: Result<(), WalkError>,
+) -> PyErr {
+    if let Err(WalkError::Log(l)) = result {
+        interrupt.set_cause(py, Some(errors::LogError::new_err(l.to_string())));
+    }
+    interrupt
 }
 
 pub(crate) fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
@@ -200,7 +220,10 @@ pub fn simulate<'py>(
                         pct,
                         if pct >= 100 { "\n" } else { "" }
                     );
-                    write_stderr(py, &bar);
+                    if let Err(e) = write_stderr(py, &bar) {
+                        interrupt = Some(e);
+                        return ControlFlow::Break(());
+                    }
                 }
                 ControlFlow::Continue(())
             })
@@ -208,7 +231,7 @@ pub fn simulate<'py>(
         (result, interrupt)
     });
     if let Some(e) = interrupt {
-        return Err(e);
+        return Err(interrupted(py, e, result.map(|_| ())));
     }
     let result = result.map_err(|e| walk_error(py, e))?;
     let s = &result.summary;
