@@ -189,6 +189,25 @@ impl Error {
     }
 }
 
+/// A float for messages: positional between 1e-4 and 1e16 in magnitude, as
+/// `{}` writes it (`0.002`, `20000.5`, `10`), else in exponent form (`1e300`,
+/// `5e-7`), never the 301 digits that `{}` writes for `1e300` (the rule of
+/// Python's `repr`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShortFloat(pub f64);
+
+impl fmt::Display for ShortFloat {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = self.0;
+        let magnitude = v.abs();
+        if v.is_nan() || magnitude == 0.0 || !v.is_finite() || (1e-4..1e16).contains(&magnitude) {
+            write!(f, "{v}")
+        } else {
+            write!(f, "{v:e}")
+        }
+    }
+}
+
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
@@ -203,7 +222,13 @@ impl fmt::Display for Error {
                 strict,
             } => {
                 let (lo, hi) = if strict { ("(", ")") } else { ("[", "]") };
-                write!(f, "`{name}` = {value} is outside {lo}{min}, {max}{hi}")
+                write!(
+                    f,
+                    "`{name}` = {} is outside {lo}{}, {}{hi}",
+                    ShortFloat(value),
+                    ShortFloat(min),
+                    ShortFloat(max)
+                )
             }
             Error::LengthMismatch {
                 name,

@@ -90,17 +90,13 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
-/// `value` as Python's `repr` writes a float, for messages: positional between
-/// 1e-4 and 1e16 in magnitude (`0.002`, `20000.5`), else in exponent form
-/// (`1e300`, `5e-7`), never the 300 digits of Rust's `{}` for `1e300`.
+/// `value` for messages, in the core's [`sqd_core::error::ShortFloat`] form
+/// (`0.002`, `1e300`), with NaN as Python writes it (`nan`).
 pub fn short_float(value: f64) -> String {
-    let magnitude = value.abs();
     if value.is_nan() {
         "nan".to_string()
-    } else if magnitude == 0.0 || !value.is_finite() || (1e-4..1e16).contains(&magnitude) {
-        format!("{value}")
     } else {
-        format!("{value:e}")
+        sqd_core::error::ShortFloat(value).to_string()
     }
 }
 
@@ -113,29 +109,9 @@ pub fn invalid_input(py: Python<'_>, message: String) -> PyErr {
     }
 }
 
-/// Maps a core error onto `InvalidInputError` with its message; the numbers
-/// of a range error in [`short_float`] form (the core's `Display` writes
-/// `1e300` as 301 digits).
+/// Maps a core error onto `InvalidInputError` with its message.
 pub fn core_error(py: Python<'_>, err: sqd_core::Error) -> PyErr {
-    let message = match err {
-        sqd_core::Error::OutOfRange {
-            name,
-            value,
-            min,
-            max,
-            strict,
-        } => {
-            let (lo, hi) = if strict { ("(", ")") } else { ("[", "]") };
-            format!(
-                "`{name}` = {} is outside {lo}{}, {}{hi}",
-                short_float(value),
-                short_float(min),
-                short_float(max)
-            )
-        }
-        other => other.to_string(),
-    };
-    invalid_input(py, message)
+    invalid_input(py, err.to_string())
 }
 
 /// Maps a core error from the Riccati solver or the preview gains: failures of
