@@ -8,11 +8,10 @@ use sqd_sim::robustness::{
 };
 use sqd_sim::sim::RobotDescription;
 use sqd_sim::walk::{WalkError, WalkSettings};
-use std::ops::ControlFlow;
 
 use crate::errors;
 use crate::robot::{PyPattern, PyRobot};
-use crate::walk::{walk_error, write_stderr};
+use crate::walk::{report, walk_error};
 
 /// Parses a JSON text into a Python object.
 fn from_json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
@@ -65,19 +64,8 @@ pub fn robustness_report<'py>(
             &RobustnessOptions::default(),
             // After every search (a few walks): Ctrl-C, and the line on sys.stderr.
             |line| {
-                Python::attach(|py| {
-                    if let Err(e) = py.check_signals() {
-                        interrupt = Some(e);
-                        return ControlFlow::Break(());
-                    }
-                    if progress {
-                        if let Err(e) = write_stderr(py, &format!("sqd robustness: {line}\n")) {
-                            interrupt = Some(e);
-                            return ControlFlow::Break(());
-                        }
-                    }
-                    ControlFlow::Continue(())
-                })
+                let text = progress.then(|| format!("sqd robustness: {line}\n"));
+                report(&mut interrupt, text.as_deref())
             },
         )
         .map(|r| (r.to_json().to_string(), r.markdown()));
@@ -172,8 +160,7 @@ pub fn push_walks<'py>(
             let mut out = Vec::with_capacity(parsed.len());
             for p in &parsed {
                 // Between walks: Ctrl-C.
-                if let Err(e) = Python::attach(|py| py.check_signals()) {
-                    interrupt = Some(e);
+                if report(&mut interrupt, None).is_break() {
                     return Err(WalkError::Interrupted);
                 }
                 out.push(

@@ -18,7 +18,7 @@ use crate::robot::{PyPattern, PyRobot};
 /// ignored (progress output must never fail a run); anything else — a
 /// `KeyboardInterrupt` raised by the SIGINT handler that Python runs inside
 /// `write` — is returned, so that the caller stops instead of losing it.
-pub(crate) fn write_stderr(py: Python<'_>, text: &str) -> PyResult<()> {
+fn write_stderr(py: Python<'_>, text: &str) -> PyResult<()> {
     let keep = |r: PyResult<Bound<'_, PyAny>>| match r {
         Err(e) if !e.is_instance_of::<pyo3::exceptions::PyException>(py) => Err(e),
         _ => Ok(()),
@@ -28,6 +28,25 @@ pub(crate) fn write_stderr(py: Python<'_>, text: &str) -> PyResult<()> {
         keep(err.call_method0("flush"))?;
     }
     Ok(())
+}
+
+/// One progress report of a long run (called with the GIL released): takes
+/// the GIL, checks for Ctrl-C, then writes `text` (if any) with
+/// [`write_stderr`]. A signal's exception is kept in `interrupt` and the run
+/// is told to stop.
+pub(crate) fn report(interrupt: &mut Option<PyErr>, text: Option<&str>) -> ControlFlow<()> {
+    Python::attach(|py| {
+        let done = py
+            .check_signals()
+            .and_then(|()| text.map_or(Ok(()), |t| write_stderr(py, t)));
+        match done {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(e) => {
+                *interrupt = Some(e);
+                ControlFlow::Break(())
+            }
+        }
+    })
 }
 
 /// The `KeyboardInterrupt` (or other signal exception) that stopped a run,
@@ -206,27 +225,17 @@ pub fn simulate<'py>(
         let mut interrupt = None;
         let result = walk(&model, description, &pattern, &settings, |f| {
             // Every 250 control cycles: Ctrl-C, and the bar on sys.stderr.
-            Python::attach(|py| {
-                if let Err(e) = py.check_signals() {
-                    interrupt = Some(e);
-                    return ControlFlow::Break(());
-                }
-                let pct = (f * 100.0).round() as i64;
-                if progress && pct != last {
-                    last = pct;
-                    let bar = format!(
-                        "\rsqd walk [{:<50}] {:3}%{}",
-                        "#".repeat((pct / 2) as usize),
-                        pct,
-                        if pct >= 100 { "\n" } else { "" }
-                    );
-                    if let Err(e) = write_stderr(py, &bar) {
-                        interrupt = Some(e);
-                        return ControlFlow::Break(());
-                    }
-                }
-                ControlFlow::Continue(())
-            })
+            let pct = (f * 100.0).round() as i64;
+            let bar = (progress && pct != last).then(|| {
+                last = pct;
+                format!(
+                    "\rsqd walk [{:<50}] {:3}%{}",
+                    "#".repeat((pct / 2) as usize),
+                    pct,
+                    if pct >= 100 { "\n" } else { "" }
+                )
+            });
+            report(&mut interrupt, bar.as_deref())
         });
         (result, interrupt)
     });
