@@ -94,15 +94,7 @@ impl<'a> Experiment<'a> {
         let mut push_time = None;
         let mut impulse = None;
         if let Some(p) = trial.push {
-            if !(0.0..=MAX_PUSH_DV).contains(&p.dv) {
-                return Err(WalkError::Core(sqd_core::Error::OutOfRange {
-                    name: "dv",
-                    value: p.dv,
-                    min: 0.0,
-                    max: MAX_PUSH_DV,
-                    strict: false,
-                }));
-            }
+            check_within("dv", p.dv, MAX_PUSH_DV)?;
             let t = self.instant(p.phase).time_s;
             let u = p.direction.unit();
             let j = [u[0] * p.dv * self.mass, u[1] * p.dv * self.mass, 0.0];
@@ -114,9 +106,9 @@ impl<'a> Experiment<'a> {
             impulse = Some(j);
         }
         if let Some(s) = trial.sensors {
-            check_nonnegative("zmp_std", s.zmp_std)?;
-            check_nonnegative("speed_std", s.speed_std)?;
-            check_nonnegative("delay", s.delay)?;
+            check_within("zmp_std", s.zmp_std, f64::INFINITY)?;
+            check_within("speed_std", s.speed_std, f64::INFINITY)?;
+            check_within("delay", s.delay, f64::INFINITY)?;
             settings.input_noise = InputNoise {
                 zmp_std: s.zmp_std,
                 speed_std: s.speed_std,
@@ -145,15 +137,16 @@ impl<'a> Experiment<'a> {
     }
 }
 
-fn check_nonnegative(name: &'static str, v: f64) -> Result<(), WalkError> {
-    if v.is_finite() && v >= 0.0 {
+/// `v` finite and in `[0, max]`, else `OutOfRange` naming `name`.
+fn check_within(name: &'static str, v: f64, max: f64) -> Result<(), WalkError> {
+    if v.is_finite() && (0.0..=max).contains(&v) {
         Ok(())
     } else {
         Err(WalkError::Core(sqd_core::Error::OutOfRange {
             name,
             value: v,
             min: 0.0,
-            max: f64::INFINITY,
+            max,
             strict: false,
         }))
     }
