@@ -662,7 +662,7 @@ pub fn walk<R: Progress>(
     };
     let mut soles = read_soles(&sim);
     while cycle < max_cycles {
-        let s = sim.sensors().clone();
+        let s = sim.sensors();
         let mut input = GaitInput {
             com: s.com,
             com_velocity: s.com_velocity,
@@ -724,7 +724,7 @@ pub fn walk<R: Progress>(
             }
         }
         sim.step_with(&q_sim)?;
-        let s = sim.true_sensors().clone();
+        let s = sim.true_sensors();
         // Record.
         let node = &nodes[kk];
         rec.t.push(st.t);

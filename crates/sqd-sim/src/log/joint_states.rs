@@ -18,23 +18,21 @@ pub fn named_joint_states(names: &[String]) -> JointStates {
     }
 }
 
-/// Sets the measured state of `msg` (built by [`named_joint_states`]): joint k gets
+/// Sets the numbers of `msg` (built by [`named_joint_states`]): joint k gets
 /// position `q[k]` (rad or m), velocity `qd[k]` (rad/s or m/s), effort `tau[k]`
-/// (N·m or N); a value missing from a shorter slice is left out of the message.
-pub fn set_measured(msg: &mut JointStates, stamp: Timestamp, q: &[f64], qd: &[f64], tau: &[f64]) {
+/// (N·m or N); a value missing from a shorter slice is left out of the message
+/// (the targets message passes only positions: `qd = tau = &[]`).
+pub fn set_joint_states(
+    msg: &mut JointStates,
+    stamp: Timestamp,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+) {
     msg.timestamp = Some(stamp);
     for (k, j) in msg.joints.iter_mut().enumerate() {
         j.position = q.get(k).copied();
         j.velocity = qd.get(k).copied();
         j.effort = tau.get(k).copied();
-    }
-}
-
-/// Sets the targets of `msg` (built by [`named_joint_states`]): joint k gets
-/// position `targets[k]` (rad or m), left out when `targets` is shorter.
-pub fn set_targets(msg: &mut JointStates, stamp: Timestamp, targets: &[f64]) {
-    msg.timestamp = Some(stamp);
-    for (k, j) in msg.joints.iter_mut().enumerate() {
-        j.position = targets.get(k).copied();
     }
 }
