@@ -8,6 +8,8 @@
 //! rad), `SWING` (swing height, m), `DS` (double support, m), `TMAX` (s), `PDT`
 //! (physics step, s), `SUB` (substeps), `ANCHOR` (0/1: sole anchor), `COMBIAS` (s; ≤ 0: no CoM bias calibration), `ZMARGIN` (m; < 0: no ZMP command bound), `PUSH` (`t,dvx,dvy`: an impulse of M·dv at t s), `NOROLL` (1: no ankle roll servo default), `ADP` (stabilizer ankle
 //! damping, N·m·s/rad), `DCM` (stabilizer DCM pole, rad/s), `CS` (com_share), `ADPP`, `ADPR` (ankle damping pitch, roll), `ZPOLE` (ZMP pole), `TC` (ankle return time, s), `LOG` (path: write the walk's MCAP log there), `MODEL` (`kind,value`: the simulated robot off from the model, as in `sqd robustness`: mass, com_x, com_y, inertia).
+//! After the per-cycle lines it lists the runs of cycles in which the ZMP is not strictly inside the measured
+//! support polygon, and the misses per pattern phase.
 use sqd_sim::robot_model::RobotModel;
 use sqd_sim::robustness::{ModelError, ModelErrorKind};
 use sqd_sim::sim::RobotDescription;
@@ -133,7 +135,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         pattern.v.len(),
         pattern.t.last().copied().unwrap_or(0.0)
     );
-    println!("    t     k   bz     roll  pitch | com x  ref x  | com y  ref y  | zmp x  ref x | zmp y  ref y | ctc  Fl    Fr    | knL   knR  (deg) | marg  | dx dy");
+    println!("    t     k   bz     roll  pitch | com x  ref x  | com y  ref y  | zmp x  ref x | zmp y  ref y | ctc  Fl    Fr    | knL   knR  (deg) | marg (m) | dx dy");
     for i in (0..rec.t.len()).step_by(every.max(1)) {
         let c = rec.com[i];
         let cr = rec.com_ref[i];
@@ -142,7 +144,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let rpy = rec.base_rpy[i];
         let d = rec.com_offset[i];
         println!(
-            "{:6.3} {:5} {:.3}/{:.3} {:+6.2} {:+6.2} | {:+.3} {:+.3} | {:+.3} {:+.3} | {:+.3} {:+.3} | {:+.3} {:+.3} | {}{} {:5.0} {:5.0} | {:5.1} {:5.1} | {:+.3} | {:+.3} {:+.3} | yaw {:+.1} fL {:+.3} {:+.3} fR {:+.3} {:+.3} | fyaw {:+.1} {:+.1} pts {} {} | fp {:+.2} {:+.2} | anchor {:+.4} {:+.4}",
+            "{:6.3} {:5} {:.3}/{:.3} {:+6.2} {:+6.2} | {:+.3} {:+.3} | {:+.3} {:+.3} | {:+.3} {:+.3} | {:+.3} {:+.3} | {}{} {:5.0} {:5.0} | {:5.1} {:5.1} | {:+.6} | {:+.3} {:+.3} | yaw {:+.1} fL {:+.3} {:+.3} fR {:+.3} {:+.3} | fyaw {:+.1} {:+.1} pts {} {} | fp {:+.2} {:+.2} | anchor {:+.4} {:+.4}",
             rec.t[i],
             rec.k[i],
             b[2],
@@ -181,6 +183,77 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             rec.sole_anchor[i][1],
         );
     }
+    print_zmp_misses(rec);
     println!("{:#?}", r.summary);
     Ok(())
+}
+
+/// Where the ZMP is not strictly inside the measured support polygon: one
+/// line per run of consecutive missed cycles (times, nodes, the pattern's
+/// contacts, foot forces L/R in N, sole corners carrying force, the smallest
+/// and the median margin), then the misses per pattern phase.
+fn print_zmp_misses(rec: &sqd_sim::walk::WalkRecord) {
+    // Pattern contact codes (WalkRecord::contact): 0 swing, 1 flat, 2 heel, 3 toe.
+    let phase = |c: [u8; 2]| match c {
+        [1, 1] => "both flat",
+        [0, _] | [_, 0] => "single support",
+        _ => "heel/toe double support",
+    };
+    println!("ZMP misses (margin <= 0):");
+    let n = rec.zmp_margin.len();
+    // (phase, missed cycles, cycles with a measured ZMP)
+    let mut per_phase: Vec<(&str, usize, usize)> = Vec::new();
+    for (m, c) in rec.zmp_margin.iter().zip(&rec.contact) {
+        if !m.is_finite() {
+            continue;
+        }
+        let p = phase(*c);
+        let j = match per_phase.iter().position(|e| e.0 == p) {
+            Some(j) => j,
+            None => {
+                per_phase.push((p, 0, 0));
+                per_phase.len() - 1
+            }
+        };
+        per_phase[j].1 += usize::from(*m <= 0.0);
+        per_phase[j].2 += 1;
+    }
+    // NaN (no measured ZMP) is not a miss.
+    let missed = |i: usize| rec.zmp_margin[i] <= 0.0;
+    let mut i = 0;
+    while i < n {
+        if !missed(i) {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i < n && missed(i) {
+            i += 1;
+        }
+        let end = i - 1;
+        let mut margins: Vec<f64> = rec.zmp_margin[start..i].to_vec();
+        margins.sort_by(f64::total_cmp);
+        let code = |c: [u8; 2]| format!("{}{}", c[0], c[1]);
+        println!(
+            "  {:.3}-{:.3} s  {:3} cycles  nodes {}-{}  contact {}..{}  F {:.0}/{:.0}..{:.0}/{:.0} N  corners {:?}..{:?}  margin min {:.2} median {:.3} mm",
+            rec.t[start],
+            rec.t[end],
+            i - start,
+            rec.k[start],
+            rec.k[end],
+            code(rec.contact[start]),
+            code(rec.contact[end]),
+            rec.foot_force[start][0],
+            rec.foot_force[start][1],
+            rec.foot_force[end][0],
+            rec.foot_force[end][1],
+            rec.contact_points[start],
+            rec.contact_points[end],
+            margins[0] * 1e3,
+            margins[margins.len() / 2] * 1e3,
+        );
+    }
+    for (p, missed, cycles) in per_phase {
+        println!("  {p}: {missed} of {cycles} cycles with a measured ZMP");
+    }
 }
