@@ -259,10 +259,10 @@ proptest! {
     #[test]
     fn tracker_total(model in sqd_model(), v_star in values(40, 0.01, 1.0), p_star in values(40, -0.5, 2.0),
                      dt in param(1e-4, 0.05), kv in param(-1.0, 1.0), kzmp in param(-3.0, 1.0),
-                     cap in prop_oneof![Just(usize::MAX), 0usize..5],
+                     cap in prop_oneof![Just(usize::MAX), 0usize..5], ramp in 0usize..60,
                      sensors in proptest::collection::vec((wild(), wild()), 1..120)) {
         let Ok(sqd) = model else { return Ok(()); };
-        let settings = TrackerSettings { dt, kv, kzmp, max_iterations: cap, ..TrackerSettings::default() };
+        let settings = TrackerSettings { dt, kv, kzmp, max_iterations: cap, terminal_ramp_nodes: ramp, ..TrackerSettings::default() };
         let tracker = SqdTracker::new(sqd, settings, &v_star, &p_star);
         let Ok(mut tracker) = tracker else { return Ok(()); };
         let n = tracker.intervals();
@@ -289,9 +289,11 @@ proptest! {
     #[test]
     fn previewed_zmp_total(model in sqd_model(), v_star in values(30, 0.01, 1.0), px in values(30, -0.5, 2.0),
                            py in values(30, -0.1, 0.1), dt in param(1e-3, 0.05), horizon in param(0.0, 2.0),
-                           k in 0usize..35, t_k in wild(), v_k in param(0.01, 1.0), t_now in wild()) {
+                           k in 0usize..35, t_k in wild(), v_k in param(0.01, 1.0), t_now in wild(),
+                           ramp in 0usize..60) {
         let Ok(sqd) = model else { return Ok(()); };
         let Ok(alg2) = PreviewedZmp::new(sqd, dt, horizon) else { return Ok(()); };
+        let alg2 = alg2.with_terminal_ramp(ramp);
         if alg2.len() > MAX_LEN {
             return Ok(());
         }

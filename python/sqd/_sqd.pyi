@@ -288,6 +288,7 @@ class SqdTracker:
         max_speed_error: float = 1.0,
         max_zmp_error: float = 0.5,
         max_iterations: int | None = None,
+        terminal_ramp_nodes: int = 0,
     ) -> SqdTracker: ...
     def step(self, v_sens: float, p_sens: float) -> TrackerStatus: ...
     def set_zmp_command_range(self, zmp_range: tuple[float, float] | None) -> None: ...
@@ -425,6 +426,7 @@ def previewed_zmp(
     g: float = 9.81,
     dt: float = 0.002,
     horizon: float = 1.6,
+    terminal_ramp_nodes: int = 0,
 ) -> _F64: ...  # (L+1,)
 
 @final
@@ -520,6 +522,7 @@ def simulate(
     progress: bool = True,
     kv: float = -0.03,
     kzmp: float = -1.5,
+    terminal_ramp_nodes: int = 100,
     stabilizer: bool = True,
     stabilizer_gains: dict[str, float] | None = None,
     sole_anchor: bool = True,

@@ -99,6 +99,7 @@ def walk(args: argparse.Namespace) -> int:
         progress=not args.quiet,
         kv=args.kv,
         kzmp=args.kzmp,
+        terminal_ramp_nodes=args.terminal_ramp_nodes,
         stabilizer=not args.no_stabilizer,
         sole_anchor=not args.world_frame,
     )
@@ -137,6 +138,9 @@ def _parser() -> tuple[argparse.ArgumentParser, dict[str, Callable[[argparse.Nam
     w.add_argument("--kv", type=float, default=-0.03, help="speed feedback gain K_v of eq 11")
     w.add_argument("--kzmp", type=float, default=-1.5,
                    help="ZMP feedback gain K_zmp of eq 12 (default: the paper's -1.5)")
+    w.add_argument("--terminal-ramp-nodes", type=int, default=100, metavar="N",
+                   help="terminal speed ramp (nodes): the ZMP weight of eq 8 falls to zero over the last N "
+                        "nodes, so the speed error vanishes at the end (0: the paper's Algorithm 1 exactly)")
     w.add_argument("--step-length", type=float, default=WALK_STEP_LENGTH,
                    help=f"step length (m); three steps. Default {WALK_STEP_LENGTH} (the paper's)")
     w.add_argument("--no-stabilizer", action="store_true",

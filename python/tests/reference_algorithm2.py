@@ -8,10 +8,12 @@ import numpy as np
 
 
 def reference_algorithm2(v_star, px_star, py_star, *, k, t_k, v_k, t_now, com_height, dt=0.002,
-                         horizon=1.6, dx=0.001, beta=1.0, eps=0.005, g=9.81):
+                         horizon=1.6, dx=0.001, beta=1.0, eps=0.005, g=9.81, ramp=0):
     """Integrates eq 8 + eq 6 (floored at eps) from node k at time t_k with speed v_k,
     storing every node time, until t_now + horizon or the last node, then samples
     p*_y linearly (np.interp, holding the end values) at t_now + j*dt, j = 0..L.
+    With ramp > 0, eq 8 on the last `ramp` nodes uses the terminal speed ramp's
+    weight beta ((N - s)/ramp)^2 (sqd_core::terminal_ramp).
 
     Returns (previewed ZMP of shape (L+1,), the last node reached)."""
     n = len(py_star) - 1
@@ -21,7 +23,8 @@ def reference_algorithm2(v_star, px_star, py_star, *, k, t_k, v_k, t_now, com_he
         x = dx * s
         a_ = -(dx / v) * w2
         b_ = (dx / v) * w2 * x + v
-        p = (beta * px_star[s] - a_ * (b_ - v_star[s])) / (beta + a_ * a_)
+        beta_s = beta * ((n - s) / ramp) ** 2 if n - s < ramp else beta
+        p = (beta_s * px_star[s] - a_ * (b_ - v_star[s])) / (beta_s + a_ * a_)
         acc = w2 * (x - p)
         step = dx / v
         v = max(v + acc * step, eps)

@@ -25,9 +25,20 @@ def fig4_commands():
     return v, p
 
 
-def reference_algorithm1(v_star, p_star, sensors, *, kv, kzmp, max_dv=1.0, max_dp=0.5, zmp_range=None):
+def ramped_beta(k, n_int, ramp):
+    """The ZMP weight of node k under a terminal speed ramp of `ramp` nodes
+    (sqd_core::terminal_ramp): beta ((N - k)/ramp)^2 on the last `ramp` nodes."""
+    left = n_int - k
+    if left < ramp:
+        r = left / ramp
+        return BETA * (r * r)
+    return BETA
+
+
+def reference_algorithm1(v_star, p_star, sensors, *, kv, kzmp, max_dv=1.0, max_dp=0.5, zmp_range=None, ramp=0):
     """Algorithm 1, lines 1-24, one entry (k, h, iterations, v_k, finished) per cycle;
-    with zmp_range = (lo, hi), p_cmd held in [min(lo, p*_k), max(hi, p*_k)]."""
+    with zmp_range = (lo, hi), p_cmd held in [min(lo, p*_k), max(hi, p*_k)];
+    with ramp > 0, the terminal speed ramp's weight in line 12."""
     w2 = G / Z
     n_int = len(v_star) - 1
     k, tk, vk, finished = 0, 0.0, EPS, False
@@ -48,7 +59,8 @@ def reference_algorithm1(v_star, p_star, sensors, *, kv, kzmp, max_dv=1.0, max_d
                 p_cmd = min(max(p_cmd, min(zmp_range[0], p_star[k])), max(zmp_range[1], p_star[k]))
             a_ = -(DX / vk) * w2
             b_ = (DX / vk) * w2 * x + vk
-            pk = (BETA * p_cmd - a_ * (b_ - v_cmd)) / (BETA + a_ * a_)
+            beta = ramped_beta(k, n_int, ramp)
+            pk = (beta * p_cmd - a_ * (b_ - v_cmd)) / (beta + a_ * a_)
             acc = w2 * (x - pk)
             dt = DX / vk
             v_next = max(vk + acc * dt, EPS)
@@ -75,12 +87,16 @@ def sensor_stream(n, seed):
     return list(zip(v.tolist(), p.tolist()))
 
 
-@pytest.mark.parametrize("kv,kzmp", [(0.0, 0.0), (-0.03, -1.5), (0.5, 1.0)])
-def test_matches_the_reference_implementation(kv, kzmp):
+@pytest.mark.parametrize("kv,kzmp,ramp", [(0.0, 0.0, 0), (-0.03, -1.5, 0), (0.5, 1.0, 0), (-0.03, -1.5, 400)])
+def test_matches_the_reference_implementation(kv, kzmp, ramp):
     v_star, p_star = fig4_commands()
     sensors = sensor_stream(3000, seed=1)
-    ref = reference_algorithm1(v_star, p_star, sensors, kv=kv, kzmp=kzmp)
-    trk = sqd.SqdTracker(v_star, p_star, com_height=Z, kv=kv, kzmp=kzmp)
+    ref = reference_algorithm1(v_star, p_star, sensors, kv=kv, kzmp=kzmp, ramp=ramp)
+    if ramp:
+        # The ramp is exercised: the node speeds differ from the paper's loop.
+        plain = reference_algorithm1(v_star, p_star, sensors, kv=kv, kzmp=kzmp)
+        assert max(abs(a[3] - b[3]) for a, b in zip(ref, plain)) > 1e-3
+    trk = sqd.SqdTracker(v_star, p_star, com_height=Z, kv=kv, kzmp=kzmp, terminal_ramp_nodes=ramp)
     for n, ((vs, ps), (k, h, it, vk, fin)) in enumerate(zip(sensors, ref)):
         s = trk.step(vs, ps)
         assert (s.k, s.iterations, s.finished) == (k, it, fin), f"cycle {n}"
@@ -181,14 +197,16 @@ def test_any_readings_keep_h_in_unit_interval_and_state_finite(readings, kv, kzm
         k_prev = s.k
 
 
-def test_tracker_previewed_zmp_is_algorithm2_from_its_state():
+@pytest.mark.parametrize("ramp", [0, 300])
+def test_tracker_previewed_zmp_is_algorithm2_from_its_state(ramp):
     v_cmd, p_cmd = fig4_commands()
     n = len(v_cmd) - 1
     x = 0.001 * np.arange(n + 1)
     py_star = 0.09 * np.sin(2 * np.pi * x)
-    trk = sqd.SqdTracker(v_cmd, p_cmd, com_height=0.8, kv=-0.03, kzmp=-1.5)
+    trk = sqd.SqdTracker(v_cmd, p_cmd, com_height=0.8, kv=-0.03, kzmp=-1.5, terminal_ramp_nodes=ramp)
     rng = np.random.default_rng(3)
     checked = 0
+    ramp_mattered = False
     for cycle in range(3000):
         st = trk.step(float(v_cmd[trk.k]) + 0.02 * rng.standard_normal(), float(p_cmd[trk.k]))
         if cycle % 250 != 0:
@@ -197,15 +215,20 @@ def test_tracker_previewed_zmp_is_algorithm2_from_its_state():
         assert out.shape == (801,) and not out.flags.writeable
         # The standalone binding from the same state: the same core code.
         same = sqd.previewed_zmp(v_cmd, p_cmd, py_star, k=st.k, t_k=st.node_time, v_k=st.speed,
-                                 t_now=st.t, com_height=0.8)
+                                 t_now=st.t, com_height=0.8, terminal_ramp_nodes=ramp)
         np.testing.assert_array_equal(out, same)
         # The paper's loop in Python: only the rounding of the summed node
         # times (~1000 terms) differs, ~1e-13 s, times a ZMP slope < 1 m/s.
         ref, _ = reference_algorithm2(v_cmd, p_cmd, py_star, k=st.k, t_k=st.node_time, v_k=st.speed,
-                                      t_now=st.t, com_height=0.8)
+                                      t_now=st.t, com_height=0.8, ramp=ramp)
         np.testing.assert_allclose(out, ref, rtol=0, atol=1e-9)
+        plain, _ = reference_algorithm2(v_cmd, p_cmd, py_star, k=st.k, t_k=st.node_time, v_k=st.speed,
+                                        t_now=st.t, com_height=0.8)
+        ramp_mattered |= bool(np.max(np.abs(ref - plain)) > 1e-3)
         checked += 1
     assert checked == 12
+    # With a ramp, some preview reaches into it (and the ramp changes it).
+    assert ramp_mattered == (ramp > 0)
     # The lateral pattern is named against the tracker's (review: it was
     # reported as `v_star`).
     with pytest.raises(sqd.InvalidInputError, match="`py_star` has length 1500, expected 1501"):

@@ -13,7 +13,7 @@ use sqd::core::controller::{
 use sqd::core::walking_pattern::PatternNode;
 use sqd::sim::robot_model::RobotModel;
 use sqd::sim::spatial_pattern::{plan_walk, SpatialPattern, WalkOptions};
-use sqd::sim::walk::pattern_nodes;
+use sqd::sim::walk::{pattern_nodes, WalkSettings};
 
 /// Counts the allocations (alloc, alloc_zeroed, realloc) of threads that
 /// enabled counting with [`count_allocations`].
@@ -72,7 +72,7 @@ pub struct Fixture {
 
 impl Fixture {
     /// The paper's walk (three 0.5 m steps) planned on the built-in robot,
-    /// with the paper's gains.
+    /// with the paper's gains and the terminal ramp of `sqd walk`.
     pub fn paper_walk() -> Self {
         let model = RobotModel::builtin().expect("built-in robot");
         let pattern = plan_walk(&model, &WalkOptions::default()).expect("plan");
@@ -83,7 +83,9 @@ impl Fixture {
             n_joints: model.joint_names().len(),
             sole: model.sole().expect("sole"),
         };
-        let settings = GaitSettings::new(pattern.com_height);
+        let mut settings = GaitSettings::new(pattern.com_height);
+        // The terminal speed ramp of `sqd walk`, so its passes are covered too.
+        settings.tracker.terminal_ramp_nodes = WalkSettings::default().terminal_ramp_nodes;
         let sizes = WorkspaceSizes::new(nodes.len(), 0.002, settings.preview_horizon).unwrap();
         Self {
             pattern,

@@ -507,7 +507,8 @@ impl<'a> GaitController<'a> {
             *dst = node.zmp_y;
         }
         let py_star: &'a [f64] = workspace.py_star;
-        let previewed = PreviewedZmp::new(sqd, s.tracker.dt, s.preview_horizon)?;
+        let previewed = PreviewedZmp::new(sqd, s.tracker.dt, s.preview_horizon)?
+            .with_terminal_ramp(s.tracker.terminal_ramp_nodes);
         let stabilizer = Stabilizer::new(StabilizerSettings {
             com_height: s.com_height,
             g: s.g,

@@ -29,6 +29,7 @@ pub mod previewed_zmp;
 pub mod sole_anchor;
 pub mod sqd;
 pub mod stabilizer;
+pub mod terminal_ramp;
 pub mod tracker;
 pub mod walking_pattern;
 

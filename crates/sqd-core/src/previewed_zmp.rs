@@ -14,6 +14,10 @@
 //! p_prev[j] = Interpolate(t_{k:s}, p*_y,k:s) at t_now + jT,  j = 0..L
 //! ```
 //!
+//! With a terminal speed ramp ([`PreviewedZmp::with_terminal_ramp`],
+//! [`crate::terminal_ramp`]) the last nodes use the ramped ZMP weight, as
+//! Algorithm 1 does with the same ramp.
+//!
 //! Interpolate() is linear in time between consecutive nodes and holds the
 //! first value before `t_k` and the last value after `t_s`.
 //! `L = floor(T_prev / T + 1e-9)` ([`crate::preview_gains::preview_len`]).
@@ -28,6 +32,7 @@
 
 use crate::preview_gains::preview_len;
 use crate::sqd::Sqd;
+use crate::terminal_ramp;
 use crate::Error;
 use core::ops::RangeInclusive;
 
@@ -130,6 +135,7 @@ pub struct PreviewedZmp {
     dt: f64,
     horizon: f64,
     len: usize,
+    terminal_ramp_nodes: usize,
 }
 
 impl PreviewedZmp {
@@ -142,7 +148,19 @@ impl PreviewedZmp {
             dt,
             horizon,
             len,
+            terminal_ramp_nodes: 0,
         })
+    }
+
+    /// The same algorithm with the terminal speed ramp of `nodes` nodes
+    /// ([`crate::terminal_ramp`]; 0, the default of [`Self::new`], is none):
+    /// the prediction then follows an [`crate::tracker::SqdTracker`] with the
+    /// same [`crate::tracker::TrackerSettings::terminal_ramp_nodes`].
+    pub fn with_terminal_ramp(self, nodes: usize) -> Self {
+        Self {
+            terminal_ramp_nodes: nodes,
+            ..self
+        }
     }
 
     /// Preview length `L`; the output has `L + 1` samples.
@@ -191,6 +209,8 @@ impl PreviewedZmp {
         let eps = self.sqd.eps();
         let inv_dx = 1.0 / self.sqd.dx();
         let map = SpeedMap::new(&self.sqd);
+        // Nodes from here on have a ramped ZMP weight (none without a ramp).
+        let ramp_start = n.saturating_sub(self.terminal_ramp_nodes);
         let mut s = start.k;
         let mut t_s = start.t_k;
         let mut v_s = start.v_k;
@@ -211,7 +231,17 @@ impl PreviewedZmp {
         }
         while t_s < limit && s < n {
             // Lines 3–10: eq 8 then eq 6, floored at eps (see `SpeedMap`).
-            let raw = map.next_speed(self.sqd.position(s), v_s, vs[s], px[s]);
+            let map_s = if s < ramp_start {
+                map
+            } else {
+                SpeedMap::new(&terminal_ramp::model_at(
+                    &self.sqd,
+                    s,
+                    n,
+                    self.terminal_ramp_nodes,
+                ))
+            };
+            let raw = map_s.next_speed(self.sqd.position(s), v_s, vs[s], px[s]);
             let t_next = t_s + self.sqd.time_step(v_s);
             let p_next = py[s + 1];
             if !(raw.is_finite() && p_next.is_finite()) {
@@ -389,6 +419,71 @@ mod tests {
             );
         }
         info
+    }
+
+    /// With the terminal ramp, Algorithm 2 still predicts Algorithm 1
+    /// without feedback: from a mid-walk state it predicts the time of the
+    /// last node that the tracker reaches, and a prediction without the ramp
+    /// misses it (the ramp makes the speed follow the braking v*).
+    #[test]
+    fn the_terminal_ramp_is_predicted_like_algorithm_1() {
+        use crate::tracker::{SqdTracker, TrackerSettings};
+        const RAMP: usize = 300;
+        // 0.3 m/s, then v* braking linearly to eps over the last RAMP nodes;
+        // p*_x = x_k, so at full weight eq 8 keeps the speed.
+        let vs: [f64; N + 1] = core::array::from_fn(|k| {
+            if k + RAMP < N {
+                0.3
+            } else {
+                0.005 + 0.295 * (N - k) as f64 / RAMP as f64
+            }
+        });
+        let px: [f64; N + 1] = core::array::from_fn(|k| DX * k as f64);
+        let py = [0.0; N + 1];
+        let settings = TrackerSettings {
+            terminal_ramp_nodes: RAMP,
+            ..TrackerSettings::default()
+        };
+        let mut tracker = SqdTracker::new(sqd(), settings, &vs, &px).unwrap();
+        let mut start = None;
+        // Bounded: the walk takes about 9 s (4500 cycles).
+        for _ in 0..100_000 {
+            let st = tracker.step(&vs, &px, 0.0, 0.0).unwrap();
+            let s = tracker.state();
+            if start.is_none() && s.k >= 1000 {
+                start = Some(PreviewStart {
+                    k: s.k,
+                    t_k: s.node_time,
+                    v_k: s.speed,
+                    t_now: st.t,
+                });
+            }
+            if st.finished {
+                break;
+            }
+        }
+        assert!(tracker.state().finished);
+        let t_end = tracker.state().node_time;
+        let start = start.unwrap();
+        let pattern = PatternView::new(&vs, &px, &py).unwrap();
+        let end_time = |ramp: usize| {
+            let alg = PreviewedZmp::new(sqd(), T, 10.0)
+                .unwrap()
+                .with_terminal_ramp(ramp);
+            let mut out = std::vec![0.0; alg.len() + 1];
+            let info = alg.compute(&pattern, &start, &mut out).unwrap();
+            assert_eq!(info.end_node, N);
+            info.end_time
+        };
+        // 1e-9 s: the closed-form speed map agrees with Algorithm 1's eq 8
+        // to a few ulps per node, over 500 nodes.
+        assert!(
+            libm::fabs(end_time(RAMP) - t_end) < 1e-9,
+            "{} vs {t_end}",
+            end_time(RAMP)
+        );
+        // Without the ramp the speed stays near 0.3 m/s: seconds early.
+        assert!(t_end - end_time(0) > 1.0, "{} vs {t_end}", end_time(0));
     }
 
     #[test]

@@ -167,6 +167,15 @@ impl Sqd {
         self.eps
     }
 
+    /// The same model with the ZMP weight `β · factor`; `factor` in `[0, 1]`
+    /// keeps `β` inside [`BETA_RANGE`] (the terminal ramp, `terminal_ramp.rs`).
+    pub(crate) fn with_beta_factor(&self, factor: f64) -> Self {
+        Self {
+            beta: self.beta * factor,
+            ..*self
+        }
+    }
+
     /// Hip position of node `k`: `x_k = dx * k` (eq 1), m.
     pub fn position(&self, k: usize) -> f64 {
         self.dx * k as f64

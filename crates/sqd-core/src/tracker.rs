@@ -37,6 +37,12 @@
 //! executed (0 iterations per cycle). The cycle that reaches `N` reports the
 //! iterations it executed.
 //!
+//! **Terminal speed ramp** (an extension, off by default). With
+//! [`TrackerSettings::terminal_ramp_nodes`] `= n > 0`, the pass at node `k`
+//! uses the ZMP weight `β ((N − k)/n)²` over the last `n` nodes
+//! ([`crate::terminal_ramp`]), so the speed command takes over from the ZMP
+//! command and the speed error vanishes at the last node.
+//!
 //! **Iterations** count executions of the loop body, the one that breaks
 //! included: 1 when `k` does not advance in this cycle, `m + 1` when it advances
 //! by `m` nodes.
@@ -70,6 +76,7 @@
 //! the state or `q` non-finite.
 
 use crate::sqd::{NodeStep, SpeedFloor, Sqd};
+use crate::terminal_ramp;
 use crate::Error;
 use core::ops::RangeInclusive;
 
@@ -105,6 +112,11 @@ pub struct TrackerSettings {
     /// Cap on the loop passes of one cycle, `>= 1`. Default `usize::MAX`: no cap
     /// beyond the structural bound `N − k` (exact Algorithm 1).
     pub max_iterations: usize,
+    /// Length `n` of the terminal speed ramp (nodes, any value): over the
+    /// last `n` nodes the ZMP weight `β` of eq 8 falls as `((N − k)/n)²`,
+    /// so the speed error vanishes at the last node
+    /// ([`crate::terminal_ramp`]). Default 0: no ramp (exact Algorithm 1).
+    pub terminal_ramp_nodes: usize,
 }
 
 impl Default for TrackerSettings {
@@ -116,6 +128,7 @@ impl Default for TrackerSettings {
             max_speed_error: 1.0,
             max_zmp_error: 0.5,
             max_iterations: usize::MAX,
+            terminal_ramp_nodes: 0,
         }
     }
 }
@@ -417,7 +430,8 @@ impl SqdTracker {
                 &mut flags.zmp_command_limited,
             );
             let cmd = (v_cmd, p_cmd);
-            let step = self.sqd.local_step(k, v_k, v_cmd, p_cmd, SpeedFloor::Eps);
+            let sqd = terminal_ramp::model_at(&self.sqd, k, self.intervals, s.terminal_ramp_nodes);
+            let step = sqd.local_step(k, v_k, v_cmd, p_cmd, SpeedFloor::Eps);
             iterations += 1;
             let t_next = t_k + step.dt;
             if !(step.zmp.is_finite() && step.next_speed.is_finite() && t_next.is_finite()) {
@@ -658,6 +672,56 @@ mod tests {
             p[k] = sqd.position(k);
         }
         (v, p)
+    }
+
+    /// A ZMP offset fed back through eq 12 makes Algorithm 1 end a braking
+    /// pattern too fast; the terminal ramp hands the last nodes to the speed
+    /// command, so the speed error at the last node vanishes.
+    #[test]
+    fn the_terminal_ramp_removes_the_speed_error_at_the_last_node() {
+        const N: usize = 600;
+        let sqd = Sqd::new(0.001, 0.86, 1.0, 0.005, 9.81).unwrap();
+        // 0.3 m/s, braking linearly to eps over the last 200 nodes, with the
+        // ZMP under the hip (no acceleration at full weight).
+        let v: std::vec::Vec<f64> = (0..=N)
+            .map(|k| {
+                if k + 200 < N {
+                    0.3
+                } else {
+                    0.005 + 0.295 * (N - k) as f64 / 200.0
+                }
+            })
+            .collect();
+        let p: std::vec::Vec<f64> = (0..=N).map(|k| sqd.position(k)).collect();
+        let final_error = |ramp: usize| {
+            let settings = TrackerSettings {
+                kzmp: -1.5,
+                terminal_ramp_nodes: ramp,
+                ..TrackerSettings::default()
+            };
+            let mut trk = SqdTracker::new(sqd, settings, &v, &p).unwrap();
+            let mut last_speed = f64::NAN;
+            // Bounded: about 6 s of cycles.
+            for _ in 0..100_000 {
+                let k = trk.state().k;
+                // The measured ZMP 1 cm ahead of the pattern's: eq 12 moves
+                // the command 1.5 cm behind the hip, and at full weight the
+                // local optimisation follows it and accelerates.
+                let st = trk.step(&v, &p, v[k], p[k] + 0.01).unwrap();
+                if st.finished {
+                    break;
+                }
+                last_speed = trk.state().speed;
+            }
+            assert!(trk.state().finished);
+            // v_{N-1} against its command v*_{N-2} (eq 8 at node k targets
+            // v_cmd_k for v_{k+1}, DESIGN.md §3 item 5).
+            (last_speed - v[N - 2]).abs()
+        };
+        let without = final_error(0);
+        let with = final_error(100);
+        assert!(without > 0.02, "without the ramp: {without}");
+        assert!(with < 1e-3, "with the ramp: {with}");
     }
 
     #[test]

@@ -416,6 +416,8 @@ impl PreviewController {
 ///         in [1e-6, 1000], g (m/s²) in [0.001, 1000].
 ///     dt: control period T (s), > 0.
 ///     horizon: T_prev (s), >= 0, at most 10**7 samples of dt.
+///     terminal_ramp_nodes: the terminal speed ramp of the SqdTracker being
+///         predicted (nodes, an int >= 0; 0, the default, is none).
 ///
 /// Every float must be finite; the pattern values the integration reads too.
 ///
@@ -425,7 +427,8 @@ impl PreviewController {
 /// Raises:
 ///     InvalidInputError: bad shapes, out-of-range or non-finite inputs.
 #[pyfunction]
-#[pyo3(signature = (v_star, px_star, py_star, *, k, t_k, v_k, t_now, com_height, dx=0.001, beta=1.0, eps=0.005, g=9.81, dt=0.002, horizon=1.6))]
+#[pyo3(signature = (v_star, px_star, py_star, *, k, t_k, v_k, t_now, com_height, dx=0.001, beta=1.0, eps=0.005, g=9.81, dt=0.002, horizon=1.6, terminal_ramp_nodes=Int::new(0)),
+    text_signature = "(v_star, px_star, py_star, *, k, t_k, v_k, t_now, com_height, dx=0.001, beta=1.0, eps=0.005, g=9.81, dt=0.002, horizon=1.6, terminal_ramp_nodes=0)")]
 #[allow(clippy::too_many_arguments)]
 fn previewed_zmp<'py>(
     py: Python<'py>,
@@ -443,8 +446,11 @@ fn previewed_zmp<'py>(
     g: f64,
     dt: f64,
     horizon: f64,
+    terminal_ramp_nodes: Int,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let k = k.count(py, "k", 0, usize::MAX)?;
+    let terminal_ramp_nodes =
+        terminal_ramp_nodes.count(py, "terminal_ramp_nodes", 0, usize::MAX)?;
     convert::finite(
         py,
         &[
@@ -461,7 +467,9 @@ fn previewed_zmp<'py>(
     let py_star = convert::vector(py_star, "py_star")?;
     let err = |e| errors::core_error(py, e);
     let sqd = convert::sqd_model(py, dx, com_height, beta, eps, g)?;
-    let alg = PreviewedZmp::new(sqd, dt, horizon).map_err(err)?;
+    let alg = PreviewedZmp::new(sqd, dt, horizon)
+        .map_err(err)?
+        .with_terminal_ramp(terminal_ramp_nodes);
     let pattern = PatternView::new(&v_star, &px_star, &py_star).map_err(err)?;
     let start = PreviewStart { k, t_k, v_k, t_now };
     let mut out = vec![0.0; alg.len() + 1];

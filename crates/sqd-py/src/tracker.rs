@@ -42,6 +42,11 @@ use crate::preview;
 ///     max_zmp_error: saturation of |p_sens - p*_k| in eq 12 (m), in (0, 1e6].
 ///     max_iterations: optional cap on loop passes per cycle, an int in
 ///         [1, 2**63 - 1]; None means exact Algorithm 1 (at most N - k passes).
+///     terminal_ramp_nodes: length n of the terminal speed ramp (nodes, an
+///         int >= 0): over the last n nodes the ZMP weight beta of eq 8 falls
+///         as ((N - k)/n)**2, so the speed error vanishes at the last node
+///         (an extension of the paper; previewed_zmp uses it too). 0, the
+///         default, is exact Algorithm 1; sqd.simulate uses 100.
 ///
 /// Raises:
 ///     InvalidInputError: a parameter is non-finite or out of range, an array
@@ -166,7 +171,8 @@ impl PySqdTracker {
     #[new]
     #[pyo3(signature = (v_star, p_star, *, com_height, dx=0.001, beta=1.0, eps=0.005, g=9.81,
                         dt=0.002, kv=0.0, kzmp=0.0, q_star=None, max_speed_error=1.0,
-                        max_zmp_error=0.5, max_iterations=None))]
+                        max_zmp_error=0.5, max_iterations=None, terminal_ramp_nodes=Int::new(0)),
+                 text_signature = "(v_star, p_star, *, com_height, dx=0.001, beta=1.0, eps=0.005, g=9.81, dt=0.002, kv=0.0, kzmp=0.0, q_star=None, max_speed_error=1.0, max_zmp_error=0.5, max_iterations=None, terminal_ramp_nodes=0)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -184,12 +190,15 @@ impl PySqdTracker {
         max_speed_error: f64,
         max_zmp_error: f64,
         max_iterations: Option<Int>,
+        terminal_ramp_nodes: Int,
     ) -> PyResult<Self> {
         let v_star = convert::vector(v_star, "v_star")?;
         let p_star = convert::vector(p_star, "p_star")?;
         let max_iterations = max_iterations
             .map(|m| m.count(py, "max_iterations", 1, usize::MAX))
             .transpose()?;
+        let terminal_ramp_nodes =
+            terminal_ramp_nodes.count(py, "terminal_ramp_nodes", 0, usize::MAX)?;
         let sqd = convert::sqd_model(py, dx, com_height, beta, eps, g)?;
         convert::finite(
             py,
@@ -208,6 +217,7 @@ impl PySqdTracker {
             max_speed_error,
             max_zmp_error,
             max_iterations: max_iterations.unwrap_or(usize::MAX),
+            terminal_ramp_nodes,
         };
         let tracker = SqdTracker::new(sqd, settings, &v_star, &p_star)
             .map_err(|e| errors::core_error(py, e))?;
@@ -334,7 +344,9 @@ impl PySqdTracker {
         preview::checked_len(py, dt, horizon)?;
         let py_star = convert::vector(py_star, "py_star")?;
         let err = |e| errors::core_error(py, e);
-        let alg = PreviewedZmp::new(*self.tracker.sqd(), dt, horizon).map_err(err)?;
+        let alg = PreviewedZmp::new(*self.tracker.sqd(), dt, horizon)
+            .map_err(err)?
+            .with_terminal_ramp(self.tracker.settings().terminal_ramp_nodes);
         let pattern = PatternView::new(&self.v_star, &self.p_star, &py_star).map_err(err)?;
         let state = self.tracker.state();
         let start = PreviewStart {

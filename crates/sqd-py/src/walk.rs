@@ -9,7 +9,7 @@ use sqd_core::stabilizer::StabilizerSettings;
 use sqd_sim::sim::RobotDescription;
 use sqd_sim::walk::{walk, WalkError, WalkSettings};
 
-use crate::convert::{self, readonly1, readonly_rows};
+use crate::convert::{self, readonly1, readonly_rows, Int};
 use crate::errors;
 use crate::robot::{PyPattern, PyRobot};
 
@@ -123,6 +123,10 @@ fn stabilizer_settings(
 ///     progress: print a progress bar on sys.stderr.
 ///     kv: speed feedback gain K_v of eq 11 (the paper's -0.03).
 ///     kzmp: ZMP feedback gain K_zmp of eq 12 (the paper's -1.5).
+///     terminal_ramp_nodes: terminal speed ramp of Algorithm 1 and 2 (nodes,
+///         an int >= 0): over the last n nodes the ZMP weight of eq 8 falls to
+///         zero, so the speed error vanishes at the last node (an extension
+///         of the paper; 0 is the paper's Algorithm 1 exactly).
 ///     stabilizer: run the stabilizer (LIPM tracking realised by ankle
 ///         damping control; sqd_core::stabilizer). False is the ablation.
 ///     stabilizer_gains: dict of stabilizer settings to change, by the
@@ -169,10 +173,10 @@ fn stabilizer_settings(
 ///     KeyboardInterrupt: Ctrl-C (checked every 250 control cycles; the log
 ///         is finished up to there).
 #[pyfunction]
-#[pyo3(signature = (robot, plan, *, log=None, progress=true, kv=-0.03, kzmp=-1.5,
+#[pyo3(signature = (robot, plan, *, log=None, progress=true, kv=-0.03, kzmp=-1.5, terminal_ramp_nodes=Int::new(100),
                     stabilizer=true, stabilizer_gains=None, sole_anchor=true, zmp_command_margin=Some(0.02),
                     com_bias_calibration=Some(0.4), ankle_roll_servo=Some((6000.0, 60.0)), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001),
-       text_signature = "(robot, plan, *, log=None, progress=True, kv=-0.03, kzmp=-1.5, stabilizer=True, stabilizer_gains=None, sole_anchor=True, zmp_command_margin=0.02, com_bias_calibration=0.4, ankle_roll_servo=(6000.0, 60.0), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001)")]
+       text_signature = "(robot, plan, *, log=None, progress=True, kv=-0.03, kzmp=-1.5, terminal_ramp_nodes=100, stabilizer=True, stabilizer_gains=None, sole_anchor=True, zmp_command_margin=0.02, com_bias_calibration=0.4, ankle_roll_servo=(6000.0, 60.0), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001)")]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -182,6 +186,7 @@ pub fn simulate<'py>(
     progress: bool,
     kv: f64,
     kzmp: f64,
+    terminal_ramp_nodes: Int,
     stabilizer: bool,
     stabilizer_gains: Option<Bound<'py, PyDict>>,
     sole_anchor: bool,
@@ -201,12 +206,15 @@ pub fn simulate<'py>(
             ));
         }
     }
+    let terminal_ramp_nodes =
+        terminal_ramp_nodes.count(py, "terminal_ramp_nodes", 0, usize::MAX)?;
     let model = robot.model.clone();
     let pattern = plan.inner.clone();
     let description = RobotDescription::from_model(&model);
     let mut settings = WalkSettings {
         kv,
         kzmp,
+        terminal_ramp_nodes,
         stabilizer,
         stabilizer_settings: stabilizer_settings(py, stabilizer_gains.as_ref())?,
         sole_anchor,
@@ -269,6 +277,7 @@ pub fn simulate<'py>(
     summary.set_item("sim_time_s", s.sim_time_s)?;
     summary.set_item("kv", kv)?;
     summary.set_item("kzmp", kzmp)?;
+    summary.set_item("terminal_ramp_nodes", terminal_ramp_nodes)?;
     summary.set_item("stabilizer", stabilizer)?;
     summary.set_item("sole_anchor", sole_anchor)?;
     summary.set_item("zmp_command_margin", zmp_command_margin)?;

@@ -3,7 +3,7 @@
 //!
 //! Usage: `cargo run --release -p sqd-sim --example walk_debug`; settings from
 //! the environment: `STEP` (step length, m), `NSTEPS`, `VMAX` (m/s), `BETA` (ZMP weight of eq 7), `KV`,
-//! `KZMP`, `STAB` (0/1), `KP`, `KD` (servo gains), `EVERY` (print period,
+//! `KZMP`, `RAMP` (terminal ramp, nodes), `STAB` (0/1), `KP`, `KD` (servo gains), `EVERY` (print period,
 //! cycles), `MU` (friction), `ANKLEKP`, `ANKLEKD` (ankle servo gains), `ROLLKP`, `ROLLKD`, `PITCHKP`, `PITCHKD`, `HIPRKP`, `HIPRKD` (ankle roll, ankle pitch, hip roll servo gains), `HEEL`, `TOE` (heel-strike and toe-off angles,
 //! rad), `SWING` (swing height, m), `DS` (double support, m), `TMAX` (s), `PDT`
 //! (physics step, s), `SUB` (substeps), `ANCHOR` (0/1: sole anchor), `COMBIAS` (s; ≤ 0: no CoM bias calibration), `ZMARGIN` (m; < 0: no ZMP command bound), `PUSH` (`t,dvx,dvy`: an impulse of M·dv at t s), `NOROLL` (1: no ankle roll servo default), `ADP` (stabilizer ankle
@@ -44,6 +44,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut s = WalkSettings::default();
     set("KV", &mut s.kv);
     set("KZMP", &mut s.kzmp);
+    if let Some(v) = env("RAMP") {
+        s.terminal_ramp_nodes = v as usize;
+    }
     if let Some(v) = env("STAB") {
         s.stabilizer = v != 0.0;
     }

@@ -63,6 +63,17 @@ pub struct WalkSettings {
     /// Measured with the other defaults (`tests/walk.rs`): −0.9 … −2 stay
     /// up; the feedback itself is needed: K_zmp = K_v = 0 falls.
     pub kzmp: f64,
+    /// [`TrackerSettings::terminal_ramp_nodes`](sqd_core::tracker::TrackerSettings::terminal_ramp_nodes):
+    /// over the last `n` nodes the ZMP weight of eq 8 falls to zero, so
+    /// Algorithm 1's speed error vanishes at the last node
+    /// (`sqd_core::terminal_ramp`; an extension of the paper). Default 100
+    /// (10 cm). Measured on the default walk (2026-12-12, `walk_debug` with
+    /// `RAMP`): 0 (Algorithm 1 as printed) reaches the last node at 6.19 s
+    /// with a speed error of 0.104 m/s, and the final pose stops the robot
+    /// with the ZMP on its toe edges; 50 nodes: 0.007 m/s at 6.75 s; 100:
+    /// 0.0020 m/s at 6.97 s (the pattern's t_N is 6.86 s); 200: 0.0020 m/s at
+    /// 7.18 s. The ZMP misses do not change (293–297 cycles).
+    pub terminal_ramp_nodes: usize,
     /// Run the stabilizer. Default `true`: with it the walk stays up in
     /// every numerics variant measured (1–3 solver substeps, 0.5–1 ms
     /// physics, friction 0.9–1.2, soft servos, four steps) and keeps the
@@ -99,7 +110,8 @@ pub struct WalkSettings {
     /// every other joint the whole stiff robot tips onto the outer edge of its
     /// stance sole in the first half of every single support and onto the
     /// inner edge in the second, the ZMP on that edge. Why 6000 (measured on
-    /// the default walk and `sqd robustness`, 2026-12-12): with kp 3000 the
+    /// the default walk and `sqd robustness`, 2026-12-12, before the terminal
+    /// ramp): with kp 3000 the
     /// walk slows in its last single support and crawls to its last node at
     /// 8.4 s (the pattern's t_N is 6.9 s; ZMP inside 92.4 %); with 6000 the
     /// last node comes at 6.2 s (ZMP inside 92.3 %). Pushes (`sqd robustness`, measured before the CoM bias
@@ -129,6 +141,7 @@ impl Default for WalkSettings {
         Self {
             kv: -0.03,
             kzmp: -1.5,
+            terminal_ramp_nodes: 100,
             stabilizer: true,
             stabilizer_settings: StabilizerSettings::default(),
             sim: SimConfig {
@@ -571,6 +584,7 @@ pub fn walk<R: Progress>(
     let mut gait = GaitSettings::new(pattern.com_height);
     gait.dx = pattern.dx;
     gait.tracker.dt = settings.sim.dt;
+    gait.tracker.terminal_ramp_nodes = settings.terminal_ramp_nodes;
     gait.tracker.kv = settings.kv;
     gait.tracker.kzmp = settings.kzmp;
     gait.stabilizer = settings.stabilizer_settings;

@@ -33,19 +33,25 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 /// compliant ankle roll (kp 6000 / kd 60), toe-off angle 0.3 rad
 /// (`FootstepPlan::default`), CoM and ZMP compared with the pattern relative
 /// to the loaded soles, ZMP commands held 2 cm inside the support polygon,
-/// the CoM bias calibrated in the first 0.4 s.
+/// the CoM bias calibrated in the first 0.4 s, the terminal speed ramp over
+/// the last 100 nodes.
 /// Measured 2026-12-12 (`cargo run --release -p sqd-sim --example
-/// walk_debug`): no fall, CoM travel 1.4863 m, support knee ≤ 0.10°, heel
+/// walk_debug`): no fall, CoM travel 1.4836 m, support knee ≤ 0.10°, heel
 /// strike and toe-off on the three full steps, sole slip 5.1 mm, CoM speed
-/// 0.0015 m/s 1 s after the end, Algorithm 1 at the last node at 6.19 s (the
-/// pattern's own t_N is 6.86 s; Algorithm 1's node speed there is 0.11 m/s
-/// against v* = 0.005, the CoM moves at 0.087 m/s and stops within 0.1 s in
-/// the final double support, the ZMP briefly 11 cm ahead), ZMP strictly inside the measured
-/// support polygon in 92.3 % of the cycles with a measured ZMP, min margin
-/// −1.2 mm. By phase: single support 92 %, flat double support 100 %,
-/// heel/toe double support 20 %; 50 cycles airborne (both feet unloaded, not
-/// counted), about 30 ms after each heel strike. Calibrated CoM bias
-/// (−0.01, −0.9) mm: the robot is its own model.
+/// 0.0004 m/s 1 s after the end, Algorithm 1 at the last node at 6.97 s (the
+/// pattern's own t_N is 6.86 s), its speed error over the last 0.5 s at most
+/// 0.0020 m/s, ZMP strictly inside the measured support polygon in 92.9 % of
+/// the cycles with a measured ZMP, min margin −0.7 mm. By phase (walk_debug's
+/// list): single support 138 misses of 1810 cycles, heel/toe double support
+/// 159 of 239, flat double support 0 of 2136; 50 cycles airborne (both feet
+/// unloaded, not counted), about 30 ms after each heel strike. Calibrated
+/// CoM bias (−0.01, −0.9) mm: the robot is its own model.
+/// Without the terminal ramp (`terminal_ramp_nodes: 0`, Algorithm 1 as
+/// printed): Algorithm 1 reaches its last node at 6.19 s at a node speed of
+/// 0.11 m/s against v* = 0.005 (speed error 0.104 m/s), the CoM still moves
+/// at 0.087 m/s and the final pose stops it within 0.1 s with the ZMP on the
+/// toe edges; ZMP inside 92.3 % (293 misses; with the ramp 297 misses over
+/// more cycles: the ramp does not change the misses).
 /// NOT met and not asserted: ZMP inside ≥ 99 %. The misses: (1) in single
 /// support the stiff robot still rocks in pitch on its stance sole (the ZMP
 /// on the heel edge after the landing, on the toe edge before the next);
@@ -57,26 +63,28 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 /// Almost every miss is on an edge: the median miss is 0.09 mm outside.
 ///
 /// Ablations (same run, one change; the issue's closing note):
-/// - stabilizer off: no fall, 1.4843 m, ZMP 76.1 %, slip 7.8 mm, last node
-///   at 5.44 s, but the CoM still moves at 0.09 m/s 1 s after the end (with
-///   3 solver substeps as well: 0.004 m/s);
+/// - stabilizer off: no fall, 1.4801 m, ZMP 92.0 % (119 misses in single
+///   support, 140 in heel/toe double support, 42 in the final one), slip
+///   4.4 mm, last node at 6.08 s; without the terminal ramp as well the CoM
+///   still moved at 0.09 m/s 1 s after the end and the ZMP was inside 76.1 %;
 /// - K_v = K_zmp = 0: falls (5.1 s, test below);
 /// - world-frame CoM/ZMP (`sole_anchor: false`; the CoM bias calibration
 ///   then stays off too): no fall, but Algorithm 1 crawls to its last node
-///   at 14.1 s (a foot that lands short reads as a constant ZMP error), ZMP
-///   95.6 % over that longer, mostly standing run;
+///   at 9.9 s (14.1 s without the terminal ramp; a foot that lands short
+///   reads as a constant ZMP error), ZMP 93.8 % over that longer, mostly
+///   standing run;
 /// - no ZMP command bound (`zmp_command_margin: None`): falls (6.1 s);
-/// - stiff ankle roll (`ankle_roll_servo: None`): no fall, ZMP 90.2 %;
+/// - stiff ankle roll (`ankle_roll_servo: None`): no fall, ZMP 91.6 %;
 /// - ankle roll kp 3000 / kd 30 (the default until 2026-12-12): no fall,
 ///   ZMP 92.4 %, but Algorithm 1 crawls its last 8 cm to 8.42 s, and fewer
 ///   push cases pass (`WalkSettings::ankle_roll_servo`);
-/// - no CoM bias calibration: ZMP 92.7 %, last node 6.43 s; what it is for
+/// - no CoM bias calibration: ZMP 93.3 %, last node 7.15 s; what it is for
 ///   is the test further below;
 /// - the stabilizer's CoM shift (`com_share` 1): falls (5.6 s);
-/// - toe-off 0.2 rad: no fall, but slip 2.8 cm, ZMP 56 %, and the CoM still
-///   moves at 0.26 m/s 1 s after the end.
+/// - toe-off 0.2 rad: no fall, but slip 4.5 cm, ZMP 52 %, and the CoM still
+///   moves at 0.32 m/s 1 s after the end.
 ///
-/// Robustness of the default (all stay up, slip < 1 cm): 2 and 3 solver
+/// Robustness of the default before the terminal ramp (all stay up, slip < 1 cm): 2 and 3 solver
 /// substeps (ZMP 93 %, 93 %), physics step 0.5 ms (93 %), friction 0.9 and
 /// 1.2 (92 %, 92 %), two and four steps (0.99 m, 95 %; 1.98 m, 92 %), the
 /// simulator's default servos kp 1e4 / kd 100 (knee 0.25°, 1.466 m, 92 %),
@@ -84,7 +92,7 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 /// across these variants.
 ///
 /// Why the toe-off angle is 0.3. With today's defaults 0.2 stays up but
-/// slips 2.8 cm (above the issue's 1 cm), keeps the ZMP inside only 56 %
+/// slips 4.5 cm (above the issue's 1 cm), keeps the ZMP inside only 52 %
 /// of the time and does not come to rest. Found first in the earlier configuration (world-frame
 /// feedback, no stabilizer, K_zmp −0.9), where 0.2 fell; the mechanism,
 /// measured then with the sole yaw, pitch and loaded contact points of
@@ -130,6 +138,14 @@ fn the_paper_walk() {
         "{} s",
         s.walk_time_s
     );
+    // The issue: the speed deviation from the pattern vanishes at the end
+    // (Algorithm 1's node speed against v* over the last 0.5 s of the
+    // pattern; measured 0.0020 m/s, about the fall of v* over one node).
+    assert!(
+        s.final_speed_error_mps < 0.01,
+        "{}",
+        s.final_speed_error_mps
+    );
     // The issue: at rest within 1 s after the pattern ends, feet slip < 1 cm.
     assert!(s.final_com_speed_mps < 0.01);
     assert!(s.max_foot_slip_m < 0.01, "slip {}", s.max_foot_slip_m);
@@ -144,6 +160,25 @@ fn the_paper_walk() {
         (s.sim_time_s / 0.002).round() as usize
     );
     assert!(s.zmp_inside_ratio > 0.0 && s.zmp_inside_ratio <= 1.0);
+}
+
+/// Ablation: without the terminal speed ramp (Algorithm 1 exactly as
+/// printed) the walk arrives at its last node too fast: a node speed error
+/// of 0.104 m/s over the last 0.5 s of the pattern (measured 2026-12-12),
+/// against 0.0020 m/s with the default ramp (`the_paper_walk`).
+#[test]
+fn without_the_terminal_ramp_the_speed_error_stays_at_the_end() {
+    let settings = WalkSettings {
+        terminal_ramp_nodes: 0,
+        ..WalkSettings::default()
+    };
+    let s = run(0.5, &settings);
+    assert!(!s.fell);
+    assert!(
+        s.final_speed_error_mps > 0.05,
+        "{}",
+        s.final_speed_error_mps
+    );
 }
 
 /// Ablation: the same walk with K_v = K_zmp = 0 falls — the feedback of
