@@ -39,6 +39,19 @@ def _previewed(**kw):
 _SIM = None
 
 
+_PLAN = None
+
+
+def _simulate(**kw):
+    """sqd.simulate on the default robot's walk (planned once); the bad
+    keyword is refused before any simulation runs."""
+    global _PLAN
+    robot = sqd.Robot.default()
+    if _PLAN is None:
+        _PLAN = sqd.plan_walk(robot)
+    return sqd.simulate(robot, _PLAN, progress=False, **kw)
+
+
 def _sim():
     global _SIM
     if _SIM is None:
@@ -120,7 +133,10 @@ INT_PARAMS = [
     ("n_steps", lambda n: sqd.sagittal_commands(n_steps=n)),
     ("max_iter", lambda n: sqd.optimize_pattern(_P, _V, com_height=0.8, dx=0.01, max_iter=n)),
     ("max_iterations", lambda n: _tracker(max_iterations=n)),
+    ("terminal_ramp_nodes", lambda n: _tracker(terminal_ramp_nodes=n)),
     ("k", lambda n: _previewed(k=n)),
+    ("terminal_ramp_nodes", lambda n: _previewed(terminal_ramp_nodes=n)),
+    ("terminal_ramp_nodes", lambda n: _simulate(terminal_ramp_nodes=n)),
     ("n_steps", lambda n: sqd.plan_walk(sqd.Robot.default(), n_steps=n)),
     ("max_iter", lambda n: sqd.plan_walk(sqd.Robot.default(), max_iter=n)),
     ("seed", lambda n: sqd.Simulator(seed=n)),

@@ -318,7 +318,8 @@ impl PySqdTracker {
     /// t_now of the last cycle (0 before the first), integrating the SQD
     /// dynamics on the pattern given to __init__ (v*, p*) without feedback;
     /// the same as `sqd.previewed_zmp(v_star, p_star, py_star, k=..., t_k=...,
-    /// v_k=..., t_now=..., ...)` with this tracker's model and dt.
+    /// v_k=..., t_now=..., ...)` with this tracker's model, dt and
+    /// terminal_ramp_nodes.
     ///
     /// Args:
     ///     py_star: pattern lateral ZMP p*_y (m), shape (N+1,), finite.
