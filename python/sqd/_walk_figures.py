@@ -84,7 +84,8 @@ def write_walk_figures(run: dict[str, Any], plan: Any, out: Path) -> list[Path]:
     b.set_ylabel("speed (m/s)")
     b.legend(fontsize=8)
     s = run["summary"]
-    fig.suptitle(f"ZMP and speed by SQD (Fig. 5 analogue), K_zmp={s['kzmp']}, K_v={s['kv']}")
+    fig.suptitle(f"ZMP and speed by SQD (Fig. 5 analogue), K_zmp={s['kzmp']}, K_v={s['kv']}, "
+                 f"terminal ramp {s['terminal_ramp_nodes']} nodes")
     save(fig, "fig05_sqd_zmp_speed.png")
 
     # Fig. 6: SQD iterations per cycle.

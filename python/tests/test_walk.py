@@ -171,3 +171,20 @@ def test_ctrl_c_inside_a_progress_write_is_not_lost():
     with contextlib.redirect_stderr(stream), pytest.raises(KeyboardInterrupt):
         sqd.simulate(robot, plan, progress=True)
     assert stream.writes == 3
+
+
+def test_the_walk_figures_are_written_from_a_run(short_run, tmp_path):
+    """`sqd walk`'s figures (Figs 4-7, 9-13 analogues) from a simulate() result:
+    every one is written as a PNG, so a renamed record or summary field fails
+    here rather than in a user's `sqd walk`."""
+    from sqd._walk_figures import write_walk_figures
+
+    plan, run = short_run
+    paths = write_walk_figures(run, plan, tmp_path / "figures")
+    names = sorted(p.name for p in paths)
+    assert names == ["fig04_pattern.png", "fig05_sqd_zmp_speed.png", "fig06_iterations.png",
+                     "fig07_sagittal.png", "fig09_previewed_zmp.png", "fig10_lateral.png",
+                     "fig11_forces.png", "fig12_ground.png", "fig13_filmstrip.png"]
+    for p in paths:
+        data = p.read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000, p
