@@ -74,10 +74,14 @@ pub struct WalkSettings {
     /// 0.0020 m/s at 6.97 s (the pattern's t_N is 6.86 s); 200: 0.0020 m/s at
     /// 7.18 s. The ZMP misses do not change (293–297 cycles).
     pub terminal_ramp_nodes: usize,
-    /// Run the stabilizer. Default `true`: with it the walk stays up in
-    /// every numerics variant measured (1–3 solver substeps, 0.5–1 ms
-    /// physics, friction 0.9–1.2, soft servos, four steps) and keeps the
-    /// ZMP inside more often; without it 3 substeps fall.
+    /// Run the stabilizer. Default `true`. What it buys (measured
+    /// 2026-12-12 with the terminal ramp; `sqd robustness` with it off): the
+    /// backward push in single support survives 0.60 m/s instead of 0.18, a
+    /// CoM model error of +3.0 cm (x) instead of +2.0 and of −6.2 … +6.8 cm
+    /// (y) instead of −5.4 … +6.4, and the ZMP is inside 92.9 % of the cycles
+    /// instead of 92.0 %; it costs the backward and right pushes in double
+    /// support (0.20 and 0.17 m/s instead of 0.25 and 0.23). Before the
+    /// terminal ramp, 3 solver substeps fell without it; now they stay up.
     pub stabilizer: bool,
     /// Stabilizer settings (`com_height`, `g`, `dt` are taken from the pattern
     /// and the simulator).
