@@ -84,12 +84,14 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 /// - toe-off 0.2 rad: no fall, but slip 4.5 cm, ZMP 52 %, and the CoM still
 ///   moves at 0.32 m/s 1 s after the end.
 ///
-/// Robustness of the default before the terminal ramp (all stay up, slip < 1 cm): 2 and 3 solver
-/// substeps (ZMP 93 %, 93 %), physics step 0.5 ms (93 %), friction 0.9 and
-/// 1.2 (92 %, 92 %), two and four steps (0.99 m, 95 %; 1.98 m, 92 %), the
-/// simulator's default servos kp 1e4 / kd 100 (knee 0.25°, 1.466 m, 92 %),
-/// K_zmp −0.9 and −2, K_v −0.1 and −0.3. The walk time ranges over 5.7–8.4 s
-/// across these variants.
+/// Robustness of the default (re-measured with the terminal ramp; all stay
+/// up, come to rest below 0.001 m/s and slip < 6 mm): 2 and 3 solver
+/// substeps (ZMP 93.4 %, 93.4 %), physics step 0.5 ms (93.6 %), friction
+/// 0.9 and 1.2 (92.8 %, 92.5 %), two and four steps (0.99 m, 95.2 %;
+/// 1.98 m, 92.0 %), the simulator's default servos kp 1e4 / kd 100 (knee
+/// 0.25°, 1.466 m, 95.0 %), K_zmp −0.9 and −2 (91.5 %, 93.9 %), K_v −0.1
+/// and −0.3 (92.5 %, 93.0 %). The last node comes at 6.53–7.39 s on the
+/// three-step plan.
 ///
 /// Why the toe-off angle is 0.3. With today's defaults 0.2 stays up but
 /// slips 4.5 cm (above the 1 cm), keeps the ZMP inside only 52 %
