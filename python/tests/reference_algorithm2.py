@@ -7,13 +7,24 @@ import math
 import numpy as np
 
 
+def terminal_ramp_beta(beta, k, n, ramp):
+    """The ZMP weight of eq 8 at node k of n intervals under a terminal speed ramp of
+    `ramp` nodes (sqd_core::terminal_ramp): beta ((n - k)/ramp)^2 on the last `ramp`
+    nodes, beta before (and always for ramp = 0)."""
+    left = n - k
+    if left < ramp:
+        r = left / ramp
+        return beta * (r * r)
+    return beta
+
+
 def reference_algorithm2(v_star, px_star, py_star, *, k, t_k, v_k, t_now, com_height, dt=0.002,
                          horizon=1.6, dx=0.001, beta=1.0, eps=0.005, g=9.81, ramp=0):
     """Integrates eq 8 + eq 6 (floored at eps) from node k at time t_k with speed v_k,
     storing every node time, until t_now + horizon or the last node, then samples
     p*_y linearly (np.interp, holding the end values) at t_now + j*dt, j = 0..L.
     With ramp > 0, eq 8 on the last `ramp` nodes uses the terminal speed ramp's
-    weight beta ((N - s)/ramp)^2 (sqd_core::terminal_ramp).
+    weight (terminal_ramp_beta).
 
     Returns (previewed ZMP of shape (L+1,), the last node reached)."""
     n = len(py_star) - 1
@@ -23,7 +34,7 @@ def reference_algorithm2(v_star, px_star, py_star, *, k, t_k, v_k, t_now, com_he
         x = dx * s
         a_ = -(dx / v) * w2
         b_ = (dx / v) * w2 * x + v
-        beta_s = beta * ((n - s) / ramp) ** 2 if n - s < ramp else beta
+        beta_s = terminal_ramp_beta(beta, s, n, ramp)
         p = (beta_s * px_star[s] - a_ * (b_ - v_star[s])) / (beta_s + a_ * a_)
         acc = w2 * (x - p)
         step = dx / v

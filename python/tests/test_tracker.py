@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import sqd
-from reference_algorithm2 import reference_algorithm2
+from reference_algorithm2 import reference_algorithm2, terminal_ramp_beta
 
 Z = 0.8  # CoM height (m) of these tests; any positive value will do
 DX, EPS, BETA, G, T = 0.001, 0.005, 1.0, 9.81, 0.002
@@ -23,16 +23,6 @@ def fig4_commands():
     ramp = np.clip(np.minimum(k, 1500 - k) / 250.0, 0.0, 1.0)
     v = EPS + (0.5 - EPS) * ramp
     return v, p
-
-
-def ramped_beta(k, n_int, ramp):
-    """The ZMP weight of node k under a terminal speed ramp of `ramp` nodes
-    (sqd_core::terminal_ramp): beta ((N - k)/ramp)^2 on the last `ramp` nodes."""
-    left = n_int - k
-    if left < ramp:
-        r = left / ramp
-        return BETA * (r * r)
-    return BETA
 
 
 def reference_algorithm1(v_star, p_star, sensors, *, kv, kzmp, max_dv=1.0, max_dp=0.5, zmp_range=None, ramp=0):
@@ -59,7 +49,7 @@ def reference_algorithm1(v_star, p_star, sensors, *, kv, kzmp, max_dv=1.0, max_d
                 p_cmd = min(max(p_cmd, min(zmp_range[0], p_star[k])), max(zmp_range[1], p_star[k]))
             a_ = -(DX / vk) * w2
             b_ = (DX / vk) * w2 * x + vk
-            beta = ramped_beta(k, n_int, ramp)
+            beta = terminal_ramp_beta(BETA, k, n_int, ramp)
             pk = (beta * p_cmd - a_ * (b_ - v_cmd)) / (beta + a_ * a_)
             acc = w2 * (x - pk)
             dt = DX / vk
