@@ -86,7 +86,11 @@ fn main() {
     let mut px_star = ws.p().to_vec();
     px_star.push(p_cmd[n]);
 
-    let settings = GaitSettings::new(summary.com_height);
+    let mut settings = GaitSettings::new(summary.com_height);
+    // The terminal speed ramp that `sqd walk` uses (sqd_core::terminal_ramp):
+    // over the last 100 nodes eq 8 hands over to the speed command, so the
+    // speed error vanishes at the last node. 0 is the paper's Algorithm 1.
+    settings.tracker.terminal_ramp_nodes = 100;
     let sizes =
         WorkspaceSizes::new(n + 1, settings.tracker.dt, settings.preview_horizon).expect("sizes");
     let (mut gp, mut window, mut py) = (
