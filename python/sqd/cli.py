@@ -106,9 +106,9 @@ def walk(args: argparse.Namespace) -> int:
     summary = run["summary"]
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     figures = write_walk_figures(run, plan, out / "figures")
-    for key in ("fell", "distance_m", "walk_time_s", "pattern_time_s", "final_com_speed_mps", "max_support_knee_deg",
-                "zmp_inside_ratio", "min_zmp_margin_m", "max_foot_slip_m", "max_sqd_iterations",
-                "sim_realtime_factor", "max_cycle_us"):
+    for key in ("fell", "distance_m", "walk_time_s", "pattern_time_s", "final_speed_error_mps", "final_com_speed_mps",
+                "max_support_knee_deg", "zmp_inside_ratio", "min_zmp_margin_m", "max_foot_slip_m",
+                "max_sqd_iterations", "sim_realtime_factor", "max_cycle_us"):
         print(f"  {key}: {summary[key]}")
     print(f"  wrote {out / 'walk.mcap'}, {out / 'summary.json'} and {len(figures)} figures in {out / 'figures'}")
     return 1 if summary["fell"] else 0
