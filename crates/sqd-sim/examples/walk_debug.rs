@@ -197,32 +197,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 /// and the median margin), then the misses per pattern phase.
 fn print_zmp_misses(rec: &sqd_sim::walk::WalkRecord) {
     // Pattern contact codes (WalkRecord::contact): 0 swing, 1 flat, 2 heel, 3 toe.
+    const PHASES: [&str; 3] = ["both flat", "single support", "heel/toe double support"];
     let phase = |c: [u8; 2]| match c {
-        [1, 1] => "both flat",
-        [0, _] | [_, 0] => "single support",
-        _ => "heel/toe double support",
+        [1, 1] => 0,
+        [0, _] | [_, 0] => 1,
+        _ => 2,
     };
     println!("ZMP misses (margin <= 0):");
     let n = rec.zmp_margin.len();
-    // (phase, missed cycles, cycles with a measured ZMP)
-    let mut per_phase: Vec<(&str, usize, usize)> = Vec::new();
-    for (m, c) in rec.zmp_margin.iter().zip(&rec.contact) {
-        if !m.is_finite() {
-            continue;
-        }
-        let p = phase(*c);
-        let j = match per_phase.iter().position(|e| e.0 == p) {
-            Some(j) => j,
-            None => {
-                per_phase.push((p, 0, 0));
-                per_phase.len() - 1
-            }
-        };
-        per_phase[j].1 += usize::from(*m <= 0.0);
-        per_phase[j].2 += 1;
-    }
     // NaN (no measured ZMP) is not a miss.
     let missed = |i: usize| rec.zmp_margin[i] <= 0.0;
+    // Per phase: (missed cycles, cycles with a measured ZMP).
+    let mut per_phase = [(0usize, 0usize); 3];
+    for i in (0..n).filter(|&i| rec.zmp_margin[i].is_finite()) {
+        let counts = &mut per_phase[phase(rec.contact[i])];
+        counts.0 += usize::from(missed(i));
+        counts.1 += 1;
+    }
     let mut i = 0;
     while i < n {
         if !missed(i) {
@@ -256,7 +247,7 @@ fn print_zmp_misses(rec: &sqd_sim::walk::WalkRecord) {
             margins[margins.len() / 2] * 1e3,
         );
     }
-    for (p, missed, cycles) in per_phase {
-        println!("  {p}: {missed} of {cycles} cycles with a measured ZMP");
+    for (name, (missed, cycles)) in PHASES.iter().zip(per_phase) {
+        println!("  {name}: {missed} of {cycles} cycles with a measured ZMP");
     }
 }
