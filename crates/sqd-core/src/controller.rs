@@ -8,6 +8,7 @@
 //!         ─► Algorithm 2 (previewed_zmp.rs)               → p_y^prev[0..=L]
 //!         ─► cart-table preview control (preview.rs)      → lateral CoM y, ẏ
 //!         ─► stabilizer (stabilizer.rs)                   → CoM offset δ, ankle offsets
+//!         ─► foot force control (foot_force_control.rs)   → sole height offsets
 //!         ─► merge into the sagittal pose (leg IK)        → joint targets q
 //! ```
 //!
@@ -26,7 +27,8 @@
 //! (`y_com` from the preview controller, `y*_com` the pattern's own lateral CoM,
 //! `δ` the stabilizer's CoM offset, `b_y` the calibrated lateral CoM bias,
 //! faded in; the sagittal one is a sensor offset, [`crate::com_bias`]), the soles are kept at the pattern's poses
-//! (rotated by the stabilizer's ankle offsets), and the legs are re-solved:
+//! (rotated by the stabilizer's ankle offsets, raised or lowered by the foot
+//! force control's height offsets), and the legs are re-solved:
 //!
 //! - every loaded leg is solved by [`Leg::inverse_stretched`]: its five other
 //!   joints with the knee exactly stretched, and the pelvis height `z_i` at
@@ -52,7 +54,7 @@
 //! - Algorithm 2: at most `min(N − k, nodes within T_prev)` SQD steps plus
 //!   `L + 1` samples;
 //! - preview control: one dot product of length `L`;
-//! - sole anchor, CoM bias and stabilizer: constant;
+//! - sole anchor, CoM bias, stabilizer and foot force control: constant;
 //! - IK: at most `4 · ik.max_iterations` Newton iterations (two stretched
 //!   solves and up to two free solves), each a 6 × 6 Jacobian and solve.
 //!
@@ -63,6 +65,7 @@
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 use crate::com_bias::ComBias;
+use crate::foot_force_control::{FootForceControl, FootForceInput, FootForceSettings};
 use crate::kinematics::{IkSettings, IkStatus, Leg, KNEE};
 use crate::preview::PreviewController;
 use crate::preview_gains::{preview_gains, preview_len, PreviewParams};
@@ -107,8 +110,14 @@ pub struct GaitSettings {
     /// Stabilizer settings; its `com_height`, `g` and `dt` are overwritten by
     /// the fields above.
     pub stabilizer: StabilizerSettings,
-    /// `false` runs without the stabilizer (for ablations). Default `true`.
+    /// `false` runs without the stabilizer and without the foot force
+    /// control (for ablations). Default `true`.
     pub stabilizer_enabled: bool,
+    /// Foot force difference control in the heel/toe double support, part of
+    /// the stabilizer ([`crate::foot_force_control`]; acts only with
+    /// `stabilizer_enabled`); `None`: off. Default `Some` of
+    /// [`FootForceSettings::default`].
+    pub foot_force_control: Option<FootForceSettings>,
     /// IK settings of the merge. Default: 12 iterations, tolerance 1e-9.
     pub ik: IkSettings,
     /// Sole position error (m) an IK solve may leave before the cycle is
@@ -170,6 +179,7 @@ impl GaitSettings {
                 ..StabilizerSettings::default()
             },
             stabilizer_enabled: true,
+            foot_force_control: Some(FootForceSettings::default()),
             ik: IkSettings {
                 max_iterations: 12,
                 tolerance: 1e-9,
@@ -272,7 +282,8 @@ pub struct GaitFlags {
     pub sensor_invalid: bool,
     /// Algorithm 1 saturated a feedback error or hit its iteration cap.
     pub tracker_saturated: bool,
-    /// The stabilizer clamped its ZMP modification, CoM or ankle offset.
+    /// The stabilizer clamped its ZMP modification, CoM or ankle offset, or
+    /// the foot force control its height difference.
     pub stabilizer_saturated: bool,
     /// The IK of a loaded leg left its sole farther than `ik_accept_error`
     /// from the target (reach-limited or out of iterations).
@@ -308,6 +319,9 @@ pub struct GaitOutput<'b> {
     pub support: [f64; 4],
     /// The stabilizer's corrections (zero when disabled).
     pub stabilizer: StabilizerOutput,
+    /// Height offsets of the left and right sole targets from the foot force
+    /// control (m; [`crate::foot_force_control`]; zero when it is off).
+    pub foot_height_offset: [f64; 2],
     /// IK status of the left and right leg.
     pub ik_status: [IkStatus; 2],
     /// Remaining sole position error of each leg's IK (m).
@@ -340,6 +354,7 @@ impl<'b> GaitOutput<'b> {
             base_position: [0.0; 3],
             support: [0.0; 4],
             stabilizer: StabilizerOutput::default(),
+            foot_height_offset: [0.0; 2],
             ik_status: [IkStatus::Converged; 2],
             ik_error: [0.0; 2],
             ik_iterations: 0,
@@ -380,6 +395,7 @@ pub struct GaitController<'a> {
     window: &'a mut [f64],
     py_star: &'a [f64],
     stabilizer: Stabilizer,
+    foot_force: Option<FootForceControl>,
     q_legs: [[f64; 6]; 2],
     anchor: SoleAnchor,
     com_bias: ComBias,
@@ -515,6 +531,10 @@ impl<'a> GaitController<'a> {
             dt: s.tracker.dt,
             ..s.stabilizer
         })?;
+        let foot_force = s
+            .foot_force_control
+            .map(|f| FootForceControl::new(f, robot.sole, s.tracker.dt, s.stabilizer.contact_force))
+            .transpose()?;
         Ok(Self {
             settings,
             robot,
@@ -525,6 +545,7 @@ impl<'a> GaitController<'a> {
             window: workspace.previewed_zmp,
             py_star,
             stabilizer,
+            foot_force,
             q_legs: first.q,
             anchor: SoleAnchor::new(),
             com_bias: ComBias::new(com_bias_window),
@@ -544,6 +565,9 @@ impl<'a> GaitController<'a> {
     pub fn reset(&mut self) {
         self.tracker.reset();
         self.stabilizer.reset();
+        if let Some(f) = self.foot_force.as_mut() {
+            f.reset();
+        }
         let first = self.pattern.nodes.first().copied().unwrap_or_default();
         // The node values were checked finite by `new`, so this cannot fail.
         let _ = self.preview.reset([first.com.y, 0.0, 0.0]);
@@ -683,7 +707,7 @@ impl<'a> GaitController<'a> {
         flags.tracker_saturated =
             tf.speed_error_saturated || tf.zmp_error_saturated || tf.iteration_limited;
         let state = *self.tracker.state();
-        let reference = self.reference(state.k, state.h);
+        let mut reference = self.reference(state.k, state.h);
 
         // Algorithm 2 and the cart-table preview controller.
         let lateral = PatternView::new(pattern.v_star, pattern.px_star, self.py_star)
@@ -750,10 +774,24 @@ impl<'a> GaitController<'a> {
             support: support_seen,
         };
         let mut stab = StabilizerOutput::default();
+        let mut foot_height = [0.0; 2];
         if self.settings.stabilizer_enabled {
             self.stabilizer.step(&stab_in, &mut stab);
             flags.stabilizer_saturated =
                 stab.zmp_saturated || stab.com_saturated || stab.ankle_saturated;
+            if let Some(control) = self.foot_force.as_mut() {
+                let f = control.step(&FootForceInput {
+                    sole_x: reference.feet.map(|(p, _, _)| p.x),
+                    double_support: reference.feet.iter().all(|f| f.2 != Contact::Swing),
+                    zmp_ref: stab.zmp_desired[0],
+                    foot_force: input.foot_force,
+                });
+                foot_height = f.height_offset;
+                flags.stabilizer_saturated |= f.saturated;
+            }
+        }
+        for (foot, dz) in reference.feet.iter_mut().zip(foot_height) {
+            foot.0.z += dz;
         }
         let err = [
             com[0] - com_ref[0],
@@ -807,6 +845,7 @@ impl<'a> GaitController<'a> {
         out.base_position = [base.x, base.y, base.z];
         out.support = support;
         out.stabilizer = stab;
+        out.foot_height_offset = foot_height;
         out.ik_status = ik.status;
         out.ik_error = ik.error;
         out.ik_iterations = ik.iterations;
@@ -1321,7 +1360,13 @@ mod tests {
             for (leg, leg_model) in legs.iter().enumerate() {
                 let ql: [f64; 6] = core::array::from_fn(|j| out.q[6 * leg + j]);
                 let sole = base * leg_model.forward(&ql);
-                let (p, pitch, contact) = r.feet[leg];
+                let (mut p, pitch, contact) = r.feet[leg];
+                // The foot force control raises or lowers the sole targets
+                // (here from the constant 300 N readings), within its limit.
+                let dz = out.foot_height_offset[leg];
+                assert!(stabilizer || dz == 0.0);
+                assert!(dz.abs() <= 0.5 * FootForceSettings::default().max_offset);
+                p.z += dz;
                 // Within the IK acceptance (0.1 mm) for a loaded sole.
                 if contact != Contact::Swing {
                     assert!(

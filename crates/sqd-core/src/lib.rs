@@ -20,6 +20,7 @@ pub mod controller;
 pub mod dare;
 pub mod ddp;
 pub mod error;
+pub mod foot_force_control;
 pub mod kinematics;
 pub mod local_optimization;
 pub mod mass_model;

@@ -56,11 +56,8 @@
 //!
 //! # Realisation on a position-controlled robot with stretched knees
 //!
-//! The support knee is stretched, so no correction may come from it (that is
-//! also why foot force difference control by leg-length changes, used in
-//! Kajita 2010 for double support, is not available: with both knees
-//! stretched the leg lengths cannot change — the singularity the paper
-//! mentions). The ZMP modification `u` is realised by two position inputs:
+//! The support knee is stretched, so no correction may come from it. The
+//! ZMP modification `u` is realised by two position inputs:
 //!
 //! 1. **CoM shift (hip/ankle through the leg IK).** The ZMP of a LIPM moves by
 //!    `u` when the CoM accelerates by `−ω² u` (eq 3 at a fixed CoM), so
@@ -97,6 +94,13 @@
 //! The fraction of `u` taken by the CoM shift is
 //! [`StabilizerSettings::com_share`]; the ankles see the full residual error
 //! `e` either way.
+//!
+//! In the heel/toe double supports the two stretched legs would share the
+//! load by chance (the singularity the paper mentions). The third part of the
+//! stabilizer, Kajita 2010's foot force difference control, shares it as the
+//! modified ZMP `p_ref + u` says, through the one loaded knee the merge lets
+//! bend: [`crate::foot_force_control`], run by the controller after this
+//! module.
 //!
 //! # Bound on the work per cycle
 //! Constant: two axes × (S2, S4) and two feet × (S5); no loops over data.
