@@ -4,7 +4,8 @@
 //! its Rust-only twin for development without the Python extension.
 //!
 //! Usage: `STEP=0.5 cargo run --release -p sqd-sim --example robustness`
-//! (`STEP`: step length, m; default the planner's).
+//! (`STEP`: step length, m; default the planner's; `STAB=0`: the walk without
+//! the stabilizer, `FFC=0`: without its foot force control — the ablations).
 use sqd_sim::robot_model::RobotModel;
 use sqd_sim::robustness::{robustness, RobustnessOptions};
 use sqd_sim::sim::RobotDescription;
@@ -18,12 +19,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         opts.plan.step_length = v;
     }
     let pattern = plan_walk(&model, &opts)?;
+    let off = |name: &str| std::env::var(name).is_ok_and(|v| v == "0");
+    let defaults = WalkSettings::default();
+    let settings = WalkSettings {
+        stabilizer: !off("STAB"),
+        foot_force_control: defaults.foot_force_control.filter(|_| !off("FFC")),
+        ..defaults
+    };
     let t0 = std::time::Instant::now();
     let report = robustness(
         &model,
         RobotDescription::from_model(&model),
         &pattern,
-        &WalkSettings::default(),
+        &settings,
         &RobustnessOptions::default(),
         |line| eprintln!("[{:7.1} s] {line}", t0.elapsed().as_secs_f64()),
     )?;

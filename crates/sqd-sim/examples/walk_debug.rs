@@ -3,7 +3,7 @@
 //!
 //! Usage: `cargo run --release -p sqd-sim --example walk_debug`; settings from
 //! the environment: `STEP` (step length, m), `NSTEPS`, `VMAX` (m/s), `BETA` (ZMP weight of eq 7), `KV`,
-//! `KZMP`, `RAMP` (terminal ramp, nodes), `STAB` (0/1), `KP`, `KD` (servo gains), `EVERY` (print period,
+//! `KZMP`, `RAMP` (terminal ramp, nodes), `STAB` (0/1), `FFC` (0: no foot force control), `FFD`, `FFT` (its damping, N·s/m, and return time, s), `KP`, `KD` (servo gains), `EVERY` (print period,
 //! cycles), `MU` (friction), `ANKLEKP`, `ANKLEKD` (ankle servo gains), `ROLLKP`, `ROLLKD`, `PITCHKP`, `PITCHKD`, `HIPRKP`, `HIPRKD` (ankle roll, ankle pitch, hip roll servo gains), `HEEL`, `TOE` (heel-strike and toe-off angles,
 //! rad), `SWING` (swing height, m), `DS` (double support, m), `TMAX` (s), `PDT`
 //! (physics step, s), `SUB` (substeps), `ANCHOR` (0/1: sole anchor), `COMBIAS` (s; ≤ 0: no CoM bias calibration), `ZMARGIN` (m; < 0: no ZMP command bound), `PUSH` (`t,dvx,dvy`: an impulse of M·dv at t s), `NOROLL` (1: no ankle roll servo default), `ADP` (stabilizer ankle
@@ -49,6 +49,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if let Some(v) = env("STAB") {
         s.stabilizer = v != 0.0;
+    }
+    if env("FFC").is_some_and(|v| v == 0.0) {
+        s.foot_force_control = None;
+    }
+    if let Some(f) = s.foot_force_control.as_mut() {
+        set("FFD", &mut f.damping);
+        set("FFT", &mut f.return_time);
     }
     set("KP", &mut s.sim.kp);
     set("KD", &mut s.sim.kd);

@@ -16,6 +16,7 @@ use sqd_core::controller::{
     GaitController, GaitInput, GaitOutput, GaitPattern, GaitRobot, GaitSettings, GaitWorkspace,
     WorkspaceSizes,
 };
+use sqd_core::foot_force_control::FootForceSettings;
 use sqd_core::kinematics::IkStatus;
 use sqd_core::nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use sqd_core::stabilizer::StabilizerSettings;
@@ -61,31 +62,52 @@ pub struct WalkSettings {
     pub kv: f64,
     /// ZMP feedback gain `K_zmp` of eq 12. Default −1.5 (the paper's).
     /// Measured with the other defaults (`tests/walk.rs`): −0.9 … −2 stay
-    /// up; the feedback itself is needed: K_zmp = K_v = 0 falls.
+    /// up (ZMP inside 96.5–97.1 %); without the feedback (K_zmp = K_v = 0)
+    /// the walk stays up but the ZMP is inside only 85.4 % and the soles
+    /// slip 1.1 cm.
     pub kzmp: f64,
     /// [`TrackerSettings::terminal_ramp_nodes`](sqd_core::tracker::TrackerSettings::terminal_ramp_nodes):
     /// over the last `n` nodes the ZMP weight of eq 8 falls to zero, so
     /// Algorithm 1's speed error vanishes at the last node
     /// (`sqd_core::terminal_ramp`; an extension of the paper). Default 100
     /// (10 cm). Measured on the default walk (2026-12-12, `walk_debug` with
-    /// `RAMP`): 0 (Algorithm 1 as printed) reaches the last node at 6.19 s
-    /// with a speed error of 0.104 m/s, and the final pose stops the robot
-    /// with the ZMP on its toe edges; 50 nodes: 0.007 m/s at 6.75 s; 100:
-    /// 0.0020 m/s at 6.97 s (the pattern's t_N is 6.86 s); 200: 0.0020 m/s at
-    /// 7.18 s. The ZMP misses do not change (293–297 cycles).
+    /// `RAMP`; `final_speed_error_mps`, over the pattern's last 0.5 s): 0
+    /// (Algorithm 1 as printed) reaches the last node at 5.56 s with a speed
+    /// error of 0.20 m/s, and the final pose stops the robot with the ZMP on
+    /// its toe edges (118 misses with both feet flat); 50 nodes: 0.17 m/s at
+    /// 5.83 s; 100: 0.0020 m/s at 6.24 s (the pattern's t_N is 6.86 s); 200:
+    /// 0.0020 m/s at 6.52 s.
     pub terminal_ramp_nodes: usize,
-    /// Run the stabilizer. Default `true`. What it buys (measured
-    /// 2026-12-12 with the terminal ramp; `sqd robustness` with it off): the
-    /// backward push in single support survives 0.60 m/s instead of 0.18, a
-    /// CoM model error of +3.0 cm (x) instead of +2.0 and of −6.2 … +6.8 cm
-    /// (y) instead of −5.4 … +6.4, and the ZMP is inside 92.9 % of the cycles
-    /// instead of 92.0 %; it costs the backward and right pushes in double
-    /// support (0.20 and 0.17 m/s instead of 0.25 and 0.23). Before the
-    /// terminal ramp, 3 solver substeps fell without it; now they stay up.
+    /// Run the stabilizer (with its foot force control). Default `true`.
+    /// What it buys (measured 2026-12-12; `sqd robustness`, and the
+    /// `robustness` example with `STAB=0`): the ZMP is inside 96.9 % of the
+    /// cycles instead of 92.0 %, the backward push in single support
+    /// survives 0.26 m/s instead of 0.18, a CoM model error of −3.0 … +2.4
+    /// cm (x) instead of −2.2 … +2.0 and of −6.2 … +6.8 cm (y) instead of
+    /// −5.4 … +6.4; it costs the right push in double support (0.19 m/s
+    /// instead of 0.23).
     pub stabilizer: bool,
     /// Stabilizer settings (`com_height`, `g`, `dt` are taken from the pattern
     /// and the simulator).
     pub stabilizer_settings: StabilizerSettings,
+    /// [`GaitSettings::foot_force_control`]: foot force difference control in
+    /// the heel/toe double supports, part of the stabilizer
+    /// (`sqd_core::foot_force_control`; off with `stabilizer = false`).
+    /// Default `Some` of the defaults (D = 4e4 N·s/m, T_z = 0.05 s).
+    /// What it buys (measured 2026-12-12, `walk_debug` with `FFC=0` and the
+    /// `robustness` example with `FFC=0`): the ZMP is inside 96.9 % of the
+    /// cycles instead of 92.9 % (misses in the heel/toe double supports 62
+    /// of 234 cycles instead of 159 of 239, in single support 55 of 1584
+    /// instead of 138 of 1810; cycles with both feet unloaded 38 instead of
+    /// 50), and it raises the ZMP ratio of every variant of
+    /// `tests/walk.rs` but the soft servos (kp 1e4: 93.7 % instead of
+    /// 95.0 %). It costs push margin: backward in single support 0.26 m/s
+    /// instead of 0.60, forward in single/double support 0.35/0.57 instead
+    /// of 0.37/0.60, CoM model error +2.4 cm (x) instead of +3.0; it gains
+    /// backward (0.25 instead of 0.20) and right (0.19 instead of 0.17)
+    /// pushes in double support and −3.0 cm (x) instead of −2.2. The right
+    /// push in single support stays at 0.08 m/s.
+    pub foot_force_control: Option<FootForceSettings>,
     /// Simulator settings (control cycle `dt` = `T`, physics step, servos).
     /// Default: T = 2 ms, physics 1 ms, servos kp 3e4 N·m/rad, kd 300
     /// N·m·s/rad on every joint.
@@ -122,7 +144,10 @@ pub struct WalkSettings {
     /// calibration existed): with 3000 lateral pushes of 0.05–0.14 m/s
     /// toppled it during the crawl and 5 of 8 push cases passed 0.15 m/s;
     /// 6000 passed 7 of 8 (as it does with the calibration), 5000 and 7000
-    /// 6 of 8, 8000 7 of 8: the push margins are that sensitive.
+    /// 6 of 8, 8000 7 of 8: the push margins are that sensitive. With the
+    /// foot force control (2026-12-12): the stiff roll keeps the ZMP inside
+    /// 94.0 % of the cycles, kp 3000 94.3 % (last node at 6.77 s: no crawl
+    /// any more), 6000 96.9 %.
     pub ankle_roll_servo: Option<(f64, f64)>,
 }
 
@@ -148,6 +173,7 @@ impl Default for WalkSettings {
             terminal_ramp_nodes: 100,
             stabilizer: true,
             stabilizer_settings: StabilizerSettings::default(),
+            foot_force_control: Some(FootForceSettings::default()),
             sim: SimConfig {
                 kp: 3.0e4,
                 kd: 300.0,
@@ -225,6 +251,9 @@ pub struct WalkRecord {
     pub base_rpy: Vec<[f64; 3]>,
     /// Stabilizer CoM offset `δ` (m).
     pub com_offset: Vec<[f64; 2]>,
+    /// Foot force control height offsets of the left and right sole targets
+    /// (m; `sqd_core::foot_force_control`).
+    pub foot_height_offset: Vec<[f64; 2]>,
     /// The controller's sole anchor `a`, added to the measured CoM and ZMP
     /// (m, x and y; `sqd_core::sole_anchor`).
     pub sole_anchor: Vec<[f64; 2]>,
@@ -593,6 +622,7 @@ pub fn walk<R: Progress>(
     gait.tracker.kzmp = settings.kzmp;
     gait.stabilizer = settings.stabilizer_settings;
     gait.stabilizer_enabled = settings.stabilizer;
+    gait.foot_force_control = settings.foot_force_control;
     gait.zmp_command_margin = settings.zmp_command_margin;
     gait.com_bias_calibration = settings.com_bias_calibration;
     let sole = model
@@ -719,6 +749,7 @@ pub fn walk<R: Progress>(
             out.stabilizer.com_offset,
         );
         let anchor = out.sole_anchor;
+        let foot_height = out.foot_height_offset;
         com_bias = out.com_bias;
         to_sim(&q_model, &mut q_sim);
         let kk = st.k.min(n_nodes - 1);
@@ -823,6 +854,7 @@ pub fn walk<R: Progress>(
         .euler_angles();
         rec.base_rpy.push([roll, pitch, yaw]);
         rec.com_offset.push(delta);
+        rec.foot_height_offset.push(foot_height);
         rec.sole_anchor.push(anchor);
         rec.cycle_time.push(step_time);
         if cycle % FILMSTRIP_EVERY == 0 {

@@ -29,94 +29,76 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 /// The paper's experiment with the default settings: three 0.5 m steps
 /// (D = 1.5 m), the paper's gains K_v = −0.03 and K_zmp = −1.5, the
 /// stabilizer on (LIPM tracking realised by ankle damping control,
-/// `StabilizerSettings::default`), stiff servos kp 3e4 / kd 300 with a
-/// compliant ankle roll (kp 6000 / kd 60), toe-off angle 0.3 rad
-/// (`FootstepPlan::default`), CoM and ZMP compared with the pattern relative
-/// to the loaded soles, ZMP commands held 2 cm inside the support polygon,
-/// the CoM bias calibrated in the first 0.4 s, the terminal speed ramp over
-/// the last 100 nodes.
+/// `StabilizerSettings::default`, and its foot force difference control in
+/// the heel/toe double supports, `FootForceSettings::default`), stiff servos
+/// kp 3e4 / kd 300 with a compliant ankle roll (kp 6000 / kd 60), toe-off
+/// angle 0.3 rad (`FootstepPlan::default`), CoM and ZMP compared with the
+/// pattern relative to the loaded soles, ZMP commands held 2 cm inside the
+/// support polygon, the CoM bias calibrated in the first 0.4 s, the terminal
+/// speed ramp over the last 100 nodes.
 /// Measured 2026-12-12 (`cargo run --release -p sqd-sim --example
-/// walk_debug`): no fall, CoM travel 1.4836 m, support knee ≤ 0.10°, heel
-/// strike and toe-off on the three full steps, sole slip 5.1 mm, CoM speed
-/// 0.0004 m/s 1 s after the end, Algorithm 1 at the last node at 6.97 s (the
+/// walk_debug`): no fall, CoM travel 1.4838 m, support knee ≤ 0.09°, heel
+/// strike and toe-off on the three full steps, sole slip 3.4 mm, CoM speed
+/// 0.0002 m/s 1 s after the end, Algorithm 1 at the last node at 6.24 s (the
 /// pattern's own t_N is 6.86 s), its speed error over the last 0.5 s at most
-/// 0.0020 m/s, ZMP strictly inside the measured support polygon in 92.9 % of
-/// the cycles with a measured ZMP, min margin −0.7 mm. By phase (walk_debug's
-/// list): single support 138 misses of 1810 cycles, heel/toe double support
-/// 159 of 239, flat double support 0 of 2136; 50 cycles airborne (both feet
-/// unloaded, not counted), about 30 ms after each heel strike. Calibrated
-/// CoM bias (−0.01, −0.9) mm: the robot is its own model.
-/// Without the terminal ramp (`terminal_ramp_nodes: 0`, Algorithm 1 as
-/// printed): Algorithm 1 reaches its last node at 6.19 s at a node speed of
-/// 0.11 m/s against v* = 0.005 (speed error 0.104 m/s), the CoM still moves
-/// at 0.087 m/s and the final pose stops it within 0.1 s with the ZMP on the
-/// toe edges; ZMP inside 92.3 % (293 misses; with the ramp 297 misses over
-/// more cycles: the ramp does not change the misses).
-/// NOT met and not asserted: ZMP inside ≥ 99 %. The misses: (1) in single
-/// support the stiff robot still rocks in pitch on its stance sole (the ZMP
-/// on the heel edge after the landing, on the toe edge before the next);
-/// (2) in the heel/toe double supports the load is rarely shared: the rear
-/// toe unloads as the front heel lands, and a single sole rolling on an
-/// edge has its ZMP on that edge by definition. (2) is the stretched-knee
-/// singularity the paper's unpublished stabilizer overcomes; leg lengths
-/// cannot change, so foot-force difference control is not available.
-/// Almost every miss is on an edge: the median miss is 0.09 mm outside.
+/// 0.0020 m/s, ZMP strictly inside the measured support polygon in 96.9 % of
+/// the cycles with a measured ZMP, min margin −4.2 mm (one cycle with a
+/// single sole corner loaded; the median miss is 0.1 mm outside). By phase
+/// (walk_debug's list): single support 55 misses of 1584 cycles, heel/toe
+/// double support 62 of 234, flat double support 0 of 2015; 38 cycles
+/// airborne (both feet unloaded, not counted), right after the heel strikes.
+/// Calibrated CoM bias (−0.01, −0.9) mm: the robot is its own model.
+/// NOT met and not asserted: ZMP inside ≥ 99 %. The misses: (1) each heel
+/// strike is an impact (1.5–2.8 kN on the landing heel edge, then a few
+/// cycles with the robot thrown off both feet) and the soles rock on their
+/// edges for 10–40 ms after it; (2) in single support the stiff robot
+/// still rocks in pitch on its stance sole (the ZMP on the heel edge after
+/// the landing, on the toe edge before the next). Almost every miss is on an
+/// edge.
 ///
 /// Ablations (same run, one change; the issue's closing note):
-/// - stabilizer off: no fall, 1.4801 m, ZMP 92.0 % (119 misses in single
-///   support, 140 in heel/toe double support, 42 in the final one), slip
-///   4.4 mm, last node at 6.08 s; without the terminal ramp as well the CoM
-///   still moved at 0.09 m/s 1 s after the end and the ZMP was inside 76.1 %;
-/// - K_v = K_zmp = 0: falls (5.1 s, test below);
+/// - no foot force control (`foot_force_control: None`): ZMP 92.9 % (138
+///   misses in single support, 159 of 239 in heel/toe double support), 50
+///   airborne cycles, slip 5.1 mm, last node at 6.97 s;
+/// - stabilizer off (and with it the foot force control): no fall, 1.480 m,
+///   ZMP 92.0 % (119 misses in single support, 140 in heel/toe double
+///   support, 42 in the final one), slip 4.4 mm, last node at 6.08 s;
+/// - K_v = K_zmp = 0: stays up, but ZMP 85.4 % and slip 1.1 cm (test below;
+///   it fell at 5.1 s without the foot force control);
 /// - world-frame CoM/ZMP (`sole_anchor: false`; the CoM bias calibration
-///   then stays off too): no fall, but Algorithm 1 crawls to its last node
-///   at 9.9 s (14.1 s without the terminal ramp; a foot that lands short
-///   reads as a constant ZMP error), ZMP 93.8 % over that longer, mostly
-///   standing run;
-/// - no ZMP command bound (`zmp_command_margin: None`): falls (6.1 s);
-/// - stiff ankle roll (`ankle_roll_servo: None`): no fall, ZMP 91.6 %;
+///   then stays off too): no fall, last node at 7.23 s (a foot that lands
+///   short reads as a constant ZMP error), ZMP 95.9 %;
+/// - no ZMP command bound (`zmp_command_margin: None`): no fall (it fell at
+///   6.1 s without the foot force control), but a closing crawl to 8.10 s,
+///   ZMP 95.3 %;
+/// - stiff ankle roll (`ankle_roll_servo: None`): no fall, ZMP 94.0 %;
 /// - ankle roll kp 3000 / kd 30 (the default until 2026-12-12): no fall,
-///   ZMP 92.4 %, but Algorithm 1 crawls its last 8 cm to 8.42 s, and fewer
-///   push cases pass (`WalkSettings::ankle_roll_servo`);
-/// - no CoM bias calibration: ZMP 93.3 %, last node 7.15 s; what it is for
+///   ZMP 94.3 %, last node at 6.77 s (`WalkSettings::ankle_roll_servo`);
+/// - no CoM bias calibration: ZMP 96.5 %, last node 6.19 s; what it is for
 ///   is the test further below;
-/// - the stabilizer's CoM shift (`com_share` 1): falls (5.6 s);
-/// - toe-off 0.2 rad: no fall, but slip 4.5 cm, ZMP 52 %, and the CoM still
-///   moves at 0.32 m/s 1 s after the end.
+/// - the stabilizer's CoM shift (`com_share` 1): falls (5.1 s);
+/// - toe-off 0.2 rad: no fall, slip 3.1 mm, ZMP 93.0 % (it slipped 4.5 cm
+///   and kept the ZMP inside 52 % without the foot force control).
 ///
-/// Robustness of the default (re-measured with the terminal ramp; all stay
-/// up, come to rest below 0.001 m/s and slip < 6 mm): 2 and 3 solver
-/// substeps (ZMP 93.4 %, 93.4 %), physics step 0.5 ms (93.6 %), friction
-/// 0.9 and 1.2 (92.8 %, 92.5 %), two and four steps (0.99 m, 95.2 %;
-/// 1.98 m, 92.0 %), the simulator's default servos kp 1e4 / kd 100 (knee
-/// 0.25°, 1.466 m, 95.0 %), K_zmp −0.9 and −2 (91.5 %, 93.9 %), K_v −0.1
-/// and −0.3 (92.5 %, 93.0 %). The last node comes at 6.53–7.39 s on the
-/// three-step plan.
+/// Robustness of the default (all stay up, come to rest below 0.0003 m/s
+/// and slip ≤ 6 mm): 2 and 3 solver substeps (ZMP 96.3 %, 95.3 %), physics
+/// step 0.5 ms (96.9 %), friction 0.9 and 1.2 (97.0 %, 97.0 %), two and four
+/// steps (0.99 m, 97.2 %; 1.98 m, 95.7 %), the simulator's default servos
+/// kp 1e4 / kd 100 (knee 0.22°, 1.475 m, 93.7 %, slip 6.0 mm), K_zmp −0.9
+/// and −2 (96.5 %, 97.1 %), K_v −0.1 and −0.3 (97.0 %, 96.1 %). The last
+/// node comes at 6.15–6.48 s on the three-step plan.
 ///
-/// Why the toe-off angle is 0.3. With today's defaults 0.2 stays up but
-/// slips 4.5 cm (above the issue's 1 cm), keeps the ZMP inside only 52 %
-/// of the time and does not come to rest. Found first in the earlier configuration (world-frame
-/// feedback, no stabilizer, K_zmp −0.9), where 0.2 fell; the mechanism,
-/// measured then with the sole yaw, pitch and loaded contact points of
-/// `WalkRecord`: with 0.2 the trailing sole is unloaded before the leading
-/// heel lands (t ≈ 2.5 s: 1.7 kN on the right heel edge, 0 N on the left),
-/// so the collision of the stretched leg is not helped by any push-off; the
-/// CoM then lags the pattern by 5 cm and passes *behind* the new stance
-/// sole's heel edge (CoM x 0.344 m, heel edge 0.35 m at 2.8 s), the stance
-/// sole rocks back onto its heel (pitch −1.3°, 1–2 loaded contact points,
-/// the measured ZMP on the heel edge), its torsional friction is that of a
-/// 0.1 m line contact, and the swing leg's yaw reaction turns the whole robot
-/// about the heel (sole and trunk yaw together 0.3° → 6.9° in 0.2 s: the
-/// foot pivots, the hip joint does not give way); the next foot lands 5–15
-/// cm off and the robot falls (4.5 s, 1.18 m). Not cures at 0.2 (measured):
-/// friction 2, 2–4 solver substeps, physics step 0.5 ms, servo kp 5e4–1e5,
-/// K_zmp −0.75/−3, K_v 0/−0.1, swing height 3/8 cm, v_max 0.4/0.6, softer
-/// ankle servos (kp 1e3–1e4: worse), and a swing-foot hip-yaw correction
-/// from the measured pelvis yaw (the swing foot then lands at 0° yaw, but its
-/// counter-torque turns the stance sole further, 9.8°; falls at 0.53 m; not
-/// kept). The cure is the pre-emptive push-off of a longer toe roll: with
-/// 0.3 the trailing toe still carries load at the heel strike, the CoM keeps
-/// its speed over the new stance heel and the trunk yaw stays within ±3°.
+/// Why the toe-off angle is 0.3: with 0.2 the ZMP is inside 93.0 % of the
+/// cycles against 96.9 %. Without the foot force control 0.2 slipped 4.5 cm
+/// and did not come to rest; the mechanism, measured in an earlier
+/// configuration (world-frame feedback, no stabilizer, K_zmp −0.9, where
+/// 0.2 fell): the trailing sole was unloaded before the leading heel landed
+/// (1.7 kN on the right heel edge, 0 N on the left), the CoM lagged the
+/// pattern by 5 cm and passed behind the new stance sole's heel edge, the
+/// stance sole rocked back onto its heel, and the swing leg's yaw reaction
+/// turned the whole robot about that heel (sole and trunk yaw 0.3° → 6.9°
+/// in 0.2 s); the next foot landed 5–15 cm off. The longer toe roll of 0.3
+/// keeps the trailing toe loaded at the heel strike.
 #[test]
 fn the_paper_walk() {
     let d = 3.0 * 0.5;
@@ -133,7 +115,7 @@ fn the_paper_walk() {
     // The issue: support knee stretched, <= 2° in single support.
     assert!(s.max_support_knee_deg <= 2.0);
     // No closing crawl: Algorithm 1 reaches its last node within 1 s of the
-    // pattern's own t_N (measured 0.67 s early; it crawled 1.6 s late with
+    // pattern's own t_N (measured 0.62 s early; it crawled 1.6 s late with
     // the ankle roll kp 3000).
     assert!(
         s.walk_time_s < s.pattern_time_s + 1.0,
@@ -162,6 +144,26 @@ fn the_paper_walk() {
         (s.sim_time_s / 0.002).round() as usize
     );
     assert!(s.zmp_inside_ratio > 0.0 && s.zmp_inside_ratio <= 1.0);
+    // Not the issue's 99 % (doc above), but a guard on what the foot force
+    // control bought: measured 96.9 %, 92.9 % without it (next test).
+    assert!(s.zmp_inside_ratio > 0.95, "{}", s.zmp_inside_ratio);
+}
+
+/// Ablation: without the stabilizer's foot force control the two stretched
+/// legs share the load in the heel/toe double supports by chance, the rear
+/// toe mostly carrying the whole robot with the ZMP on its edge: ZMP inside
+/// 92.9 % of the cycles (159 misses in 239 heel/toe double-support cycles)
+/// against 96.9 % (62 in 234) with it (measured 2026-12-12). The bound 0.95
+/// lies between the two.
+#[test]
+fn without_the_foot_force_control_the_zmp_is_inside_less_often() {
+    let settings = WalkSettings {
+        foot_force_control: None,
+        ..WalkSettings::default()
+    };
+    let s = run(0.5, &settings);
+    assert!(!s.fell);
+    assert!(s.zmp_inside_ratio < 0.95, "{}", s.zmp_inside_ratio);
 }
 
 /// Ablation: without the terminal speed ramp (Algorithm 1 exactly as
@@ -183,18 +185,22 @@ fn without_the_terminal_ramp_the_speed_error_stays_at_the_end() {
     );
 }
 
-/// Ablation: the same walk with K_v = K_zmp = 0 falls — the feedback of
-/// eqs 11–12 is what keeps it up (measured 2026-12-12: falls at 5.1 s, CoM
-/// travel 1.07 m, slip 4.0 cm).
+/// Ablation: the same walk with K_v = K_zmp = 0. Measured 2026-12-12: it
+/// stays up (it fell at 5.1 s before the stabilizer's foot force control),
+/// but the measured ZMP is strictly inside the support polygon in only
+/// 85.4 % of the cycles (96.9 % with the feedback, `the_paper_walk`), 64 of
+/// them misses with both feet flat while the robot stops (none with the
+/// feedback), and the soles slip 1.1 cm (0.34 cm with it; the issue allows
+/// 1 cm). The bound 0.9 lies between the two ratios.
 #[test]
-fn without_the_feedback_of_eqs_11_12_the_paper_walk_falls() {
+fn without_the_feedback_of_eqs_11_12_the_zmp_leaves_the_support_polygon() {
     let settings = WalkSettings {
         kv: 0.0,
         kzmp: 0.0,
         ..WalkSettings::default()
     };
     let s = run(0.5, &settings);
-    assert!(s.fell);
+    assert!(s.fell || s.zmp_inside_ratio < 0.9, "{}", s.zmp_inside_ratio);
 }
 
 /// Walks the paper's plan on a simulated robot whose whole-body CoM is off
