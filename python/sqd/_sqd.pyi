@@ -524,6 +524,7 @@ def simulate(
     kzmp: float = -1.5,
     terminal_ramp_nodes: int = 100,
     stabilizer: bool = True,
+    foot_force_control: bool = True,
     stabilizer_gains: dict[str, float] | None = None,
     sole_anchor: bool = True,
     zmp_command_margin: float | None = 0.02,

@@ -101,6 +101,7 @@ def walk(args: argparse.Namespace) -> int:
         kzmp=args.kzmp,
         terminal_ramp_nodes=args.terminal_ramp_nodes,
         stabilizer=not args.no_stabilizer,
+        foot_force_control=not args.no_foot_force_control,
         sole_anchor=not args.world_frame,
     )
     summary = run["summary"]
@@ -145,6 +146,9 @@ def _parser() -> tuple[argparse.ArgumentParser, dict[str, Callable[[argparse.Nam
                    help=f"step length (m); three steps. Default {WALK_STEP_LENGTH} (the paper's)")
     w.add_argument("--no-stabilizer", action="store_true",
                    help="run without the stabilizer (an ablation)")
+    w.add_argument("--no-foot-force-control", action="store_true",
+                   help="run the stabilizer without its foot force control in the heel/toe double supports "
+                        "(an ablation)")
     w.add_argument("--world-frame", action="store_true",
                    help="compare the measured CoM and ZMP with the pattern in the world frame, "
                         "not relative to the loaded soles (an ablation)")

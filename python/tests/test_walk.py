@@ -113,6 +113,35 @@ def test_stabilizer_gains_are_settable_and_checked_by_name():
     assert not np.array_equal(np.nan_to_num(a), np.nan_to_num(c))
 
 
+def test_the_foot_force_control_acts_in_heel_toe_double_support_and_is_checked_by_name():
+    robot = sqd.Robot.default()
+    plan = sqd.plan_walk(robot)
+    # The first heel/toe double support starts at about 2.49 s.
+    on = sqd.simulate(robot, plan, progress=False, max_time=3.0)
+    off = sqd.simulate(robot, plan, progress=False, max_time=3.0, foot_force_control=False)
+    assert on["summary"]["foot_force_control"] is True
+    assert off["summary"]["foot_force_control"] is False
+    z_on, z_off = on["record"]["foot_height_offset"], off["record"]["foot_height_offset"]
+    assert z_on.shape == (1500, 2) and not z_on.flags.writeable
+    np.testing.assert_array_equal(z_off, 0.0)
+    # F2: the soles move apart symmetrically, z/2 and -z/2, within max_offset/2.
+    np.testing.assert_array_equal(z_on[:, 0], -z_on[:, 1])
+    assert np.abs(z_on).max() <= 0.0025
+    t = on["record"]["t"]
+    assert np.abs(z_on[t < 2.4]).max() == 0.0  # nothing before the first heel strike
+    assert np.abs(z_on[t > 2.4]).max() > 1e-4  # it acts in the double support
+    # Its settings ride in stabilizer_gains, prefixed foot_force_, checked by name.
+    with pytest.raises(sqd.InvalidInputError, match="foot_force_damping"):
+        sqd.simulate(robot, plan, progress=False, max_time=0.1,
+                     stabilizer_gains={"foot_force_damping": 0.0})
+    with pytest.raises(sqd.InvalidInputError, match="foot_force_min_separation"):
+        sqd.simulate(robot, plan, progress=False, max_time=0.1,
+                     stabilizer_gains={"foot_force_min_separation": float("nan")})
+    with pytest.raises(sqd.InvalidInputError, match="foot_force_gain"):
+        sqd.simulate(robot, plan, progress=False, max_time=0.1,
+                     stabilizer_gains={"foot_force_gain": 1.0})
+
+
 def test_progress_goes_to_sys_stderr():
     # Through Python's sys.stderr (a notebook shows it, redirect_stderr catches it),
     # not the process's fd 2.

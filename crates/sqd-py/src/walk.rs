@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use sqd_core::foot_force_control::FootForceSettings;
 use sqd_core::stabilizer::StabilizerSettings;
 use sqd_sim::sim::RobotDescription;
 use sqd_sim::walk::{walk, WalkError, WalkSettings};
@@ -71,17 +72,19 @@ pub(crate) fn walk_error(py: Python<'_>, e: WalkError) -> PyErr {
     }
 }
 
-/// `settings` with the entries of `gains` (names of `StabilizerSettings`
-/// fields; `com_height`, `g` and `dt` come from the pattern and the
-/// simulator). An unknown name is an `InvalidInputError` naming it; values
+/// The stabilizer's settings with the entries of `gains`: names of
+/// `StabilizerSettings` fields (`com_height`, `g` and `dt` come from the
+/// pattern and the simulator) and of `FootForceSettings` fields prefixed
+/// `foot_force_`. An unknown name is an `InvalidInputError` naming it; values
 /// are range-checked when the controller is built.
 fn stabilizer_settings(
     py: Python<'_>,
     gains: Option<&Bound<'_, PyDict>>,
-) -> PyResult<StabilizerSettings> {
+) -> PyResult<(StabilizerSettings, FootForceSettings)> {
     let mut s = StabilizerSettings::default();
+    let mut f = FootForceSettings::default();
     let Some(gains) = gains else {
-        return Ok(s);
+        return Ok((s, f));
     };
     for (key, value) in gains.iter() {
         let name: String = key.extract()?;
@@ -100,6 +103,10 @@ fn stabilizer_settings(
             "max_ankle_offset" => s.max_ankle_offset = v,
             "contact_force" => s.contact_force = v,
             "zmp_margin" => s.zmp_margin = v,
+            "foot_force_damping" => f.damping = v,
+            "foot_force_return_time" => f.return_time = v,
+            "foot_force_max_offset" => f.max_offset = v,
+            "foot_force_min_separation" => f.min_separation = v,
             _ => {
                 return Err(errors::invalid_input(
                     py,
@@ -108,7 +115,7 @@ fn stabilizer_settings(
             }
         }
     }
-    Ok(s)
+    Ok((s, f))
 }
 
 /// Runs the paper's closed-loop walk in simulation: every 2 ms control cycle
@@ -128,13 +135,20 @@ fn stabilizer_settings(
 ///         zero, so the speed error vanishes at the last node (an extension
 ///         of the paper; 0 is the paper's Algorithm 1 exactly).
 ///     stabilizer: run the stabilizer (LIPM tracking realised by ankle
-///         damping control; sqd_core::stabilizer). False is the ablation.
+///         damping control, sqd_core::stabilizer, and the foot force control
+///         of the heel/toe double supports). False is the ablation.
+///     foot_force_control: run the stabilizer's foot force difference
+///         control in the heel/toe double supports
+///         (sqd_core::foot_force_control; only with stabilizer=True).
 ///     stabilizer_gains: dict of stabilizer settings to change, by the
 ///         names of sqd_core::stabilizer::StabilizerSettings (zmp_lag,
 ///         lipm_pole, dcm_pole, zmp_pole, com_share, com_return_time,
 ///         max_com_offset, ankle_damping_pitch, ankle_damping_roll,
-///         ankle_return_time, max_ankle_offset, contact_force, zmp_margin;
-///         SI units); None keeps the defaults.
+///         ankle_return_time, max_ankle_offset, contact_force, zmp_margin)
+///         and of sqd_core::foot_force_control::FootForceSettings prefixed
+///         foot_force_ (foot_force_damping, foot_force_return_time,
+///         foot_force_max_offset, foot_force_min_separation); SI units;
+///         None keeps the defaults.
 ///     sole_anchor: compare the measured CoM and ZMP with the pattern
 ///         relative to the loaded soles, as the robot's own force sensors and
 ///         kinematics measure them (sqd_core::sole_anchor); False compares
@@ -163,7 +177,8 @@ fn stabilizer_settings(
 ///     speed, speed_ref, zmp_sqd, zmp_ref_x, com (n, 3), com_velocity (n, 3),
 ///     zmp (n, 2), com_ref (n, 3), zmp_preview_y, foot_force (n, 2), knee
 ///     (n, 2), foot_pitch (n, 2), contact (n, 2), support (n, 4), zmp_margin,
-///     base_position (n, 3), com_offset (n, 2), sole_anchor (n, 2), legs_t (m,),
+///     base_position (n, 3), com_offset (n, 2), foot_height_offset (n, 2),
+///     sole_anchor (n, 2), legs_t (m,),
 ///     legs (m, 8, 3)).
 ///
 /// Raises:
@@ -174,9 +189,9 @@ fn stabilizer_settings(
 ///         is finished up to there).
 #[pyfunction]
 #[pyo3(signature = (robot, plan, *, log=None, progress=true, kv=-0.03, kzmp=-1.5, terminal_ramp_nodes=Int::new(100),
-                    stabilizer=true, stabilizer_gains=None, sole_anchor=true, zmp_command_margin=Some(0.02),
+                    stabilizer=true, foot_force_control=true, stabilizer_gains=None, sole_anchor=true, zmp_command_margin=Some(0.02),
                     com_bias_calibration=Some(0.4), ankle_roll_servo=Some((6000.0, 60.0)), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001),
-       text_signature = "(robot, plan, *, log=None, progress=True, kv=-0.03, kzmp=-1.5, terminal_ramp_nodes=100, stabilizer=True, stabilizer_gains=None, sole_anchor=True, zmp_command_margin=0.02, com_bias_calibration=0.4, ankle_roll_servo=(6000.0, 60.0), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001)")]
+       text_signature = "(robot, plan, *, log=None, progress=True, kv=-0.03, kzmp=-1.5, terminal_ramp_nodes=100, stabilizer=True, foot_force_control=True, stabilizer_gains=None, sole_anchor=True, zmp_command_margin=0.02, com_bias_calibration=0.4, ankle_roll_servo=(6000.0, 60.0), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001)")]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -188,6 +203,7 @@ pub fn simulate<'py>(
     kzmp: f64,
     terminal_ramp_nodes: Int,
     stabilizer: bool,
+    foot_force_control: bool,
     stabilizer_gains: Option<Bound<'py, PyDict>>,
     sole_anchor: bool,
     zmp_command_margin: Option<f64>,
@@ -211,12 +227,14 @@ pub fn simulate<'py>(
     let model = robot.model.clone();
     let pattern = plan.inner.clone();
     let description = RobotDescription::from_model(&model);
+    let (stabilizer_settings, foot_force) = stabilizer_settings(py, stabilizer_gains.as_ref())?;
     let mut settings = WalkSettings {
         kv,
         kzmp,
         terminal_ramp_nodes,
         stabilizer,
-        stabilizer_settings: stabilizer_settings(py, stabilizer_gains.as_ref())?,
+        stabilizer_settings,
+        foot_force_control: foot_force_control.then_some(foot_force),
         sole_anchor,
         zmp_command_margin,
         com_bias_calibration,
@@ -279,6 +297,7 @@ pub fn simulate<'py>(
     summary.set_item("kzmp", kzmp)?;
     summary.set_item("terminal_ramp_nodes", terminal_ramp_nodes)?;
     summary.set_item("stabilizer", stabilizer)?;
+    summary.set_item("foot_force_control", foot_force_control)?;
     summary.set_item("sole_anchor", sole_anchor)?;
     summary.set_item("zmp_command_margin", zmp_command_margin)?;
     summary.set_item("com_bias_calibration", com_bias_calibration)?;
@@ -315,6 +334,10 @@ pub fn simulate<'py>(
     rec.set_item("zmp_margin", readonly1(py, r.zmp_margin.clone())?)?;
     rec.set_item("base_position", readonly_rows(py, &r.base_position)?)?;
     rec.set_item("com_offset", readonly_rows(py, &r.com_offset)?)?;
+    rec.set_item(
+        "foot_height_offset",
+        readonly_rows(py, &r.foot_height_offset)?,
+    )?;
     rec.set_item("sole_anchor", readonly_rows(py, &r.sole_anchor)?)?;
     let legs_t: Vec<f64> = r.legs.iter().map(|(t, _)| *t).collect();
     let legs: Vec<[f64; 3]> = r.legs.iter().flat_map(|(_, p)| p.iter().copied()).collect();
