@@ -55,9 +55,9 @@
 //! 3·10⁴–4·10⁴ 96.6–96.9 %, 5·10⁴ 95.5 %, 10⁵ 94.1 %, 2·10⁵ 93.4 %. With
 //! `D = 4·10⁴`: `T_z` = 0.02 s 94.4 %, 0.1 s 96.9 %, 0.2 s 97.4 %; over six
 //! variants of the walk (solver substeps, softer servos, four steps, other
-//! K_v, K_zmp) no `T_z` in 0.05–0.2 s beats another by more than a point
-//! (92.8–97.2 %), so the default keeps the shortest, which leaves the least
-//! of `z` to the next single support. `D` sits in the middle of its plateau,
+//! K_v, K_zmp) 0.05, 0.1 and 0.2 s differ by at most 1.2 points per variant
+//! (92.8–97.2 %) with no consistent winner, so the default keeps the
+//! shortest, which leaves the least of `z` to the next single support. `D` sits in the middle of its plateau,
 //! not at its edge.
 //!
 //! # Bound on the work per cycle
