@@ -81,7 +81,7 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 ///   and kept the ZMP inside 52 % without the foot force control).
 ///
 /// Robustness of the default (all stay up, come to rest below 0.0003 m/s
-/// and slip ≤ 6 mm): 2 and 3 solver substeps (ZMP 96.3 %, 95.3 %), physics
+/// and slip ≤ 6.1 mm): 2 and 3 solver substeps (ZMP 96.3 %, 95.3 %), physics
 /// step 0.5 ms (96.9 %), friction 0.9 and 1.2 (97.0 %, 97.0 %), two and four
 /// steps (0.99 m, 97.2 %; 1.98 m, 95.7 %), the simulator's default servos
 /// kp 1e4 / kd 100 (knee 0.22°, 1.475 m, 93.7 %, slip 6.0 mm), K_zmp −0.9
