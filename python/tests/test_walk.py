@@ -113,11 +113,11 @@ def test_stabilizer_gains_are_settable_and_checked_by_name():
     assert not np.array_equal(np.nan_to_num(a), np.nan_to_num(c))
 
 
-def test_the_foot_force_control_acts_in_heel_toe_double_support_and_is_checked_by_name():
+def test_the_foot_force_control_acts_in_heel_toe_double_support_and_is_checked_by_name(tmp_path):
     robot = sqd.Robot.default()
     plan = sqd.plan_walk(robot)
     # The first heel/toe double support starts at about 2.49 s.
-    on = sqd.simulate(robot, plan, progress=False, max_time=3.0)
+    on = sqd.simulate(robot, plan, progress=False, max_time=3.0, log=str(tmp_path / "w.mcap"))
     off = sqd.simulate(robot, plan, progress=False, max_time=3.0, foot_force_control=False)
     assert on["summary"]["foot_force_control"] is True
     assert off["summary"]["foot_force_control"] is False
@@ -130,6 +130,11 @@ def test_the_foot_force_control_acts_in_heel_toe_double_support_and_is_checked_b
     t = on["record"]["t"]
     assert np.abs(z_on[t < 2.4]).max() == 0.0  # nothing before the first heel strike
     assert np.abs(z_on[t > 2.4]).max() > 1e-4  # it acts in the double support
+    # The log carries z = z_L - z_R on /sqd/gait (row 0 is the state before the
+    # first cycle) and the settings in its metadata, for tuning in Foxglove.
+    log = sqd.load_log(tmp_path / "w.mcap")
+    np.testing.assert_array_equal(log.gait["foot_height_difference"][1:], z_on[:, 0] - z_on[:, 1])
+    assert log.metadata["sqd_walk"]["foot_force_control"].startswith("Some(FootForceSettings")
     # Its settings ride in stabilizer_gains, prefixed foot_force_, checked by name.
     with pytest.raises(sqd.InvalidInputError, match="foot_force_damping"):
         sqd.simulate(robot, plan, progress=False, max_time=0.1,

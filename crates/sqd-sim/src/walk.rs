@@ -533,8 +533,10 @@ fn tilt_of(q: &[f64; 4]) -> f64 {
     z.z.clamp(-1.0, 1.0).acos()
 }
 
-/// Gait fields this runner adds to the log's `/sqd/gait` channel.
-pub const WALK_GAIT_FIELDS: [&str; 12] = [
+/// Gait fields this runner adds to the log's `/sqd/gait` channel (SI units;
+/// `cycle_us` in µs; `foot_height_difference` is the foot force control's
+/// `z = z_L − z_R`, m, `sqd_core::foot_force_control`).
+pub const WALK_GAIT_FIELDS: [&str; 13] = [
     "k",
     "h",
     "iterations",
@@ -547,6 +549,7 @@ pub const WALK_GAIT_FIELDS: [&str; 12] = [
     "com_ref_y",
     "zmp_preview_y",
     "cycle_us",
+    "foot_height_difference",
 ];
 
 /// The ankle roll joint of each leg (left, right; indices in
@@ -672,6 +675,18 @@ pub fn walk<R: Progress>(
         meta.insert("kv".to_string(), settings.kv.to_string());
         meta.insert("kzmp".to_string(), settings.kzmp.to_string());
         meta.insert("stabilizer".to_string(), settings.stabilizer.to_string());
+        meta.insert(
+            "stabilizer_settings".to_string(),
+            format!("{:?}", settings.stabilizer_settings),
+        );
+        meta.insert(
+            "foot_force_control".to_string(),
+            format!("{:?}", settings.foot_force_control),
+        );
+        meta.insert(
+            "terminal_ramp_nodes".to_string(),
+            settings.terminal_ramp_nodes.to_string(),
+        );
         meta.insert("com_height".to_string(), pattern.com_height.to_string());
         meta.insert("nodes".to_string(), n_nodes.to_string());
         setup.metadata.insert("sqd_walk".to_string(), meta);
@@ -767,6 +782,7 @@ pub fn walk<R: Progress>(
                 com_ref[1],
                 prev_y,
                 step_time * 1e6,
+                foot_height[0] - foot_height[1],
             ];
             for (name, v) in WALK_GAIT_FIELDS.iter().zip(values) {
                 log.set_gait(name, v)?;
