@@ -20,6 +20,9 @@ SCRIPT = textwrap.dedent(
     """
     import os, signal, sys, threading
     import sqd
+    # This child may inherit SIGINT ignored (test_walk.py's Ctrl-C test says
+    # when); the case needs Python's KeyboardInterrupt handler.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     robot = sqd.Robot.default()
     plan = sqd.plan_walk(robot)
     threading.Timer(float(sys.argv[1]), lambda: os.kill(os.getpid(), signal.SIGINT)).start()

@@ -165,44 +165,30 @@ def test_ctrl_c_interrupts_a_long_walk():
     # A walk that would run 600 s of simulated time (about 40 s here) stops
     # within a control-cycle batch of the SIGINT.
     #
-    # Once (the clean-checkout CI of commit ebc3cb5, 2026-12-12) simulate()
-    # returned without raising: the single SIGINT sent at 0.5 s did not stop
-    # it, for a reason not found (it did not recur in about 20 local runs, idle or
-    # under load). The signal is now re-sent every second until the call
-    # returns, so the test checks that Ctrl-C stops the walk within 10 s, and
-    # a warning reports the case in which the first signal was not enough.
+    # The test installs Python's KeyboardInterrupt handler itself: a process
+    # started with SIGINT ignored (a background job of a non-interactive
+    # shell, as `(bash .ci/run &)` starts one) keeps it ignored, and the
+    # signal is lost. Two clean-checkout CI runs started that way failed here
+    # (simulate() ran its 600 s to the end).
     import os
     import signal
     import threading
     import time
-    import warnings
 
     robot = sqd.Robot.default()
     plan = sqd.plan_walk(robot)
-    done = threading.Event()
-    sent = []
-
-    def press_ctrl_c():
-        if not done.wait(0.5):
-            while True:
-                sent.append(time.perf_counter())
-                os.kill(os.getpid(), signal.SIGINT)
-                if done.wait(1.0):
-                    break
-
-    sender = threading.Thread(target=press_ctrl_c, daemon=True)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
     start = time.perf_counter()
-    sender.start()
+    timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
             sqd.simulate(robot, plan, progress=False, settle_time=600.0, max_time=600.0)
     finally:
-        done.set()
-        sender.join()
+        timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     # Interrupted after 0.5 s; the check runs every 250 cycles (tens of ms).
     assert time.perf_counter() - start < 10.0
-    if len(sent) > 1:
-        warnings.warn(f"simulate() needed {len(sent)} SIGINTs to stop")
 
 
 def test_ctrl_c_inside_a_progress_write_is_not_lost():
