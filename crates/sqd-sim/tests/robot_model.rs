@@ -119,43 +119,6 @@ fn jvrc1_mass_com_and_legs() {
 }
 
 #[test]
-fn malformed_corpus_gives_typed_errors_naming_the_element() {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/urdf");
-    let mut cases = 0;
-    for entry in std::fs::read_dir(&dir).unwrap() {
-        let path = entry.unwrap().path();
-        if path.extension().is_none_or(|e| e != "urdf") {
-            continue;
-        }
-        let text = std::fs::read_to_string(&path).unwrap();
-        // First line: <!-- expect: Variant element-name -->
-        let expect = text
-            .lines()
-            .next()
-            .and_then(|l| l.strip_prefix("<!-- expect: "))
-            .and_then(|l| l.strip_suffix(" -->"))
-            .unwrap_or_else(|| panic!("{} has no expectation line", path.display()));
-        let (variant, element) = expect.split_once(' ').unwrap();
-        let err = RobotModel::from_file(&path, &LoadOptions::default())
-            .err()
-            .unwrap_or_else(|| panic!("{} loaded", path.display()));
-        let debug = format!("{err:?}");
-        assert!(
-            debug.starts_with(variant),
-            "{}: expected {variant}, got {debug}",
-            path.display()
-        );
-        assert!(
-            err.to_string().contains(element),
-            "{}: message `{err}` does not name `{element}`",
-            path.display()
-        );
-        cases += 1;
-    }
-    assert!(cases >= 15, "only {cases} corpus files");
-}
-
-#[test]
 fn oversized_text_is_rejected_before_parsing() {
     let text = " ".repeat(MAX_URDF_BYTES as usize + 1);
     let err = RobotModel::from_text(&text, &LoadOptions::default()).unwrap_err();

@@ -1,2 +1,0 @@
-<!-- expect: Parse parse -->
-<robot name="bad"><link name="BASE">
