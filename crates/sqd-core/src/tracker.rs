@@ -45,7 +45,7 @@
 //!
 //! **Iterations** count executions of the loop body, the one that breaks
 //! included: 1 when `k` does not advance in this cycle, `m + 1` when it advances
-//! by `m` nodes.
+//! by `m` nodes (`m` when the cap below stops the cycle).
 //!
 //! # Bound on the work per cycle
 //!
@@ -58,12 +58,13 @@
 //! iterations, 3 when the speed exceeds 0.5 m/s at the right phase (the paper's
 //! Fig. 6 reports up to 5 on HRP-2Kai).
 //!
-//! When the cap is reached before line 17 breaks, the cycle stops without
-//! advancing past the last computed node, reports
-//! [`TrackerFlags::iteration_limited`], and holds `h = 1` (so `q = q*_{k+1}`):
-//! the tracker lags real time and catches up on the next cycles. With the
-//! default cap (`usize::MAX`) this never happens and the algorithm is exactly
-//! Algorithm 1.
+//! When the cap is reached before line 17 breaks, the cycle stops at the last
+//! computed node: its `m` passes advance `k` by `m` (the last one's `t_{k+1}`
+//! is still before `t_now`), it reports [`TrackerFlags::iteration_limited`],
+//! and holds `h = 0` at the new `k`. The tracker then lags real time by
+//! `t_now − t_k` and catches up on the next cycles, even with a cap of 1. With
+//! the default cap (`usize::MAX`) this never happens and the algorithm is
+//! exactly Algorithm 1.
 //!
 //! # Sensor faults
 //!
@@ -208,6 +209,8 @@ pub struct TrackerStatus {
     /// Node speed `v_k` (m/s).
     pub speed: f64,
     /// Node ZMP `p_k` of eq 8 in the last pass (m); `p*_N` once finished.
+    /// (After a cycle stopped by the iteration cap, the last pass is the one
+    /// from `k − 1` to `k`, and so are `next_speed` and `node_dt`.)
     pub zmp: f64,
     /// Tentative `v_{k+1}` of line 15 (m/s); `v_N` once finished.
     pub next_speed: f64,
@@ -450,6 +453,11 @@ impl SqdTracker {
                 break LoopEnd::Finished;
             }
             if iterations >= bound {
+                // The pass computed node k + 1 and t_{k+1} < t_now: keep it, so
+                // that a cap of m passes still advances m nodes.
+                k += 1;
+                t_k = t_next;
+                v_k = step.next_speed;
                 break LoopEnd::Limited(step, cmd);
             }
             k += 1;
@@ -471,7 +479,7 @@ impl SqdTracker {
             LoopEnd::Break(step, cmd) => (step, cmd, ((t_now - t_k) / step.dt).clamp(0.0, 1.0)),
             LoopEnd::Limited(step, cmd) => {
                 flags.iteration_limited = true;
-                (step, cmd, 1.0)
+                (step, cmd, 0.0)
             }
         };
         self.state.h = h;
@@ -993,18 +1001,51 @@ mod tests {
     }
 
     #[test]
-    fn the_iteration_cap_holds_h_at_one_and_lags() {
+    fn the_iteration_cap_keeps_every_computed_node_and_lags() {
         let (sqd, mut settings, _) = dyadic();
         settings.max_iterations = 2;
         let n = 20;
         let (v, p) = still_pattern(&sqd, n);
         let (v, p) = (&v[..=n], &p[..=n]);
         let mut trk = SqdTracker::new(sqd, settings, v, p).unwrap();
+        let uncapped = TrackerSettings {
+            max_iterations: usize::MAX,
+            ..settings
+        };
+        let mut free = SqdTracker::new(sqd, uncapped, v, p).unwrap();
         trk.step(v, p, 0.0, 0.0).unwrap();
-        // Cycle 1 needs 3 passes (see the hand count): the cap stops at k = 1.
+        free.step(v, p, 0.0, 0.0).unwrap();
+        // Cycle 1 needs 3 passes (see the hand count): the cap stops after
+        // two, at k = 2, with t_2 and v_2 exactly those of the free tracker's
+        // passes (the same arithmetic).
         let st = trk.step(v, p, 0.0, 0.0).unwrap();
         assert!(st.flags.iteration_limited);
-        assert_eq!((st.k, st.h, st.iterations), (1, 1.0, 2));
+        assert_eq!((st.k, st.h, st.iterations), (2, 0.0, 2));
+        let free_st = free.step(v, p, 0.0, 0.0).unwrap();
+        assert_eq!((free_st.k, free_st.iterations), (2, 3));
+        assert!(!free_st.flags.iteration_limited);
+        assert_eq!((st.node_time, st.speed), (free_st.node_time, free_st.speed));
+    }
+
+    #[test]
+    fn a_cap_of_one_pass_still_walks_to_the_end() {
+        let (sqd, mut settings, _) = dyadic();
+        settings.max_iterations = 1;
+        let n = 20;
+        let (v, p) = still_pattern(&sqd, n);
+        let (v, p) = (&v[..=n], &p[..=n]);
+        let mut trk = SqdTracker::new(sqd, settings, v, p).unwrap();
+        let mut last_k = 0;
+        let mut cycles = 0;
+        while !trk.state().finished {
+            let st = trk.step(v, p, 0.0, 0.0).unwrap();
+            // One pass per cycle: k advances by at most one node.
+            assert!(st.iterations <= 1 && st.k <= last_k + 1, "{st:?}");
+            last_k = st.k;
+            cycles += 1;
+            assert!(cycles <= 10 * n, "stalled at k = {}", st.k);
+        }
+        assert_eq!(last_k, n);
     }
 
     #[test]
