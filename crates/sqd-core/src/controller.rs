@@ -55,8 +55,10 @@
 //!   `L + 1` samples;
 //! - preview control: one dot product of length `L`;
 //! - sole anchor, CoM bias, stabilizer and foot force control: constant;
-//! - IK: at most `4 · ik.max_iterations` Newton iterations (two stretched
-//!   solves and up to two free solves), each a 6 × 6 Jacobian and solve.
+//! - IK: at most `6 · ik.max_iterations` Newton iterations (two stretched
+//!   solves, and up to two free solves of at most twice that each, their
+//!   knee-locked retry included), each a 6 × 6 Jacobian and solve;
+//!   `ik.max_iterations` is at most [`crate::kinematics::MAX_IK_ITERATIONS`].
 //!
 //! Nothing allocates; no sensor value can panic or produce a non-finite
 //! target (a non-finite reading disables the feedback that uses it for the
@@ -454,17 +456,24 @@ impl<'a> GaitController<'a> {
                 });
             }
         }
-        for leg in robot.leg_joints.iter() {
-            for &j in leg {
-                if j >= robot.n_joints {
-                    return Err(Error::OutOfRange {
-                        name: "leg_joints",
-                        value: j as f64,
-                        min: 0.0,
-                        max: robot.n_joints as f64 - 1.0,
-                        strict: false,
-                    });
-                }
+        s.ik.validate()?;
+        let leg_joints = robot.leg_joints.as_flattened();
+        for (i, &j) in leg_joints.iter().enumerate() {
+            if j >= robot.n_joints {
+                return Err(Error::OutOfRange {
+                    name: "leg_joints",
+                    value: j as f64,
+                    min: 0.0,
+                    max: robot.n_joints as f64 - 1.0,
+                    strict: false,
+                });
+            }
+            // Two leg joints on one index: one target would overwrite the other.
+            if leg_joints[..i].contains(&j) {
+                return Err(Error::Duplicate {
+                    name: "leg_joints",
+                    value: j,
+                });
             }
         }
         Error::check_positive("sole_half_width", s.sole_half_width)?;
@@ -475,15 +484,8 @@ impl<'a> GaitController<'a> {
         Error::check_positive("fall_com_error", s.fall_com_error)?;
         let com_bias_window = match s.com_bias_calibration {
             Some(t) => {
-                if !(t > 0.0 && t <= MAX_COM_BIAS_CALIBRATION) {
-                    return Err(Error::OutOfRange {
-                        name: "com_bias_calibration",
-                        value: t,
-                        min: 0.0,
-                        max: MAX_COM_BIAS_CALIBRATION,
-                        strict: true,
-                    });
-                }
+                Error::check_positive("com_bias_calibration", t)?;
+                Error::check_range("com_bias_calibration", t, &(0.0..=MAX_COM_BIAS_CALIBRATION))?;
                 // dt was checked positive by the tracker: at least one cycle.
                 libm::round(t / s.tracker.dt).max(1.0) as usize
             }
@@ -1136,9 +1138,9 @@ mod tests {
         })
     }
 
-    /// A bad CoM bias calibration length is a typed error naming it.
+    /// Bad settings and robot descriptions are typed errors naming the field.
     #[test]
-    fn a_bad_com_bias_calibration_is_rejected_naming_it() {
+    fn bad_settings_are_rejected_naming_them() {
         let w = walk();
         let sizes = WorkspaceSizes::new(w.nodes.len(), 0.002, 1.6).unwrap();
         let pattern = GaitPattern {
@@ -1146,32 +1148,79 @@ mod tests {
             px_star: &w.p,
             nodes: &w.nodes,
         };
-        for bad in [
-            0.0,
-            -0.4,
-            f64::NAN,
-            f64::INFINITY,
-            MAX_COM_BIAS_CALIBRATION + 0.1,
-        ] {
+        let build = |settings: GaitSettings, robot: GaitRobot| {
             let (mut gp, mut window, mut py) = (
                 vec![0.0; sizes.preview_gains],
                 vec![0.0; sizes.previewed_zmp],
                 vec![0.0; sizes.py_star],
             );
-            let settings = GaitSettings {
-                com_bias_calibration: Some(bad),
-                ..GaitSettings::new(w.com_height)
-            };
             let ws = GaitWorkspace {
                 preview_gains: &mut gp,
                 previewed_zmp: &mut window,
                 py_star: &mut py,
             };
-            match GaitController::new(settings, robot(), pattern, ws) {
-                Err(Error::OutOfRange { name, .. }) => assert_eq!(name, "com_bias_calibration"),
-                other => panic!("{bad}: {other:?}"),
-            }
+            GaitController::new(settings, robot, pattern, ws).map(|_| ())
+        };
+        let good = GaitSettings::new(w.com_height);
+        assert_eq!(build(good, robot()), Ok(()));
+        let name_of = |e: Error| match e {
+            Error::OutOfRange { name, .. }
+            | Error::NonFinite { name, .. }
+            | Error::Duplicate { name, .. } => name,
+            other => panic!("{other:?}"),
+        };
+        for bad in [0.0, -0.4, MAX_COM_BIAS_CALIBRATION + 0.1] {
+            let s = GaitSettings {
+                com_bias_calibration: Some(bad),
+                ..good
+            };
+            let e = build(s, robot()).unwrap_err();
+            assert!(matches!(e, Error::OutOfRange { .. }), "{bad}: {e:?}");
+            assert_eq!(name_of(e), "com_bias_calibration");
         }
+        for bad in [f64::NAN, f64::INFINITY] {
+            let s = GaitSettings {
+                com_bias_calibration: Some(bad),
+                ..good
+            };
+            let e = build(s, robot()).unwrap_err();
+            assert!(matches!(e, Error::NonFinite { .. }), "{bad}: {e:?}");
+        }
+        // The longest calibration is accepted: the bound is inclusive.
+        let longest = GaitSettings {
+            com_bias_calibration: Some(MAX_COM_BIAS_CALIBRATION),
+            ..good
+        };
+        assert_eq!(build(longest, robot()), Ok(()));
+        type Spoil = fn(&mut IkSettings);
+        let ik_cases: [(Spoil, &str); 6] = [
+            (|ik| ik.max_iterations = 0, "ik.max_iterations"),
+            (
+                |ik| ik.max_iterations = crate::kinematics::MAX_IK_ITERATIONS + 1,
+                "ik.max_iterations",
+            ),
+            (|ik| ik.tolerance = 0.0, "ik.tolerance"),
+            (|ik| ik.tolerance = f64::NAN, "ik.tolerance"),
+            (|ik| ik.max_step = -0.1, "ik.max_step"),
+            (|ik| ik.damping = f64::INFINITY, "ik.damping"),
+        ];
+        for (spoil, name) in ik_cases {
+            let mut s = good;
+            spoil(&mut s.ik);
+            assert_eq!(name_of(build(s, robot()).unwrap_err()), name);
+        }
+        let mut twice = robot();
+        twice.leg_joints[1][0] = twice.leg_joints[0][3];
+        assert_eq!(
+            build(good, twice),
+            Err(Error::Duplicate {
+                name: "leg_joints",
+                value: 3
+            })
+        );
+        let mut outside = robot();
+        outside.leg_joints[1][5] = 12;
+        assert_eq!(name_of(build(good, outside).unwrap_err()), "leg_joints");
     }
 
     /// Translation invariance from the sole anchor: a robot standing 1 cm

@@ -88,6 +88,13 @@ pub enum Error {
         /// Relative residual of the last iterate.
         residual: f64,
     },
+    /// An index list names the same entry twice.
+    Duplicate {
+        /// Name of the index list.
+        name: &'static str,
+        /// The index given twice.
+        value: usize,
+    },
     /// A parameter lies within its documented tolerance of a value at which
     /// a quantity the computation divides by vanishes (e.g. the control
     /// period at which the cart-table ZMP no longer responds to the jerk).
@@ -270,6 +277,9 @@ impl fmt::Display for Error {
                 "the Riccati iteration did not converge in {iterations} iterations \
                  (relative residual {residual:e})"
             ),
+            Error::Duplicate { name, value } => {
+                write!(f, "`{name}` names index {value} more than once")
+            }
             Error::Singular {
                 name,
                 value,

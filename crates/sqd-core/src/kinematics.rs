@@ -167,6 +167,32 @@ impl Default for IkSettings {
     }
 }
 
+/// Largest [`IkSettings::max_iterations`]: Newton converges in well under 100
+/// iterations from any warm start; beyond this a count is a mistake, and it
+/// bounds the work of a control cycle.
+pub const MAX_IK_ITERATIONS: usize = 1000;
+
+impl IkSettings {
+    /// Checks every field: `max_iterations` in `1..=`[`MAX_IK_ITERATIONS`],
+    /// `tolerance` and `max_step` finite and `> 0`, `damping` finite. The
+    /// errors name the field as `ik.<field>` (the [`crate::controller::GaitSettings`]
+    /// field that holds these settings).
+    pub fn validate(&self) -> Result<(), Error> {
+        if !(1..=MAX_IK_ITERATIONS).contains(&self.max_iterations) {
+            return Err(Error::OutOfRange {
+                name: "ik.max_iterations",
+                value: self.max_iterations as f64,
+                min: 1.0,
+                max: MAX_IK_ITERATIONS as f64,
+                strict: false,
+            });
+        }
+        Error::check_positive("ik.tolerance", self.tolerance)?;
+        Error::check_positive("ik.max_step", self.max_step)?;
+        Error::check_finite("ik.damping", self.damping)
+    }
+}
+
 /// Outcome of an inverse-kinematics solve (a status, not an error).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum IkStatus {
@@ -354,9 +380,7 @@ impl Leg {
             target.translation.vector.as_slice(),
             &(-MAX_TARGET_DISTANCE..=MAX_TARGET_DISTANCE),
         )?;
-        Error::check_positive("tolerance", settings.tolerance)?;
-        Error::check_positive("max_step", settings.max_step)?;
-        Error::check_finite("damping", settings.damping)?;
+        settings.validate()?;
         if let Some(z) = base_z.as_deref() {
             Error::check_range("z", *z, &(-MAX_TARGET_DISTANCE..=MAX_TARGET_DISTANCE))?;
         }
