@@ -783,7 +783,8 @@ impl<'a> GaitController<'a> {
                 stab.zmp_saturated || stab.com_saturated || stab.ankle_saturated;
             if let Some(control) = self.foot_force.as_mut() {
                 let f = control.step(&FootForceInput {
-                    sole_x: reference.feet.map(|(p, _, _)| p.x),
+                    // In the frame of the biased feedback, as zmp_ref is.
+                    sole_x: reference.feet.map(|(p, _, _)| p.x - bias_x),
                     double_support: reference.feet.iter().all(|f| f.2 != Contact::Swing),
                     zmp_ref: stab.zmp_desired[0],
                     foot_force: input.foot_force,
