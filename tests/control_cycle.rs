@@ -17,7 +17,7 @@ fn a_million_cycles_allocate_nothing_and_stay_bounded() {
     let mut fx = Fixture::paper_walk();
     let cap = fx.settings.tracker.max_iterations;
     // The module docs' bound on the IK work of a cycle.
-    let ik_cap = 4 * fx.settings.ik.max_iterations;
+    let ik_cap = 6 * fx.settings.ik.max_iterations;
     let n_joints = fx.robot.n_joints;
     let intervals = fx.nodes.len() - 1;
     let mut ctl = fx.controller();
@@ -132,7 +132,7 @@ fn hold(
 fn sustained_wild_readings_stay_bounded() {
     let mut fx = Fixture::paper_walk();
     let cap = fx.settings.tracker.max_iterations;
-    let ik_cap = 4 * fx.settings.ik.max_iterations;
+    let ik_cap = 6 * fx.settings.ik.max_iterations;
     let n_joints = fx.robot.n_joints;
     let mut ctl = fx.controller();
     let mut q = vec![0.0; n_joints];

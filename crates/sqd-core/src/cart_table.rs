@@ -15,7 +15,7 @@ use crate::Error;
 /// Relative tolerance of the singular control period `T = √(6 z / g)`, at
 /// which the ZMP gain of the jerk `c b = T (T²/6 − z/g)` ([`CartTable::zmp_jerk_gain`])
 /// vanishes: [`CartTable::new`] refuses `|T²/6 − z/g| <= 1e-6 · z/g`, i.e. a
-/// `T` within about `5e-7` (relative) of `√(6 z / g)` (0.6997 s for
+/// `T` within about `5e-7` (relative) of `√(6 z / g)` (0.6995 s for
 /// `z = 0.8 m`, `g = 9.81 m/s²`). Beyond it `|c b| > 1e-6 · z T / g`: its two
 /// terms carry a few ulps of rounding each, so `c b` is known to better than
 /// `1e-9` (relative), and the jerk that puts the ZMP on a bound
@@ -149,7 +149,7 @@ mod tests {
                 what: "the ZMP gain of the jerk c·b = T³/6 − z T / g (eqs 17–18)",
             })
         );
-        // Rounded versions of it with g = 9.81 (T ≈ 0.6997 s for z = 0.8 m),
+        // Rounded versions of it with g = 9.81 (T ≈ 0.6995 s for z = 0.8 m),
         // within the documented 1e-6 on T²/6 − z/g, i.e. ~5e-7 relative in T.
         let singular = libm::sqrt(6.0 * 0.8 / 9.81);
         for rel in [0.0, 1e-12, -3e-7, 4e-7] {

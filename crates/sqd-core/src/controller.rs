@@ -578,6 +578,8 @@ impl<'a> GaitController<'a> {
         self.com_bias.reset();
         self.com_bias_applied = [0.0; 2];
         self.lateral_zmp_range = None;
+        // The command range follows the support of the last cycle: none yet.
+        let _ = self.tracker.set_zmp_command_range(None);
         self.planned_soles = sole_xy(&first);
     }
 

@@ -13,7 +13,10 @@
 //! ```
 //!
 //! The paper writes the error sum with the opposite sign (`e^sum = Σ(p^prev − p)`,
-//! `K_s = −G_I`) and `g_j = −G_p(j)`; the law is the same.
+//! `K_s = −G_I`) and `g_j = −G_p(j)`. Its eq 20 also updates the sum after
+//! `u_k`, so `e^sum_k` holds the errors of samples `0..k−1`, while `E_k` here
+//! includes `e_k` (Katayama's form, as in Kajita et al. 2003, which DESIGN.md
+//! follows): the integral action acts one sample earlier; the gains are the same.
 
 use crate::cart_table::CartTable;
 use crate::preview_gains::PreviewGains;

@@ -623,8 +623,6 @@ fn node_pattern(v_star: &[f64], p_star: &[f64], k: usize) -> Result<(f64, f64), 
     Ok((v, p))
 }
 
-/// The feedback error `sensed − reference` of eqs 11–12: 0 for a non-finite
-/// reading, saturated at `±bound` (setting `saturated`) otherwise.
 /// `p_cmd` held inside `range` widened to contain the pattern's `p_ref`: the
 /// feedback may not command a ZMP beyond the range, and the pattern's own
 /// ZMP is never moved.
@@ -639,6 +637,8 @@ fn limit_command(p_cmd: f64, p_ref: f64, range: Option<[f64; 2]>, limited: &mut 
     p_cmd.clamp(lo, hi)
 }
 
+/// The feedback error `sensed − reference` of eqs 11–12: 0 for a non-finite
+/// reading, saturated at `±bound` (setting `saturated`) otherwise.
 fn feedback_error(sensed: f64, reference: f64, bound: f64, saturated: &mut bool) -> f64 {
     if !sensed.is_finite() {
         return 0.0;
