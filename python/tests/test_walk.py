@@ -75,6 +75,28 @@ def test_the_run_reports_its_settings():
     assert s["zmp_command_margin"] is None and s["ankle_roll_servo"] is None
     assert s["sole_anchor"] is False and s["kzmp"] == -1.5
     assert s["com_bias_calibration"] is None and s["com_bias_m"] == [0.0, 0.0]
+    # Not finished in 0.1 s: no speed "1 s after the last node" to report.
+    assert s["finished"] is False and s["final_com_speed_mps"] is None
+
+
+def test_without_the_stabilizer_its_settings_are_refused_and_the_force_control_is_off(tmp_path):
+    robot = sqd.Robot.default()
+    plan = sqd.plan_walk(robot)
+    with pytest.raises(sqd.InvalidInputError, match="stabilizer_gains"):
+        sqd.simulate(robot, plan, progress=False, max_time=0.1, stabilizer=False,
+                     stabilizer_gains={"ankle_damping_pitch": 1000.0})
+    run = sqd.simulate(robot, plan, progress=False, max_time=0.1, stabilizer=False,
+                       log=str(tmp_path / "w.mcap"))
+    # The foot force control is part of the stabilizer: the summary and the
+    # log say it is off, as it is.
+    assert run["summary"]["stabilizer"] is False
+    assert run["summary"]["foot_force_control"] is False
+    meta = sqd.load_log(tmp_path / "w.mcap").metadata["sqd_walk"]
+    assert meta["foot_force_control"] == "None" and meta["stabilizer"] == "false"
+    # Every controller setting is in the log (the simulator's are in sqd.sim).
+    for key in ("sole_anchor", "zmp_command_margin", "com_bias_calibration", "ankle_roll_servo",
+                "input_noise", "settle_time", "max_time", "dx", "kv", "kzmp"):
+        assert key in meta, key
 
 
 def test_the_com_bias_is_calibrated_while_the_robot_stands():

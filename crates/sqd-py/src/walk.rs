@@ -139,7 +139,8 @@ fn stabilizer_settings(
 ///         of the heel/toe double supports). False is the ablation.
 ///     foot_force_control: run the stabilizer's foot force difference
 ///         control in the heel/toe double supports
-///         (sqd_core::foot_force_control; only with stabilizer=True).
+///         (sqd_core::foot_force_control; only with stabilizer=True: with
+///         stabilizer=False it is off, and the summary says so).
 ///     stabilizer_gains: dict of stabilizer settings to change, by the
 ///         names of sqd_core::stabilizer::StabilizerSettings (zmp_lag,
 ///         lipm_pole, dcm_pole, zmp_pole, com_share, com_return_time,
@@ -169,20 +170,26 @@ fn stabilizer_settings(
 ///
 /// Returns:
 ///     dict with "summary" (dict of the walk metrics: fell, distance_m,
-///     walk_time_s, pattern_time_s, final_com_speed_mps, max_support_knee_deg,
+///     walk_time_s, pattern_time_s, final_com_speed_mps (1 s after the last
+///     node; None if Algorithm 1 never reached it or the run stopped sooner),
+///     max_support_knee_deg,
 ///     zmp_inside_ratio, min_zmp_margin_m, zmp_cycles, airborne_cycles,
 ///     max_foot_slip_m, max_sqd_iterations, sim_realtime_factor,
 ///     max_cycle_us, com_bias_m, ...) and
 ///     "record" (dict of per-cycle float64 arrays: t (n,), k, iterations,
 ///     speed, speed_ref, zmp_sqd, zmp_ref_x, com (n, 3), com_velocity (n, 3),
 ///     zmp (n, 2), com_ref (n, 3), zmp_preview_y, foot_force (n, 2), knee
-///     (n, 2), foot_pitch (n, 2), contact (n, 2), support (n, 4), zmp_margin,
+///     (n, 2), foot_pitch (n, 2), contact (n, 2: the pattern's contact of
+///     each foot at the node, 0 swing, 1 flat, 2 heel, 3 toe), support (n, 4),
+///     zmp_margin,
 ///     base_position (n, 3), com_offset (n, 2), foot_height_offset (n, 2),
 ///     sole_anchor (n, 2), legs_t (m,),
 ///     legs (m, 8, 3)).
 ///
 /// Raises:
-///     InvalidInputError: bad gains or times, or a pattern the controller rejects.
+///     InvalidInputError: bad gains or times, stabilizer_gains with
+///         stabilizer=False (they would act on nothing), or a pattern the
+///         controller rejects.
 ///     SimulationError: the pattern does not match the robot, or the simulation diverged.
 ///     LogError: the log cannot be written.
 ///     KeyboardInterrupt: Ctrl-C (checked every 250 control cycles; the log
@@ -227,6 +234,15 @@ pub fn simulate<'py>(
     let model = robot.model.clone();
     let pattern = plan.inner.clone();
     let description = RobotDescription::from_model(&model);
+    if !stabilizer && stabilizer_gains.as_ref().is_some_and(|d| !d.is_empty()) {
+        return Err(errors::invalid_input(
+            py,
+            "`stabilizer_gains` has no effect with stabilizer=False: pass one or the other"
+                .to_string(),
+        ));
+    }
+    // The foot force control is part of the stabilizer: off with it.
+    let foot_force_control = foot_force_control && stabilizer;
     let (stabilizer_settings, foot_force) = stabilizer_settings(py, stabilizer_gains.as_ref())?;
     let mut settings = WalkSettings {
         kv,

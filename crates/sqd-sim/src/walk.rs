@@ -285,8 +285,10 @@ pub struct WalkSummary {
     pub pattern_time_s: f64,
     /// `true` when Algorithm 1 reached the last node.
     pub finished: bool,
-    /// CoM speed 1 s after the pattern ended (m/s).
-    pub final_com_speed_mps: f64,
+    /// CoM speed 1 s after Algorithm 1 reached the last node (m/s); `None`
+    /// when it never did (a fall, or `max_time`) or the run stopped sooner
+    /// (`settle_time` < 1 s).
+    pub final_com_speed_mps: Option<f64>,
     /// Largest measured support-knee angle in single support (degrees).
     pub max_support_knee_deg: f64,
     /// Fraction of the cycles with a measured ZMP (some foot loaded above the
@@ -671,24 +673,46 @@ pub fn walk<R: Progress>(
             gait_fields: WALK_GAIT_FIELDS.iter().map(|s| s.to_string()).collect(),
             ..LogSetup::default()
         };
-        let mut meta = std::collections::BTreeMap::new();
-        meta.insert("kv".to_string(), settings.kv.to_string());
-        meta.insert("kzmp".to_string(), settings.kzmp.to_string());
-        meta.insert("stabilizer".to_string(), settings.stabilizer.to_string());
-        meta.insert(
-            "stabilizer_settings".to_string(),
-            format!("{:?}", settings.stabilizer_settings),
-        );
-        meta.insert(
-            "foot_force_control".to_string(),
-            format!("{:?}", settings.foot_force_control),
-        );
-        meta.insert(
-            "terminal_ramp_nodes".to_string(),
-            settings.terminal_ramp_nodes.to_string(),
-        );
-        meta.insert("com_height".to_string(), pattern.com_height.to_string());
-        meta.insert("nodes".to_string(), n_nodes.to_string());
+        // Every controller setting of the walk (the simulator's are in
+        // `sqd.sim`); the foot force control as it acts: never without the
+        // stabilizer.
+        let foot_force_control = settings.foot_force_control.filter(|_| settings.stabilizer);
+        let meta: std::collections::BTreeMap<String, String> = [
+            ("kv", settings.kv.to_string()),
+            ("kzmp", settings.kzmp.to_string()),
+            ("stabilizer", settings.stabilizer.to_string()),
+            (
+                "stabilizer_settings",
+                format!("{:?}", settings.stabilizer_settings),
+            ),
+            ("foot_force_control", format!("{foot_force_control:?}")),
+            (
+                "terminal_ramp_nodes",
+                settings.terminal_ramp_nodes.to_string(),
+            ),
+            ("sole_anchor", settings.sole_anchor.to_string()),
+            (
+                "zmp_command_margin",
+                format!("{:?}", settings.zmp_command_margin),
+            ),
+            (
+                "com_bias_calibration",
+                format!("{:?}", settings.com_bias_calibration),
+            ),
+            (
+                "ankle_roll_servo",
+                format!("{:?}", settings.ankle_roll_servo),
+            ),
+            ("input_noise", format!("{:?}", settings.input_noise)),
+            ("settle_time", settings.settle_time.to_string()),
+            ("max_time", settings.max_time.to_string()),
+            ("dx", pattern.dx.to_string()),
+            ("com_height", pattern.com_height.to_string()),
+            ("nodes", n_nodes.to_string()),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
         setup.metadata.insert("sqd_walk".to_string(), meta);
         let mut log = SimLog::create(path, &sim, setup)?;
         let steps: Vec<[f64; 3]> = pattern
@@ -974,9 +998,10 @@ fn summarize(
     s.finished = finished_at.is_some();
     let end = finished_at.unwrap_or(n - 1);
     s.walk_time_s = rec.t[end];
-    let one_s = (end + (1.0 / dt).round() as usize).min(n - 1);
-    let v = rec.com_velocity[one_s];
-    s.final_com_speed_mps = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    s.final_com_speed_mps = finished_at
+        .map(|end| end + (1.0 / dt).round() as usize)
+        .and_then(|i| rec.com_velocity.get(i))
+        .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt());
     // Support knee in single support (pattern: one foot loaded, the other swinging).
     let mut knee_max: f64 = 0.0;
     for i in 0..n {

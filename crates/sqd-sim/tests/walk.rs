@@ -131,7 +131,11 @@ fn the_paper_walk() {
         s.final_speed_error_mps
     );
     // The issue: at rest within 1 s after the pattern ends, feet slip < 1 cm.
-    assert!(s.final_com_speed_mps < 0.01);
+    assert!(
+        s.final_com_speed_mps.is_some_and(|v| v < 0.01),
+        "{:?}",
+        s.final_com_speed_mps
+    );
     assert!(s.max_foot_slip_m < 0.01, "slip {}", s.max_foot_slip_m);
     // Heel strike (toe up, pitch < 0) at the first touchdown and toe-off
     // (heel up, pitch > 0) at the first lift-off; 0.1 rad is half the
