@@ -120,6 +120,17 @@ def test_invalid_inputs_raise_typed_errors(sim, tmp_path):
     assert info.value.errno == errno.ENOENT and info.value.filename == str(tmp_path / "missing.urdf")
     with pytest.raises(sqd.LogError):
         sim.set_gait("speed", 1.0)
+    # An input that would be dropped is refused: mesh roots for a robot whose
+    # meshes are resolved, a gait field the simulator writes itself (its
+    # values would be overwritten), the simulator's own metadata record.
+    with pytest.raises(sqd.InvalidInputError, match="package_dirs"):
+        sqd.Simulator(None, package_dirs=[str(tmp_path)])
+    with pytest.raises(sqd.InvalidInputError, match="package_dirs"):
+        sqd.Simulator(sqd.Robot.default(), package_dirs=[str(tmp_path)])
+    with pytest.raises(sqd.LogError, match="'zmp_x'"):
+        sqd.Simulator(None, log=str(tmp_path / "a.mcap"), gait_fields=["zmp_x"])
+    with pytest.raises(sqd.LogError, match="sqd.sim"):
+        sqd.Simulator(None, log=str(tmp_path / "b.mcap"), log_metadata={"sqd.sim": {"dt": "1"}})
 
 
 def write_log(path, cycles=600, seed=0):
@@ -238,3 +249,11 @@ def test_time_steps_are_bounded():
         sqd.Simulator(physics_dt=1e-9)
     with pytest.raises(sqd.InvalidInputError, match="dt"):
         sqd.Simulator(dt=1e6, physics_dt=1e3)
+
+
+def test_run_length_is_bounded(sim):
+    # One past the documented 2_000_000 (its arrays would take over 1 GB):
+    # an error before anything runs, not an out-of-memory abort.
+    with pytest.raises(sqd.InvalidInputError, match="n_cycles"):
+        sim.run(2_000_001, progress=False)
+    assert sim.run(0, progress=False).t.shape == (0,)

@@ -57,10 +57,11 @@ pub(crate) fn sim_error(py: Python<'_>, e: SimError) -> PyErr {
     }
 }
 
-/// Largest `n_cycles` of `Simulator.run` (10^7 cycles, 5.6 h at 2 ms): its
-/// records are allocated up front, so an absurd count must be an error, not an
-/// out-of-memory abort.
-const MAX_RUN_CYCLES: usize = 10_000_000;
+/// Largest `n_cycles` of `Simulator.run` (2·10^6 cycles, 67 min at 2 ms):
+/// its arrays take `(8 + 3 n_joints + 17) · 8` bytes per cycle (0.5 kB for 12
+/// joints, 1 GB at the cap), so an absurd count must be an error, not an
+/// out-of-memory abort. Longer runs: several calls.
+const MAX_RUN_CYCLES: usize = 2_000_000;
 
 /// Largest sensor delay, cycles (10^5, 200 s at 2 ms): a buffer of that many
 /// cycles is allocated.
@@ -84,7 +85,18 @@ fn description_from_py(
     package_dirs: Option<Vec<PathBuf>>,
 ) -> PyResult<RobotDescription> {
     let map = |e: LoadError| sim_error(py, SimError::Load(e));
-    let Some(robot) = robot.filter(|r| !r.is_none()) else {
+    let robot = robot.filter(|r| !r.is_none());
+    let is_model = robot.is_none_or(|r| r.cast::<PyRobot>().is_ok());
+    if is_model && package_dirs.is_some() {
+        // The built-in robot and an sqd.Robot have their meshes resolved.
+        return Err(errors::invalid_input(
+            py,
+            "`package_dirs` applies to a URDF path or text only; for an sqd.Robot pass it \
+             to sqd.Robot.from_urdf"
+                .into(),
+        ));
+    }
+    let Some(robot) = robot else {
         return RobotDescription::builtin().map_err(map);
     };
     if let Ok(r) = robot.cast::<PyRobot>() {
@@ -310,15 +322,22 @@ pub struct PySimulator {
 }
 
 impl PySimulator {
-    fn with<T>(
+    /// Runs `f` on the simulator with the GIL released: another thread may
+    /// hold the lock for a whole chunk of `run`, and waiting for it, or
+    /// stepping, must not stall the interpreter.
+    fn with<T: Send>(
         &self,
         py: Python<'_>,
-        f: impl FnOnce(&mut Simulator) -> Result<T, SimError>,
+        f: impl FnOnce(&mut Simulator) -> Result<T, SimError> + Send,
     ) -> PyResult<T> {
-        let mut g = self.inner.lock().map_err(|_| {
+        py.detach(|| match self.inner.lock() {
+            Ok(mut g) => Ok(f(&mut g)),
+            Err(_) => Err(()),
+        })
+        .map_err(|()| {
             errors::SimulationError::new_err("the simulator was poisoned by an earlier panic")
-        })?;
-        f(&mut g).map_err(|e| sim_error(py, e))
+        })?
+        .map_err(|e| sim_error(py, e))
     }
 }
 
@@ -340,7 +359,9 @@ impl PySimulator {
     ///     disturbances: list of {"time": s, "impulse": (3,) N·s} or
     ///         {"start": s, "duration": s, "force": (3,) N} pushes on the root link
     ///         (times finite and >= 0, duration > 0, no other keys).
-    ///     package_dirs: roots for ``package://`` mesh URIs.
+    ///     package_dirs: roots for ``package://`` mesh URIs of a URDF path or text
+    ///         (an ``sqd.InvalidInputError`` with an ``sqd.Robot`` or ``None``:
+    ///         their meshes are resolved already).
     ///     log: path of an MCAP log to write (opens in Foxglove), or None.
     ///     gait_fields: extra scalar fields of the log's ``/sqd/gait`` channel (set with ``set_gait``).
     ///     log_metadata: {record name: {key: value}} extra metadata for the log.
@@ -489,15 +510,7 @@ impl PySimulator {
             Some(r) => convert::fixed::<4>(r, "base_orientation")?,
             None => [0.0, 0.0, 0.0, 1.0],
         };
-        let s = py
-            .detach(|| {
-                let mut g = self
-                    .inner
-                    .lock()
-                    .map_err(|_| SimError::Diverged { t: f64::NAN })?;
-                g.reset_with_base(&q, base_position, rot).cloned()
-            })
-            .map_err(|e| sim_error(py, e))?;
+        let s = self.with(py, |g| g.reset_with_base(&q, base_position, rot).cloned())?;
         Ok(PySensors { s })
     }
 
@@ -536,15 +549,7 @@ impl PySimulator {
         if let Some(q) = q_target {
             self.set_targets(py, q, None)?;
         }
-        let s = py
-            .detach(|| {
-                let mut g = self
-                    .inner
-                    .lock()
-                    .map_err(|_| SimError::Diverged { t: f64::NAN })?;
-                g.step().cloned()
-            })
-            .map_err(|e| sim_error(py, e))?;
+        let s = self.with(py, |g| g.step().cloned())?;
         Ok(PySensors { s })
     }
 
@@ -581,14 +586,15 @@ impl PySimulator {
     /// Runs ``n_cycles`` control cycles and returns the true states as a ``SimRun``.
     ///
     /// Args:
-    ///     n_cycles: number of cycles.
+    ///     n_cycles: number of cycles, an int in [0, 2_000_000] (67 min at 2 ms;
+    ///         about 0.5 kB of arrays per cycle for 12 joints).
     ///     targets: ``None`` (hold the current targets), an array (n_cycles, n_joints)
     ///         of q* in rad, or a callable ``f(i, sensors) -> q*`` called every cycle
     ///         with the sensors the controller sees.
     ///     progress: show a tqdm progress bar on stderr (quiet when not a TTY).
     ///
     /// Raises:
-    ///     sqd.InvalidInputError: wrong target shape.
+    ///     sqd.InvalidInputError: wrong target shape, or n_cycles out of range.
     ///     sqd.SimulationError: the simulation diverged.
     #[pyo3(signature = (n_cycles, targets=None, *, progress=true))]
     fn run(
@@ -629,7 +635,7 @@ impl PySimulator {
                 Targets::Table(table)
             }
         };
-        let mut rec = Vec::with_capacity(n_cycles);
+        let mut rec = PySimRun::new(n);
         let chunk = 250usize;
         let mut i = 0;
         while i < n_cycles {
@@ -640,17 +646,11 @@ impl PySimulator {
                         let s = self.with(py, |s| Ok(s.sensors().clone()))?;
                         let q = f.call1(py, (k, PySensors { s }))?;
                         let q = convert::vector_of_len(q.bind(py), "targets(i, sensors)", n)?;
-                        let truth = py
-                            .detach(|| {
-                                let mut g = self
-                                    .inner
-                                    .lock()
-                                    .map_err(|_| SimError::Diverged { t: f64::NAN })?;
-                                g.step_with(&q)?;
-                                Ok::<_, SimError>(g.true_sensors().clone())
-                            })
-                            .map_err(|e| sim_error(py, e))?;
-                        rec.push(truth);
+                        let truth = self.with(py, |g| {
+                            g.step_with(&q)?;
+                            Ok(g.true_sensors().clone())
+                        })?;
+                        rec.push(&truth);
                     }
                 }
                 _ => {
@@ -658,24 +658,18 @@ impl PySimulator {
                         Targets::Table(t) => Some(t),
                         _ => None,
                     };
-                    let got = py
-                        .detach(|| {
-                            let mut g = self
-                                .inner
-                                .lock()
-                                .map_err(|_| SimError::Diverged { t: f64::NAN })?;
-                            let mut out = Vec::with_capacity(end - i);
-                            for k in i..end {
-                                if let Some(t) = table {
-                                    g.set_targets(&t[k * n..(k + 1) * n])?;
-                                }
-                                g.step()?;
-                                out.push(g.true_sensors().clone());
+                    let got = self.with(py, |g| {
+                        let mut out = Vec::with_capacity(end - i);
+                        for k in i..end {
+                            if let Some(t) = table {
+                                g.set_targets(&t[k * n..(k + 1) * n])?;
                             }
-                            Ok::<_, SimError>(out)
-                        })
-                        .map_err(|e| sim_error(py, e))?;
-                    rec.extend(got);
+                            g.step()?;
+                            out.push(g.true_sensors().clone());
+                        }
+                        Ok(out)
+                    })?;
+                    got.iter().for_each(|s| rec.push(s));
                 }
             }
             if let Some(b) = &bar {
@@ -687,7 +681,7 @@ impl PySimulator {
         if let Some(b) = &bar {
             b.call_method0("close")?;
         }
-        Ok(PySimRun::from_records(&rec, n))
+        Ok(rec)
     }
 
     /// Sets field ``name`` of the log's ``/sqd/gait`` channel for the following cycles.
@@ -756,25 +750,40 @@ pub struct PySimRun {
 }
 
 impl PySimRun {
-    fn from_records(rec: &[Sensors], nj: usize) -> Self {
+    /// An empty run of a robot with `nj` joints.
+    fn new(nj: usize) -> Self {
         Self {
-            n: rec.len(),
+            n: 0,
             nj,
-            t: rec.iter().map(|s| s.t).collect(),
-            q: rec.iter().flat_map(|s| s.q.iter().copied()).collect(),
-            qd: rec.iter().flat_map(|s| s.qd.iter().copied()).collect(),
-            tau: rec.iter().flat_map(|s| s.tau.iter().copied()).collect(),
-            com: rec.iter().flat_map(|s| s.com).collect(),
-            com_velocity: rec.iter().flat_map(|s| s.com_velocity).collect(),
-            zmp: rec.iter().flat_map(|s| s.zmp).collect(),
-            base_position: rec.iter().flat_map(|s| s.base_position).collect(),
-            base_orientation: rec.iter().flat_map(|s| s.base_orientation).collect(),
-            foot_wrenches: rec
-                .iter()
-                .flat_map(|s| s.foot_wrenches().into_iter().flatten())
-                .collect(),
-            foot_contact: rec.iter().flat_map(|s| s.foot_contact).collect(),
+            t: Vec::new(),
+            q: Vec::new(),
+            qd: Vec::new(),
+            tau: Vec::new(),
+            com: Vec::new(),
+            com_velocity: Vec::new(),
+            zmp: Vec::new(),
+            base_position: Vec::new(),
+            base_orientation: Vec::new(),
+            foot_wrenches: Vec::new(),
+            foot_contact: Vec::new(),
         }
+    }
+
+    /// Appends the row of one cycle.
+    fn push(&mut self, s: &Sensors) {
+        self.n += 1;
+        self.t.push(s.t);
+        self.q.extend_from_slice(&s.q);
+        self.qd.extend_from_slice(&s.qd);
+        self.tau.extend_from_slice(&s.tau);
+        self.com.extend(s.com);
+        self.com_velocity.extend(s.com_velocity);
+        self.zmp.extend(s.zmp);
+        self.base_position.extend(s.base_position);
+        self.base_orientation.extend(s.base_orientation);
+        self.foot_wrenches
+            .extend(s.foot_wrenches().into_iter().flatten());
+        self.foot_contact.extend(s.foot_contact);
     }
 }
 

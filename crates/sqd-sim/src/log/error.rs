@@ -28,6 +28,17 @@ pub enum LogError {
     /// The file is not an sqd simulation log (no `/joint_states` channel).
     #[error("{0} is not an sqd simulation log (no /joint_states messages)")]
     NotASimLog(PathBuf),
+    /// A [`super::LogSetup`] entry the log cannot carry (`what`: `gait field`
+    /// or `metadata record`; `name`: the entry; `reason`: why).
+    #[error("log setup: {what} '{name}' {reason}")]
+    InvalidSetup {
+        /// The kind of entry.
+        what: &'static str,
+        /// The entry as given.
+        name: String,
+        /// Why it is refused.
+        reason: &'static str,
+    },
     /// A gait field was set that the log was not created with.
     #[error("unknown gait field '{0}' (declare it in LogSetup::gait_fields)")]
     UnknownGaitField(String),

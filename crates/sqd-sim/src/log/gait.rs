@@ -42,14 +42,11 @@ pub struct GaitRow {
 }
 
 impl GaitRow {
-    /// The simulator's fields followed by `extra` (duplicates of simulator fields are dropped).
+    /// The simulator's fields followed by `extra` (distinct names, none of the
+    /// simulator's: `LogWriter::create` refuses the others).
     pub fn new(extra: &[String]) -> Self {
         let mut names: Vec<String> = SIM_GAIT_FIELDS.iter().map(|s| (*s).to_owned()).collect();
-        for e in extra {
-            if !names.contains(e) {
-                names.push(e.clone());
-            }
-        }
+        names.extend_from_slice(extra);
         let keys = names.iter().map(|n| format!(r#","{n}":"#)).collect();
         let values = vec![f64::NAN; names.len()];
         Self {
@@ -116,7 +113,7 @@ mod tests {
 
     #[test]
     fn rows_are_valid_json_with_every_field() {
-        let mut row = GaitRow::new(&["speed".into(), "zmp_x".into()]);
+        let mut row = GaitRow::new(&["speed".into()]);
         assert_eq!(row.names().len(), SIM_GAIT_FIELDS.len() + 1);
         row.set(0, 0.125);
         row.set(row.index("speed").unwrap(), 1e-7);

@@ -77,7 +77,9 @@ impl SimLog {
     /// # Errors
     /// [`LogError::Io`] if the file cannot be created or the writer thread cannot
     /// be started, [`LogError::Mcap`] on a write error,
-    /// [`LogError::UnknownGaitField`] for a gait field name outside `[A-Za-z0-9_]`.
+    /// [`LogError::InvalidSetup`] for a gait field name outside `[A-Za-z0-9_]`,
+    /// one the simulator writes itself (or `t`), one given twice, or a
+    /// metadata record named [`super::SIM_METADATA`].
     pub fn create(path: &Path, sim: &Simulator, setup: LogSetup) -> Result<Self, LogError> {
         let background = setup.background;
         let writer = LogWriter::create(path, sim, setup)?;

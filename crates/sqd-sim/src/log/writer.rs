@@ -117,10 +117,32 @@ impl LogWriter {
     /// Creates (or overwrites) `path` and writes the header records (see
     /// [`super::SimLog::create`]).
     pub(super) fn create(path: &Path, sim: &Simulator, setup: LogSetup) -> Result<Self, LogError> {
-        for f in &setup.gait_fields {
+        let refuse = |what, name: &String, reason| LogError::InvalidSetup {
+            what,
+            name: name.clone(),
+            reason,
+        };
+        for (i, f) in setup.gait_fields.iter().enumerate() {
             if f.is_empty() || !f.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
-                return Err(LogError::UnknownGaitField(f.clone()));
+                return Err(refuse("gait field", f, "is not a name of [A-Za-z0-9_]"));
             }
+            if f == "t" || super::gait::SIM_GAIT_FIELDS.contains(&f.as_str()) {
+                return Err(refuse(
+                    "gait field",
+                    f,
+                    "is written by the simulator itself: choose another name",
+                ));
+            }
+            if setup.gait_fields[..i].contains(f) {
+                return Err(refuse("gait field", f, "is given twice"));
+            }
+        }
+        if let Some(name) = setup.metadata.keys().find(|n| *n == SIM_METADATA) {
+            return Err(refuse(
+                "metadata record",
+                name,
+                "is the simulator's own record of its parameters",
+            ));
         }
         let io = |source| LogError::Io {
             path: path.to_path_buf(),

@@ -4,7 +4,7 @@ use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use sqd_sim::log::{read_log, read_log_bytes, LogSetup, SimLog, SIM_GAIT_FIELDS};
+use sqd_sim::log::{read_log, read_log_bytes, LogError, LogSetup, SimLog, SIM_GAIT_FIELDS};
 use sqd_sim::sim::{SensorNoise, SimConfig, Simulator};
 
 use super::common::{builtin, tmp};
@@ -219,4 +219,43 @@ print(n)
         ),
         Err(e) => println!("SKIPPED python mcap check: no python3 ({e})"),
     }
+}
+
+/// A log setup the file could not carry faithfully is refused, naming the
+/// entry: gait fields the simulator writes itself (their values would be
+/// overwritten), `t`, a name given twice or with characters a JSON key or a
+/// Foxglove path would mangle, and a metadata record under the simulator's
+/// own name (the reader would return it in place of the parameters).
+#[test]
+fn a_log_setup_that_would_lose_data_is_refused() {
+    let path = tmp("setup.mcap");
+    let sim = builtin(SimConfig::default());
+    let gait = |fields: &[&str]| LogSetup {
+        gait_fields: fields.iter().map(|s| s.to_string()).collect(),
+        ..LogSetup::default()
+    };
+    for (setup, name) in [
+        (gait(&["zmp_x"]), "zmp_x"),
+        (gait(&["t"]), "t"),
+        (gait(&["speed", "speed"]), "speed"),
+        (gait(&["a b"]), "a b"),
+        (gait(&[""]), ""),
+    ] {
+        match SimLog::create(&path, &sim, setup) {
+            Err(e @ LogError::InvalidSetup { .. }) => {
+                assert!(e.to_string().contains(&format!("'{name}'")), "{e}")
+            }
+            Err(e) => panic!("{name}: {e}"),
+            Ok(_) => panic!("{name}: accepted"),
+        }
+    }
+    let mut reserved = LogSetup::default();
+    reserved
+        .metadata
+        .insert(sqd_sim::log::SIM_METADATA.to_string(), Default::default());
+    let err = SimLog::create(&path, &sim, reserved).err().unwrap();
+    assert!(matches!(err, LogError::InvalidSetup { .. }), "{err}");
+    assert!(err.to_string().contains("sqd.sim"), "{err}");
+    // A field of its own name is fine.
+    assert!(SimLog::create(&path, &sim, gait(&["speed", "k"])).is_ok());
 }
