@@ -215,7 +215,10 @@ fn preview_gains(
         g,
     };
     let mut gp = vec![0.0; len];
-    let core = core_gains(&params, &mut gp).map_err(|e| errors::riccati_error(py, e))?;
+    // Up to 10^7 gains: the GIL is released.
+    let core = py
+        .detach(|| core_gains(&params, &mut gp))
+        .map_err(|e| errors::riccati_error(py, e))?;
     Ok(PreviewGains { core, gp, params })
 }
 
@@ -473,6 +476,7 @@ fn previewed_zmp<'py>(
     let pattern = PatternView::new(&v_star, &px_star, &py_star).map_err(err)?;
     let start = PreviewStart { k, t_k, v_k, t_now };
     let mut out = vec![0.0; alg.len() + 1];
-    alg.compute(&pattern, &start, &mut out).map_err(err)?;
+    py.detach(|| alg.compute(&pattern, &start, &mut out))
+        .map_err(err)?;
     readonly1(py, out)
 }

@@ -150,8 +150,9 @@ fn local_optimization<'py>(
 ) -> PyResult<Bound<'py, PyTuple>> {
     let sqd = sqd_model(py, dx, com_height, beta, eps, g)?;
     let (p_cmd, v_cmd) = (vector(p_cmd, "p_cmd")?, vector(v_cmd, "v_cmd")?);
-    let (v, p) =
-        offline::local_optimization(&sqd, &p_cmd, &v_cmd).map_err(|e| offline_error(py, e))?;
+    let (v, p) = py
+        .detach(|| offline::local_optimization(&sqd, &p_cmd, &v_cmd))
+        .map_err(|e| offline_error(py, e))?;
     PyTuple::new(py, [output(py, v)?, output(py, p)?])
 }
 

@@ -357,7 +357,8 @@ impl PySqdTracker {
             t_now: self.tracker.time(),
         };
         let mut out = vec![0.0; alg.len() + 1];
-        alg.compute(&pattern, &start, &mut out).map_err(err)?;
+        py.detach(|| alg.compute(&pattern, &start, &mut out))
+            .map_err(err)?;
         readonly1(py, out)
     }
 
