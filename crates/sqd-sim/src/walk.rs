@@ -47,6 +47,18 @@ pub enum WalkError {
     /// The progress callback asked to stop ([`crate::progress::Progress`]).
     #[error("interrupted by the caller")]
     Interrupted,
+    /// The unpushed walk, the reference of every robustness margin, does not
+    /// survive ([`crate::robustness::survived`]): there is no margin to measure.
+    #[error(
+        "the unpushed walk does not survive (fell: {fell}, reached the last node: {finished}): \
+         no robustness margin can be measured"
+    )]
+    NominalFailed {
+        /// It fell.
+        fell: bool,
+        /// Algorithm 1 reached the last node.
+        finished: bool,
+    },
 }
 
 /// Settings of the walk. `Default` is the paper's experiment (K_v = −0.03,

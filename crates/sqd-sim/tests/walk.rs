@@ -359,3 +359,35 @@ fn a_push_beyond_the_accepted_range_is_an_error_not_a_no_op() {
         );
     }
 }
+
+/// A robustness experiment on a walk that does not survive unpushed is an
+/// error, not a table of "largest survived 0 m/s" margins.
+#[test]
+fn robustness_needs_an_unpushed_walk_that_survives() {
+    use sqd_sim::robustness::Experiment;
+    use sqd_sim::walk::WalkError;
+    let model = RobotModel::builtin().unwrap();
+    let pattern = plan_walk(&model, &WalkOptions::default()).unwrap();
+    // Stopped at 3 s, the walk never reaches its last node.
+    let settings = WalkSettings {
+        max_time: 3.0,
+        ..WalkSettings::default()
+    };
+    let result = Experiment::new(
+        &model,
+        RobotDescription::builtin().unwrap(),
+        &pattern,
+        &settings,
+    );
+    assert!(
+        matches!(
+            result,
+            Err(WalkError::NominalFailed {
+                fell: false,
+                finished: false
+            })
+        ),
+        "{:?}",
+        result.err()
+    );
+}

@@ -30,7 +30,8 @@ impl<'a> Experiment<'a> {
     /// # Errors
     /// The errors of [`walk`]; [`WalkError::Mismatch`] if the pattern has no
     /// single-support phase followed by a double-support phase, or the
-    /// unpushed walk never reaches it.
+    /// unpushed walk never reaches it; [`WalkError::NominalFailed`] if the
+    /// unpushed walk does not survive.
     pub fn new(
         model: &'a RobotModel,
         description: RobotDescription,
@@ -43,6 +44,12 @@ impl<'a> Experiment<'a> {
         };
         let push_phases = PushPhases::new(model, pattern)?;
         let run = walk(model, description.clone(), pattern, &settings, |_| {})?;
+        if !super::outcome::survived(&run.summary) {
+            return Err(WalkError::NominalFailed {
+                fell: run.summary.fell,
+                finished: run.summary.finished,
+            });
+        }
         let instants = push_phases.instants(&run.record, settings.sim.dt)?;
         Ok(Self {
             model,
