@@ -93,11 +93,12 @@ def write_robustness(out: Path, *, step_length: float, n_steps: int, progress: b
                       "settings": "sqd-sim WalkSettings::default()"}
     report["run"] = {"date": date, "machine": machine, "cpu_s": cpu, "wall_s": wall, "sqd_version": sqd.__version__}
     (out / "robustness.json").write_text(json.dumps(report, indent=2) + "\n")
+    default_note = " (the default of `sqd walk`)" if (n_steps, step_length) == (3, 0.5) else ""
     text = (
         "# Robustness of the walk\n\n"
         f"Measured {date} on {machine} (sqd {sqd.__version__}), by `sqd robustness --out docs`: "
         f"{report['walks']} walks, {cpu:.0f} s CPU, {wall:.0f} s wall. "
-        f"Walk: the built-in robot, {n_steps} steps of {step_length} m (the default of `sqd walk`), "
+        f"Walk: the built-in robot, {n_steps} steps of {step_length} m{default_note}, "
         "the walk's default settings (`WalkSettings::default()`). Every number is in `robustness.json`.\n\n"
         f"{METHOD}\n## Results\n\n{result['markdown']}"
     )

@@ -227,8 +227,9 @@ def load_log(path: str | os.PathLike[str], *, strict: bool = False) -> Log:
     last complete chunk (``strict=True``: ``LogError`` with ``partial``).
 
     A file cut before its first complete chunk holds no sqd data: it raises
-    ``LogError`` ("not an sqd simulation log" or a record error) in both
-    modes, without a ``partial`` attribute.
+    ``LogError`` in both modes, without a ``partial`` attribute ("not an MCAP
+    file" when the writer died before its first chunk, about 1 s, and left
+    the file empty; "not an sqd simulation log" or a record error otherwise).
     """
 @final
 class TrackerStatus:
@@ -547,4 +548,5 @@ def push_walks(
     plan: SpatialPattern,
     *,
     pushes: Sequence[tuple[str, str, float]],
+    progress: bool = True,
 ) -> list[dict[str, Any]]: ...

@@ -163,10 +163,9 @@ def write_walk_figures(run: dict[str, Any], plan: Any, out: Path) -> list[Path]:
         fig, a = plt.subplots(figsize=(10, 3.2))
         for j, i in enumerate(idx):
             p = legs[i]
-            shift = 0.0
             for leg, color in ((0, "b"), (1, "r")):
                 pts = p[4 * leg : 4 * leg + 4]
-                a.plot(pts[:, 0] + shift, pts[:, 2], color + "-o", ms=2, lw=1.5)
+                a.plot(pts[:, 0], pts[:, 2], color + "-o", ms=2, lw=1.5)
             a.text(p[0, 0], 1.0, f"{legs_t[i]:.1f}s", fontsize=6, ha="center")
         a.set_aspect("equal")
         a.set_xlabel("x (m)")

@@ -92,6 +92,7 @@ pub fn robustness_report<'py>(
 ///         the pattern's middle single support) or "double_support" (the
 ///         double support after it); dv the whole-body velocity change
 ///         impulse / mass, m/s, in [0, 10].
+///     progress: print a line per walk on sys.stderr.
 ///
 /// Returns:
 ///     list of dicts, one per push: survived (no fall and Algorithm 1
@@ -106,12 +107,13 @@ pub fn robustness_report<'py>(
 ///     KeyboardInterrupt: Ctrl-C (checked between walks).
 ///     SimulationError: as sqd.robustness.
 #[pyfunction]
-#[pyo3(signature = (robot, plan, *, pushes))]
+#[pyo3(signature = (robot, plan, *, pushes, progress=true))]
 pub fn push_walks<'py>(
     py: Python<'py>,
     robot: PyRef<'py, PyRobot>,
     plan: PyRef<'py, PyPattern>,
     pushes: Vec<(String, String, f64)>,
+    progress: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let mut parsed = Vec::with_capacity(pushes.len());
     for (d, p, dv) in &pushes {
@@ -158,18 +160,30 @@ pub fn push_walks<'py>(
                 &WalkSettings::default(),
             )?;
             let mut out = Vec::with_capacity(parsed.len());
-            for p in &parsed {
+            for (i, p) in parsed.iter().enumerate() {
                 // Between walks: Ctrl-C.
                 if report(&mut interrupt, None).is_break() {
                     return Err(WalkError::Interrupted);
                 }
-                out.push(
-                    ex.run(&Trial {
-                        push: Some(*p),
-                        ..Trial::default()
-                    })?
-                    .to_json(),
-                );
+                let outcome = ex.run(&Trial {
+                    push: Some(*p),
+                    ..Trial::default()
+                })?;
+                let line = progress.then(|| {
+                    format!(
+                        "sqd push_walks: {}/{}: {} in {}, dv {} m/s: survived {}\n",
+                        i + 1,
+                        parsed.len(),
+                        p.direction.name(),
+                        p.phase.name(),
+                        p.dv,
+                        outcome.survived
+                    )
+                });
+                if report(&mut interrupt, line.as_deref()).is_break() {
+                    return Err(WalkError::Interrupted);
+                }
+                out.push(outcome.to_json());
             }
             Ok(serde_json::Value::Array(out).to_string())
         })();

@@ -355,7 +355,11 @@ impl PySimulator {
     ///     joint_gains: {joint name: (kp, kd)} overrides.
     ///     friction: Coulomb friction coefficient.
     ///     contact_threshold: normal force above which a foot is in contact, N.
-    ///     noise: {"q_std", "qd_std", "force_std", "gyro_std", "delay_cycles"} (all default 0).
+    ///     noise: {"q_std", "qd_std", "force_std", "gyro_std", "delay_cycles"} (all default 0):
+    ///         Gaussian noise on the joint positions (rad) and velocities (rad/s),
+    ///         the force components of ``foot_wrenches`` (N; the ZMP, CoPs and
+    ///         contact flags stay those of the true forces) and the gyro (rad/s),
+    ///         and a delay of whole cycles on every reading.
     ///     disturbances: list of {"time": s, "impulse": (3,) N·s} or
     ///         {"start": s, "duration": s, "force": (3,) N} pushes on the root link
     ///         (times finite and >= 0, duration > 0, no other keys).
@@ -955,7 +959,9 @@ impl PyLog {
 /// and a ``sqd.LogTruncatedWarning`` is issued. With ``strict=True`` a truncated file
 /// raises ``sqd.LogError`` instead, whose ``partial`` attribute holds the recovered ``Log``.
 /// A file cut before its first complete chunk holds no sqd data: it raises
-/// ``sqd.LogError`` ("not an sqd simulation log") in both modes, without ``partial``.
+/// ``sqd.LogError`` in both modes, without ``partial`` ("not an MCAP file" when
+/// the writer died before its first chunk, about 1 s, so the file is empty;
+/// "not an sqd simulation log" or a record error otherwise).
 ///
 /// Args:
 ///     path: the ``.mcap`` file.

@@ -59,7 +59,7 @@ pub struct ModelError {
 
 impl ModelError {
     /// The simulated robot: `description` with this error applied. `root` is
-    /// the root link's name, `mass` the description's total mass (kg).
+    /// the root link's name.
     ///
     /// # Errors
     /// [`WalkError::Core`] (`OutOfRange`) for a non-finite value or a scale

@@ -48,7 +48,9 @@ pub struct SensorNoise {
     pub q_std: f64,
     /// Joint velocity noise, rad/s (default 0).
     pub qd_std: f64,
-    /// Foot force noise per component, N (default 0).
+    /// Foot force noise per component, N (default 0): on the force part of
+    /// each foot wrench only; the ZMP, CoPs and contact flags are those of
+    /// the true forces.
     pub force_std: f64,
     /// Gyro (base angular velocity) noise, rad/s (default 0).
     pub gyro_std: f64,
