@@ -493,7 +493,8 @@ impl PySimulator {
     /// point on the ground; ``base_orientation`` is a quaternion (x, y, z, w).
     ///
     /// Raises:
-    ///     sqd.InvalidInputError: wrong shape or non-finite values.
+    ///     sqd.InvalidInputError: wrong shape or non-finite values, or a log is
+    ///         attached (its time would run backwards: ``close_log()`` first).
     #[pyo3(signature = (q0=None, *, base_position=None, base_orientation=None))]
     fn reset(
         &self,

@@ -127,13 +127,24 @@ impl Simulator {
     /// x = y = 0 and lowered onto the ground) and `base_orientation` (unit quaternion x, y, z, w).
     ///
     /// # Errors
-    /// [`SimError::LengthMismatch`] / [`SimError::InvalidInput`] for bad arguments.
+    /// [`SimError::LengthMismatch`] / [`SimError::InvalidInput`] for bad
+    /// arguments, and [`SimError::InvalidInput`] (`reset`) while a log is
+    /// attached: the reset sets time back to 0, and the log's time would run
+    /// backwards. Finish the log first ([`Self::finish_log`]).
     pub fn reset_with_base(
         &mut self,
         q0: &[f64],
         base_position: Option<[f64; 3]>,
         base_orientation: [f64; 4],
     ) -> Result<&Sensors, SimError> {
+        if self.log.is_some() {
+            return Err(SimError::InvalidInput {
+                name: "reset",
+                reason: "a log is attached, and a reset would set its time back to 0: \
+                         finish the log first (finish_log, or close_log in Python)"
+                    .into(),
+            });
+        }
         self.check_joint_vector("q0", q0)?;
         let norm = base_orientation.iter().map(|v| v * v).sum::<f64>().sqrt();
         if !norm.is_finite() || (norm - 1.0).abs() > 1e-6 {
@@ -431,8 +442,16 @@ impl Simulator {
     /// state is written immediately as the first sample.
     ///
     /// # Errors
-    /// [`SimError::Log`] if writing the first sample fails.
+    /// [`SimError::Log`] if writing the first sample fails;
+    /// [`SimError::InvalidInput`] (`log`) if a log is attached already (finish
+    /// it first: replacing it would leave it unfinished).
     pub fn attach_log(&mut self, mut log: crate::log::SimLog) -> Result<(), SimError> {
+        if self.log.is_some() {
+            return Err(SimError::InvalidInput {
+                name: "log",
+                reason: "a log is attached already: finish it first (finish_log)".into(),
+            });
+        }
         log.write_cycle(&self.truth, &self.targets)?;
         self.log = Some(log);
         Ok(())

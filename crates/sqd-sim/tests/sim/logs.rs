@@ -259,3 +259,28 @@ fn a_log_setup_that_would_lose_data_is_refused() {
     // A field of its own name is fine.
     assert!(SimLog::create(&path, &sim, gait(&["speed", "k"])).is_ok());
 }
+
+/// A reset would set the time back to 0 under an attached log, and a second
+/// log would leave the first unfinished: both are errors, and the log still
+/// reads back complete once finished.
+#[test]
+fn a_log_is_finished_before_a_reset_or_another_log() {
+    let path = tmp("reset.mcap");
+    let mut sim = builtin(SimConfig::default());
+    let log = SimLog::create(&path, &sim, LogSetup::default()).unwrap();
+    sim.attach_log(log).unwrap();
+    for _ in 0..10 {
+        sim.step().unwrap();
+    }
+    let n = sim.joint_names().len();
+    let err = sim.reset(&vec![0.0; n]).unwrap_err();
+    assert!(err.to_string().contains("finish the log"), "{err}");
+    let other = SimLog::create(&tmp("reset2.mcap"), &sim, LogSetup::default()).unwrap();
+    assert!(sim.attach_log(other).is_err());
+    sim.step().unwrap();
+    sim.finish_log().unwrap();
+    let read = read_log(&path).unwrap();
+    assert_eq!((read.len(), read.truncated), (12, None));
+    // Without a log the reset works, and time starts again.
+    assert_eq!(sim.reset(&vec![0.0; n]).unwrap().t, 0.0);
+}
