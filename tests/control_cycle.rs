@@ -23,8 +23,11 @@ fn a_million_cycles_allocate_nothing_and_stay_bounded() {
     let mut ctl = fx.controller();
     let mut q = vec![0.0; n_joints];
     let mut input = GaitInput::default();
-    let ((max_iter, max_ik, walks, bad, falls), allocations) = count_allocations(|| {
+    let ((max_iter, max_ik, walks, bad, falls, unflagged), allocations) = count_allocations(|| {
         let mut max_iter = 0usize;
+        // Wild readings (all but zero speed and the fall, which are states)
+        // that the flags did not report as invalid.
+        let mut unflagged = 0usize;
         let mut max_ik = 0usize;
         let mut walks = 0usize;
         let mut bad = 0usize;
@@ -55,6 +58,9 @@ fn a_million_cycles_allocate_nothing_and_stay_bounded() {
             if out.q.iter().any(|v| !v.is_finite()) || out.flags.internal_error {
                 bad += 1;
             }
+            if wild && kind != 3 && kind != 4 && !out.flags.sensor_invalid {
+                unflagged += 1;
+            }
             match (wild, kind, out.flags.fall_detected) {
                 (true, 4, true) => falls.0 += 1,
                 (true, 4, false) => falls.1 += 1,
@@ -69,10 +75,11 @@ fn a_million_cycles_allocate_nothing_and_stay_bounded() {
                 restarted = true;
             }
         }
-        (max_iter, max_ik, walks, bad, falls)
+        (max_iter, max_ik, walks, bad, falls, unflagged)
     });
     assert_eq!(allocations, 0, "the control cycle allocated");
     assert_eq!(bad, 0, "non-finite joint targets or internal errors");
+    assert_eq!(unflagged, 0, "wild readings not reported as sensor_invalid");
     // Algorithm 1's cap; the structural bound N − k is larger.
     assert!(max_iter <= cap && max_iter <= intervals, "{max_iter}");
     assert!(max_ik <= ik_cap, "{max_ik} IK iterations > {ik_cap}");

@@ -72,6 +72,7 @@ use crate::kinematics::{IkSettings, IkStatus, Leg, KNEE};
 use crate::preview::PreviewController;
 use crate::preview_gains::{preview_gains, preview_len, PreviewParams};
 use crate::previewed_zmp::{PatternView, PreviewStart, PreviewedZmp};
+use crate::sensor_reading::plausible;
 use crate::sole_anchor::SoleAnchor;
 use crate::sqd::Sqd;
 use crate::stabilizer::{
@@ -280,7 +281,8 @@ pub struct GaitInput {
 /// Degraded modes of one cycle. All `false` in a nominal cycle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct GaitFlags {
-    /// A sensor reading was NaN or infinite (its feedback was skipped).
+    /// A sensor reading was not [`plausible`](crate::sensor_reading::plausible):
+    /// NaN, infinite or beyond `PLAUSIBLE_READING` (its feedback was skipped).
     pub sensor_invalid: bool,
     /// Algorithm 1 saturated a feedback error or hit its iteration cap.
     pub tracker_saturated: bool,
@@ -657,13 +659,13 @@ impl<'a> GaitController<'a> {
     /// written to it and `flags.internal_error` is set).
     pub fn step(&mut self, input: &GaitInput, out: &mut GaitOutput<'_>) {
         let mut flags = GaitFlags {
-            sensor_invalid: !(input.com.iter().all(|v| v.is_finite())
-                && input.com_velocity.iter().all(|v| v.is_finite())
-                && input.zmp.iter().all(|v| v.is_finite())
-                && input.foot_force.iter().all(|v| v.is_finite())
+            sensor_invalid: !(input.com.iter().all(|v| plausible(*v))
+                && input.com_velocity.iter().all(|v| plausible(*v))
+                && input.zmp.iter().all(|v| plausible(*v))
+                && input.foot_force.iter().all(|v| plausible(*v))
                 && input
                     .sole_position
-                    .is_none_or(|s| s.iter().flatten().all(|v| v.is_finite()))),
+                    .is_none_or(|s| s.iter().flatten().all(|v| plausible(*v)))),
             ..GaitFlags::default()
         };
         if out.q.len() != self.robot.n_joints {

@@ -63,7 +63,7 @@
 //! # Bound on the work per cycle
 //! Constant: two feet, no loops over data.
 
-use crate::stabilizer::PLAUSIBLE_MAGNITUDE;
+use crate::sensor_reading::plausible;
 use crate::walking_pattern::SoleGeometry;
 use crate::Error;
 
@@ -182,7 +182,6 @@ impl FootForceControl {
     /// control does not act (module docs; also for non-finite or implausible
     /// readings).
     pub fn desired_difference(&self, input: &FootForceInput) -> Option<f64> {
-        let plausible = |v: f64| v.is_finite() && v.abs() <= PLAUSIBLE_MAGNITUDE;
         let readings = [input.zmp_ref, input.foot_force[0], input.foot_force[1]];
         if !(input.double_support
             && readings.into_iter().all(plausible)

@@ -27,6 +27,7 @@ pub mod mass_model;
 pub mod preview;
 pub mod preview_gains;
 pub mod previewed_zmp;
+pub mod sensor_reading;
 pub mod sole_anchor;
 pub mod sqd;
 pub mod stabilizer;

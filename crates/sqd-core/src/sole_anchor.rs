@@ -29,10 +29,7 @@
 //! # Bound on the work per cycle
 //! Constant: two feet, two axes.
 
-/// Largest magnitude of a sole position (m) or foot force (N) taken as a
-/// reading; beyond it the reading is a sensor fault and the foot is ignored
-/// for the cycle.
-pub const PLAUSIBLE_READING: f64 = 1e6;
+use crate::sensor_reading::plausible;
 
 /// The anchor `a` of the module docs, persistent between cycles.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -62,7 +59,7 @@ impl SoleAnchor {
     /// measured horizontal position (m); `force[i]`: its vertical force (N);
     /// `min_force`: the force above which a foot counts as loaded (N). Feet
     /// with non-finite or implausible readings (beyond
-    /// [`PLAUSIBLE_READING`]) are left out; with no foot left, `a` is held.
+    /// [`crate::sensor_reading::PLAUSIBLE_READING`]) are left out; with no foot left, `a` is held.
     pub fn update(
         &mut self,
         planned: &[[f64; 2]; 2],
@@ -70,7 +67,6 @@ impl SoleAnchor {
         force: &[f64; 2],
         min_force: f64,
     ) -> [f64; 2] {
-        let plausible = |v: f64| v.is_finite() && v.abs() <= PLAUSIBLE_READING;
         let mut weighted = [0.0; 2];
         let mut total = 0.0;
         for i in 0..2 {

@@ -105,6 +105,7 @@
 //! # Bound on the work per cycle
 //! Constant: two axes × (S2, S4) and two feet × (S5); no loops over data.
 
+use crate::sensor_reading::plausible;
 use crate::Error;
 
 /// Settings of [`Stabilizer`]. `Default` gives the values documented on each
@@ -190,10 +191,6 @@ pub fn shrunk_range(lo: f64, hi: f64, margin: f64) -> [f64; 2] {
     let mid = 0.5 * (lo + hi);
     [(lo + margin).min(mid), (hi - margin).max(mid)]
 }
-
-/// Largest magnitude of a measurement or reference the stabilizer accepts
-/// (SI units: m, m/s, N). Anything beyond it is a sensor fault, not a state.
-pub const PLAUSIBLE_MAGNITUDE: f64 = 1e6;
 
 impl StabilizerSettings {
     /// Checks every field against the range documented on it.
@@ -294,7 +291,7 @@ pub struct StabilizerOutput {
     pub com_saturated: bool,
     /// An ankle offset hit `max_ankle_offset`.
     pub ankle_saturated: bool,
-    /// A measurement was non-finite or beyond [`PLAUSIBLE_MAGNITUDE`]: the
+    /// A measurement was not [`plausible`]: the
     /// feedback was skipped this cycle (the corrections decay towards zero).
     pub sensor_invalid: bool,
 }
@@ -371,12 +368,8 @@ impl Stabilizer {
             input.zmp,
             input.foot_force,
         ];
-        // "Finite" means physically plausible: a reading beyond
-        // `PLAUSIBLE_MAGNITUDE` (a finite 1e300, say) would overflow the
-        // feedback to inf − inf = NaN and latch it into the integrators.
-        let plausible = |v: &f64| v.abs() <= PLAUSIBLE_MAGNITUDE;
-        let finite = all.iter().flatten().all(plausible)
-            && input.support.iter().all(plausible)
+        let finite = all.iter().flatten().all(|v| plausible(*v))
+            && input.support.iter().all(|v| plausible(*v))
             && input.support[0] <= input.support[1]
             && input.support[2] <= input.support[3];
         *out = StabilizerOutput {
