@@ -833,16 +833,7 @@ impl<'a> GaitController<'a> {
                 && (ik.error[i].is_nan() || ik.error[i] > self.settings.ik_accept_error)
         });
 
-        for v in out.q.iter_mut() {
-            *v = 0.0;
-        }
-        for (leg, idx) in self.robot.leg_joints.iter().enumerate() {
-            for (j, &i) in idx.iter().enumerate() {
-                if let Some(slot) = out.q.get_mut(i) {
-                    *slot = self.q_legs[leg][j];
-                }
-            }
-        }
+        self.write_targets(out.q);
         out.tracker = status;
         out.preview_nodes = info.nodes;
         out.previewed_zmp_y = self.window.first().copied().unwrap_or(0.0);
@@ -861,15 +852,23 @@ impl<'a> GaitController<'a> {
         out.flags = flags;
     }
 
-    /// Writes the previous targets and the flags (a failed cycle).
-    fn hold(&self, out: &mut GaitOutput<'_>, flags: GaitFlags) {
+    /// The joint targets of the leg angles `self.q_legs`: every other joint
+    /// held at 0 ([`GaitRobot::n_joints`]).
+    fn write_targets(&self, q: &mut [f64]) {
+        q.fill(0.0);
         for (leg, idx) in self.robot.leg_joints.iter().enumerate() {
             for (j, &i) in idx.iter().enumerate() {
-                if let Some(slot) = out.q.get_mut(i) {
+                if let Some(slot) = q.get_mut(i) {
                     *slot = self.q_legs[leg][j];
                 }
             }
         }
+    }
+
+    /// Writes the previous targets and the flags (a failed cycle); the other
+    /// outputs keep what the caller's `out` held.
+    fn hold(&self, out: &mut GaitOutput<'_>, flags: GaitFlags) {
+        self.write_targets(out.q);
         out.com_bias = self.com_bias_applied;
         out.flags = flags;
     }
