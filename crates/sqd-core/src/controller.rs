@@ -496,6 +496,11 @@ impl<'a> GaitController<'a> {
         Error::check_positive("ik_accept_error", s.ik_accept_error)?;
         Error::check_positive("sole.toe", robot.sole.toe)?;
         Error::check_positive("sole.heel", robot.sole.heel)?;
+        // Under the names of these settings (preview_gains would call them
+        // horizon, qe and r).
+        Error::check_range("preview_horizon", s.preview_horizon, &(0.0..=f64::MAX))?;
+        Error::check_positive("preview_qe", s.preview_qe)?;
+        Error::check_positive("preview_r", s.preview_r)?;
 
         let sizes = WorkspaceSizes::new(n_nodes, s.tracker.dt, s.preview_horizon)?;
         Error::check_len(
@@ -1222,6 +1227,39 @@ mod tests {
                 value: 3
             })
         );
+        let preview_cases: [(GaitSettings, &str); 4] = [
+            (
+                GaitSettings {
+                    preview_horizon: -1.0,
+                    ..good
+                },
+                "preview_horizon",
+            ),
+            (
+                GaitSettings {
+                    preview_horizon: f64::NAN,
+                    ..good
+                },
+                "preview_horizon",
+            ),
+            (
+                GaitSettings {
+                    preview_qe: 0.0,
+                    ..good
+                },
+                "preview_qe",
+            ),
+            (
+                GaitSettings {
+                    preview_r: f64::INFINITY,
+                    ..good
+                },
+                "preview_r",
+            ),
+        ];
+        for (s, name) in preview_cases {
+            assert_eq!(name_of(build(s, robot()).unwrap_err()), name);
+        }
         let mut outside = robot();
         outside.leg_joints[1][5] = 12;
         assert_eq!(name_of(build(good, outside).unwrap_err()), "leg_joints");
