@@ -229,8 +229,7 @@ impl Sqd {
     /// speed `speed` (`v_k`, m/s, finite and `> 0`: the module's precondition).
     pub fn next_speed(&self, x: f64, zmp: f64, speed: f64) -> f64 {
         let a = self.omega2 * (x - zmp);
-        let dt = self.dx / speed;
-        speed + a * dt
+        speed + a * self.time_step(speed)
     }
 
     /// The local optimisation, eq 8: the ZMP `p_k` minimising eq 7,
@@ -266,9 +265,8 @@ impl Sqd {
     ) -> NodeStep {
         let x = self.position(k);
         let zmp = self.local_zmp(x, speed, v_cmd, p_cmd);
-        let a = self.omega2 * (x - zmp);
-        let dt = self.dx / speed;
-        let raw = speed + a * dt;
+        let dt = self.time_step(speed);
+        let raw = self.next_speed(x, zmp, speed);
         let next_speed = match floor {
             // max(raw, eps) for every finite or infinite `raw`; a NaN `raw`
             // fails the comparison and stays NaN (`f64::max` would give eps).
