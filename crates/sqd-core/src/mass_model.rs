@@ -64,14 +64,18 @@ impl<'a> MassModel<'a> {
             }
             Error::check_positive("mass", m.mass)?;
             if let MassFrame::Leg { leg, joint } = m.frame {
-                if leg >= 2 || joint >= 6 {
-                    return Err(Error::OutOfRange {
-                        name: "mass frame leg/joint",
-                        value: (leg * 6 + joint) as f64,
-                        min: 0.0,
-                        max: 11.0,
-                        strict: false,
-                    });
+                for (name, value, max) in
+                    [("mass frame leg", leg, 1), ("mass frame joint", joint, 5)]
+                {
+                    if value > max {
+                        return Err(Error::OutOfRange {
+                            name,
+                            value: value as f64,
+                            min: 0.0,
+                            max: max as f64,
+                            strict: false,
+                        });
+                    }
                 }
             }
             total += m.mass;
