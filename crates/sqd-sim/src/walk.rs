@@ -94,7 +94,7 @@ pub struct WalkSettings {
     /// What it buys (measured 2026-12-12; `sqd robustness`, and the
     /// `robustness` example with `STAB=0`): the ZMP is inside 96.9 % of the
     /// cycles instead of 92.0 %, the backward push in single support
-    /// survives 0.26 m/s instead of 0.18, a CoM model error of −3.0 … +2.4
+    /// survives 0.26 m/s instead of 0.18, a CoM model error of −3.2 … +2.4
     /// cm (x) instead of −2.2 … +2.0 and of −6.2 … +6.8 cm (y) instead of
     /// −5.4 … +6.4; it costs the right push in double support (0.19 m/s
     /// instead of 0.23).
@@ -117,7 +117,7 @@ pub struct WalkSettings {
     /// instead of 0.60, forward in single/double support 0.35/0.57 instead
     /// of 0.37/0.60, CoM model error +2.4 cm (x) instead of +3.0; it gains
     /// backward (0.25 instead of 0.20) and right (0.19 instead of 0.17)
-    /// pushes in double support and −3.0 cm (x) instead of −2.2. The right
+    /// pushes in double support and −3.2 cm (x) instead of −2.2. The right
     /// push in single support stays at 0.08 m/s.
     pub foot_force_control: Option<FootForceSettings>,
     /// Simulator settings (control cycle `dt` = `T`, physics step, servos).
