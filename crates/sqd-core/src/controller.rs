@@ -281,7 +281,7 @@ pub struct GaitInput {
 /// Degraded modes of one cycle. All `false` in a nominal cycle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct GaitFlags {
-    /// A sensor reading was not [`plausible`](crate::sensor_reading::plausible):
+    /// A sensor reading was not [`plausible`]:
     /// NaN, infinite or beyond `PLAUSIBLE_READING` (its feedback was skipped).
     pub sensor_invalid: bool,
     /// Algorithm 1 saturated a feedback error or hit its iteration cap.
