@@ -11,12 +11,13 @@
 use proptest::prelude::*;
 use sqd_core::commands::StepPlan;
 use sqd_core::ddp::{optimize_pattern, DdpSettings, DdpStatus, DdpWorkspace};
-use sqd_core::kinematics::{IkSettings, Leg, MAX_TARGET_DISTANCE};
+use sqd_core::kinematics::{IkSettings, Leg, MAX_IK_ITERATIONS, MAX_TARGET_DISTANCE};
 use sqd_core::local_optimization::local_optimization;
 use sqd_core::nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use sqd_core::preview::PreviewController;
 use sqd_core::preview_gains::{preview_gains, preview_len, PreviewParams};
 use sqd_core::previewed_zmp::{PatternView, PreviewStart, PreviewedZmp};
+use sqd_core::sensor_reading::plausible;
 use sqd_core::sqd::{Sqd, BETA_RANGE, COM_HEIGHT_RANGE, DX_RANGE, EPS_RANGE, G_RANGE};
 use sqd_core::stabilizer::{Stabilizer, StabilizerInput, StabilizerOutput, StabilizerSettings};
 use sqd_core::tracker::{SqdTracker, TrackerSettings};
@@ -58,6 +59,25 @@ fn param(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
 /// A vector of `len` values, mostly from `lo..hi` with occasional wild ones.
 fn values(len: usize, lo: f64, hi: f64) -> impl Strategy<Value = Vec<f64>> {
     proptest::collection::vec(prop_oneof![20 => lo..hi, 1 => wild()], len)
+}
+
+/// Usually all of `len` values from `lo..hi`, sometimes [`values`] (with
+/// occasional wild ones): an API that needs every entry valid then runs its
+/// full path in most cases, and its validation in the others.
+fn mostly_clean(len: usize, lo: f64, hi: f64) -> impl Strategy<Value = Vec<f64>> {
+    prop_oneof![
+        3 => proptest::collection::vec(lo..hi, len),
+        1 => values(len, lo, hi),
+    ]
+}
+
+/// A model that is usually valid (plain ranges) and sometimes [`sqd_model`].
+fn mostly_valid_model() -> impl Strategy<Value = Result<Sqd, Error>> {
+    prop_oneof![
+        3 => (1e-3..0.05f64, 0.3..1.2f64, 0.0..10.0f64, 1e-3..0.05f64)
+            .prop_map(|(dx, z, beta, eps)| Sqd::new(dx, z, beta, eps, 9.81)),
+        1 => sqd_model(),
+    ]
 }
 
 fn all_finite(v: &[f64]) -> bool {
@@ -147,17 +167,29 @@ proptest! {
 
     /// Local optimisation (eq 8 over the grid): Ok gives finite v >= eps, finite p.
     #[test]
-    fn local_optimization_total(model in sqd_model(), p_cmd in values(30, -1.0, 2.0),
-                                v_cmd in values(30, 0.0, 1.0), v_len in 0usize..32, p_len in 0usize..32) {
+    fn local_optimization_total(model in mostly_valid_model(), p_cmd in mostly_clean(30, -1.0, 2.0),
+                                v_cmd in mostly_clean(30, 0.0, 1.0),
+                                lens in prop_oneof![3 => Just((30usize, 29usize)), 1 => (0usize..32, 0usize..32)]) {
         let Ok(sqd) = model else { return Ok(()); };
+        let (v_len, p_len) = lens;
         let (mut v, mut p) = (vec![0.0; v_len], vec![0.0; p_len]);
-        let n = p_cmd.len().min(v_cmd.len());
-        match local_optimization(&sqd, &p_cmd[..n], &v_cmd[..n], &mut v, &mut p) {
+        // The documented preconditions: N + 1 = 30 speeds, N ZMPs, finite
+        // commands. Huge finite commands may overflow (a documented error);
+        // commands of ordinary size must not.
+        let shaped = v_len == 30 && p_len == 29;
+        let must_fail = !shaped || !all_finite(&p_cmd) || !all_finite(&v_cmd);
+        let ordinary = |c: &[f64]| c.iter().all(|x| x.abs() <= 10.0);
+        let must_pass = shaped && ordinary(&p_cmd) && ordinary(&v_cmd);
+        match local_optimization(&sqd, &p_cmd, &v_cmd, &mut v, &mut p) {
             Ok(()) => {
+                prop_assert!(!must_fail, "accepted {:?}", (v_len, p_len));
                 prop_assert!(all_finite(&v) && all_finite(&p));
                 prop_assert!(v.iter().all(|&vk| vk >= sqd.eps()));
             }
-            Err(e) => prop_assert!(!e.to_string().is_empty()),
+            Err(e) => {
+                prop_assert!(!must_pass, "rejected valid input: {e}");
+                prop_assert!(!e.to_string().is_empty());
+            }
         }
     }
 
@@ -257,7 +289,7 @@ proptest! {
     /// finite state, 0 <= h <= 1, and at most N - k + 1 loop passes per cycle
     /// (and at most the cap); an invalid pattern or setting is a typed error.
     #[test]
-    fn tracker_total(model in sqd_model(), v_star in values(40, 0.01, 1.0), p_star in values(40, -0.5, 2.0),
+    fn tracker_total(model in mostly_valid_model(), v_star in mostly_clean(40, 0.01, 1.0), p_star in mostly_clean(40, -0.5, 2.0),
                      dt in param(1e-4, 0.05), kv in param(-1.0, 1.0), kzmp in param(-3.0, 1.0),
                      cap in prop_oneof![Just(usize::MAX), 0usize..5], ramp in 0usize..60,
                      sensors in proptest::collection::vec((wild(), wild()), 1..120)) {
@@ -287,9 +319,9 @@ proptest! {
     /// Algorithm 2 (previewed lateral ZMP): any start state is Ok with L + 1
     /// finite samples and at most N nodes integrated, or a typed error.
     #[test]
-    fn previewed_zmp_total(model in sqd_model(), v_star in values(30, 0.01, 1.0), px in values(30, -0.5, 2.0),
-                           py in values(30, -0.1, 0.1), dt in param(1e-3, 0.05), horizon in param(0.0, 2.0),
-                           k in 0usize..35, t_k in wild(), v_k in param(0.01, 1.0), t_now in wild(),
+    fn previewed_zmp_total(model in mostly_valid_model(), v_star in mostly_clean(30, 0.01, 1.0), px in mostly_clean(30, -0.5, 2.0),
+                           py in mostly_clean(30, -0.1, 0.1), dt in param(1e-3, 0.05), horizon in param(0.0, 2.0),
+                           k in 0usize..35, t_k in param(0.0, 10.0), v_k in param(0.01, 1.0), t_now in param(0.0, 10.0),
                            ramp in 0usize..60) {
         let Ok(sqd) = model else { return Ok(()); };
         let Ok(alg2) = PreviewedZmp::new(sqd, dt, horizon) else { return Ok(()); };
@@ -331,9 +363,11 @@ proptest! {
         };
         // The documented validation, restated: finite guess and rotation,
         // every target coordinate (and the height guess) within
-        // MAX_TARGET_DISTANCE, positive tolerance and max_step, finite damping.
+        // MAX_TARGET_DISTANCE, positive tolerance and max_step, finite damping,
+        // 1..=MAX_IK_ITERATIONS iterations.
         let positive = |v: f64| v.is_finite() && v > 0.0;
-        let valid = [xyz.0, xyz.1, xyz.2].iter().all(|c| c.abs() <= MAX_TARGET_DISTANCE)
+        let valid = (1..=MAX_IK_ITERATIONS).contains(&max_iterations)
+            && [xyz.0, xyz.1, xyz.2].iter().all(|c| c.abs() <= MAX_TARGET_DISTANCE)
             && (!stretched || z0.abs() <= MAX_TARGET_DISTANCE)
             && all_finite(&guess)
             && all_finite(target.rotation.coords.as_slice())
@@ -353,15 +387,15 @@ proptest! {
     }
 
     /// The stabilizer accepts any measurement ("any input is accepted"): its
-    /// corrections stay finite, and a non-finite measurement is reported.
+    /// corrections stay finite after every cycle, and exactly the cycles with
+    /// an implausible reading or reference (`sensor_reading::plausible`) or a
+    /// reversed support box are reported.
     #[test]
-    fn stabilizer_total(inputs in proptest::collection::vec(proptest::collection::vec(wild(), 18), 1..40)) {
+    fn stabilizer_total(inputs in proptest::collection::vec(
+        prop_oneof![1 => proptest::collection::vec(-1.0..1.0f64, 18), 1 => proptest::collection::vec(wild(), 18)],
+        1..40)) {
         let mut stab = Stabilizer::new(StabilizerSettings::default()).unwrap();
         let mut out = StabilizerOutput::default();
-        // Finding (reported; see `stabilizer_recovers_after_one_extreme_reading`):
-        // one finite reading beyond 1e100 can leave NaN in the integrator state
-        // for good, so the contract is asserted only until the first such reading.
-        let mut moderate = true;
         for v in inputs {
             let input = StabilizerInput {
                 com_ref: [v[0], v[1]], com_velocity_ref: [v[2], v[3]], zmp_ref: [v[4], v[5]],
@@ -371,14 +405,9 @@ proptest! {
             stab.step(&input, &mut out);
             let finite = all_finite(&out.zmp_offset) && all_finite(&out.com_offset)
                 && all_finite(&out.ankle_left) && all_finite(&out.ankle_right);
-            // Finding (reported): measurements/references beyond 1e100 in
-            // magnitude (finite) can drive the corrections to ±inf, although
-            // "any input is accepted". The contract is asserted below that.
-            moderate &= v.iter().all(|x| !x.is_finite() || x.abs() < 1e100);
-            prop_assert!(finite || !moderate, "{out:?} from {input:?}");
-            if !all_finite(&v[6..14]) {
-                prop_assert!(out.sensor_invalid);
-            }
+            prop_assert!(finite, "{out:?} from {input:?}");
+            let usable = v.iter().all(|x| plausible(*x)) && v[14] <= v[15] && v[16] <= v[17];
+            prop_assert_eq!(out.sensor_invalid, !usable, "{:?}", input);
         }
     }
 }
