@@ -20,11 +20,21 @@ Bad arguments, one policy at every entry point (the bindings convert through
   passed by position, an unknown keyword);
 - array arguments accept any array-like (lists, integer arrays): they are
   converted to float64, never rejected for their dtype alone;
-- files: :class:`UrdfError`, :class:`PatternFileError`, :class:`LogError`;
-  the numerics: :class:`RiccatiError`, :class:`SimulationError`.
+- files: :class:`UrdfError`, :class:`PatternFileError`, :class:`LogError`
+  for a file that is wrong; the numerics: :class:`RiccatiError`,
+  :class:`SimulationError`. A file that cannot be opened at all raises the
+  ``OSError`` subclass of the cause (``FileNotFoundError``, ...) from
+  ``Simulator`` and ``load_log``, but :class:`UrdfError` /
+  :class:`PatternFileError` naming the path from ``Robot.from_urdf`` and
+  ``SpatialPattern.load`` (their loaders report every file problem as one
+  error type); catch both where it matters.
 
 No Rust panic reaches Python.
 """
+
+from __future__ import annotations
+
+import os
 
 from ._sqd import (
     InvalidInputError,
@@ -98,7 +108,7 @@ __all__ = [
 ]
 
 
-def load_pattern(path, *, robot=None):  # type: ignore[no-untyped-def]
+def load_pattern(path: str | os.PathLike[str], *, robot: Robot | None = None) -> SpatialPattern:
     """Loads a saved spatial walking pattern (same as ``SpatialPattern.load``).
 
     Raises:

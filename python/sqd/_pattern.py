@@ -8,6 +8,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from . import _sqd
+
 FloatArray = npt.NDArray[np.float64]
 
 STATUSES = ("converged", "max_iterations", "line_search_failed", "non_finite")
@@ -50,7 +52,7 @@ class PatternSolution:
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
         if self.status not in STATUSES:
-            raise ValueError(f"unknown status {self.status!r}")
+            raise _sqd.InvalidInputError(f"unknown status {self.status!r}")
 
     def __reduce__(self) -> tuple[Any, ...]:
         # Rebuild through __init__ so the arrays come back read-only.

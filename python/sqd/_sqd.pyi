@@ -55,7 +55,9 @@ class InvalidInputError(SqdError, ValueError): ...
 class UrdfError(SqdError): ...
 class RiccatiError(SqdError): ...
 class PatternFileError(SqdError): ...
-class LogError(SqdError): ...
+class LogError(SqdError):
+    # Set by ``load_log(strict=True)`` on a truncated file: what was recovered.
+    partial: Log
 class SimulationError(SqdError): ...
 
 # --- simulator (sqd-sim) -------------------------------------------------------------
@@ -519,7 +521,7 @@ def simulate(
     robot: Robot,
     plan: SpatialPattern,
     *,
-    log: str | None = None,
+    log: str | os.PathLike[str] | None = None,
     progress: bool = True,
     kv: float = -0.03,
     kzmp: float = -1.5,

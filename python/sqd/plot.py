@@ -10,6 +10,8 @@ from typing import Any
 
 import numpy as np
 
+from . import _sqd
+
 
 def _axes(ax: Any) -> Any:
     if ax is not None:
@@ -32,10 +34,10 @@ def fig2_poses(plan: Any, ax: Any = None, *, every: float = 0.1, trunk: float = 
         The list of ``Line2D`` artists (per pose: left leg, right leg, trunk).
 
     Raises:
-        ValueError: ``every`` is not positive.
+        sqd.InvalidInputError: ``every`` is not positive (a ValueError).
     """
     if not every > 0:
-        raise ValueError("every must be > 0")
+        raise _sqd.InvalidInputError(f"`every` = {every} must be > 0")
     ax = _axes(ax)
     pts = np.asarray(plan.leg_points)  # (N+1, 2, 4, 3)
     base = np.asarray(plan.base_position)

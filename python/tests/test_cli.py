@@ -49,3 +49,38 @@ def test_the_installed_entry_point_exits_2_without_a_traceback(tmp_path):
     assert out.returncode == 2, out.stderr
     assert "Traceback" not in out.stderr
     assert out.stderr.strip().splitlines()[-1].startswith("sqd: error: fig4: `com_height`"), out.stderr
+
+
+def test_sqd_walk_writes_the_log_the_summary_and_the_figures(tmp_path):
+    # The main job, as a user runs it: exit 0 (no fall), the files the issue
+    # lists, and a summary that says the robot walked the paper's 1.5 m
+    # (±3 cm) without falling, with the settings of sqd.simulate's defaults.
+    import json
+
+    import numpy as np
+
+    import sqd
+
+    out = tmp_path / "walk"
+    assert main(["walk", "--out", str(out), "--quiet"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["fell"] is False
+    assert abs(summary["distance_m"] - 1.5) <= 0.03
+    assert (summary["kv"], summary["kzmp"]) == (-0.03, -1.5)
+    figures = sorted(p.name for p in (out / "figures").glob("*.png"))
+    for fig in ("fig04", "fig05", "fig06", "fig07", "fig09", "fig10", "fig11", "fig12", "fig13"):
+        assert any(name.startswith(fig) for name in figures), (fig, figures)
+    log = sqd.load_log(out / "walk.mcap")
+    assert not log.truncated
+    np.testing.assert_allclose(log.t[-1], summary["sim_time_s"], atol=0.002)
+
+
+def test_the_installed_sqd_script_runs():
+    import shutil
+
+    script = shutil.which("sqd")
+    if script is None:
+        pytest.skip("the `sqd` script of [project.scripts] is not on PATH (package not pip-installed)")
+    out = subprocess.run([script, "walk", "--help"], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert "--out" in out.stdout

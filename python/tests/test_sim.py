@@ -131,6 +131,14 @@ def test_invalid_inputs_raise_typed_errors(sim, tmp_path):
         sqd.Simulator(None, log=str(tmp_path / "a.mcap"), gait_fields=["zmp_x"])
     with pytest.raises(sqd.LogError, match="sqd.sim"):
         sqd.Simulator(None, log=str(tmp_path / "b.mcap"), log_metadata={"sqd.sim": {"dt": "1"}})
+    logged = sqd.Simulator(None, log=str(tmp_path / "c.mcap"), gait_fields=["speed"])
+    with pytest.raises(sqd.LogError, match="zmp_x"):
+        logged.set_gait("zmp_x", 1.0)  # the simulator writes it every cycle
+    logged.set_gait("speed", 1.0)
+    with pytest.raises(sqd.InvalidInputError, match="close_log"):
+        logged.reset()  # the log's time would run backwards
+    logged.close_log()
+    logged.reset()
 
 
 def write_log(path, cycles=600, seed=0):

@@ -25,8 +25,8 @@ fn from_json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
 /// bracket [0, 0.6] m/s), model errors of the simulated robot (mass ±10 %,
 /// CoM x and y ±2 cm, link inertia ±20 %, each then bisected to its largest
 /// survived value), sensor noise and delay (ZMP 5 mm, speed 0.01 m/s,
-/// 4 ms), and a 1.0 m/s sideways push that must make it fall. About 120
-/// walks (minutes of CPU).
+/// 4 ms), and a 1.0 m/s sideways push that must make it fall. About 110
+/// walks (108 on the default walk: 86 s of CPU on a 2.1 GHz Xeon).
 ///
 /// Args:
 ///     robot: the sqd.Robot (model of the controller and, with the model

@@ -173,10 +173,13 @@ fn stabilizer_settings(
 ///     walk_time_s, pattern_time_s, final_com_speed_mps (1 s after the last
 ///     node; None if Algorithm 1 never reached it or the run stopped sooner),
 ///     max_support_knee_deg,
-///     zmp_inside_ratio, min_zmp_margin_m, zmp_cycles, airborne_cycles,
+///     zmp_inside_ratio, min_zmp_margin_m (None without a measured ZMP),
+///     zmp_cycles, airborne_cycles, controller_fall_time_s (first cycle with
+///     the controller's fall flag, or None), nonfinite_target_cycles,
 ///     max_foot_slip_m, max_sqd_iterations, sim_realtime_factor,
 ///     max_cycle_us, com_bias_m, ...) and
-///     "record" (dict of per-cycle float64 arrays: t (n,), k, iterations,
+///     "record" (dict of per-cycle float64 arrays: t (n,), k, h, x (the
+///     node's hip position, m), iterations,
 ///     speed, speed_ref, zmp_sqd, zmp_ref_x, com (n, 3), com_velocity (n, 3),
 ///     zmp (n, 2), com_ref (n, 3), zmp_preview_y, foot_force (n, 2), knee
 ///     (n, 2), foot_pitch (n, 2), contact (n, 2: the pattern's contact of
@@ -296,7 +299,12 @@ pub fn simulate<'py>(
     summary.set_item("final_com_speed_mps", s.final_com_speed_mps)?;
     summary.set_item("max_support_knee_deg", s.max_support_knee_deg)?;
     summary.set_item("zmp_inside_ratio", s.zmp_inside_ratio)?;
-    summary.set_item("min_zmp_margin_m", s.min_zmp_margin_m)?;
+    // No cycle with a ZMP (a run stopped at once): no margin, and no
+    // Infinity in summary.json.
+    summary.set_item(
+        "min_zmp_margin_m",
+        s.min_zmp_margin_m.is_finite().then_some(s.min_zmp_margin_m),
+    )?;
     summary.set_item("zmp_cycles", s.zmp_cycles)?;
     summary.set_item("airborne_cycles", s.airborne_cycles)?;
     summary.set_item("max_foot_slip_m", s.max_foot_slip_m)?;
@@ -308,6 +316,8 @@ pub fn simulate<'py>(
     summary.set_item("median_cycle_us", s.median_cycle_us)?;
     summary.set_item("final_speed_error_mps", s.final_speed_error_mps)?;
     summary.set_item("degraded_cycles", s.degraded_cycles)?;
+    summary.set_item("controller_fall_time_s", s.controller_fall_time_s)?;
+    summary.set_item("nonfinite_target_cycles", s.nonfinite_target_cycles)?;
     summary.set_item("sim_time_s", s.sim_time_s)?;
     summary.set_item("kv", kv)?;
     summary.set_item("kzmp", kzmp)?;

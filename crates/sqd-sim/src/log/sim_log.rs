@@ -110,12 +110,15 @@ impl SimLog {
     /// Sets gait field `name` for the following cycles (until set again).
     ///
     /// # Errors
-    /// [`LogError::UnknownGaitField`] if the log was not created with that field.
+    /// [`LogError::UnknownGaitField`] if the log was not created with that
+    /// field, or `name` is one the simulator writes itself every cycle
+    /// ([`super::SIM_GAIT_FIELDS`]: the value would be overwritten).
     pub fn set_gait(&mut self, name: &str, value: f64) -> Result<(), LogError> {
         let i = self
             .gait_fields
             .iter()
             .position(|f| f == name)
+            .filter(|&i| i >= super::SIM_GAIT_FIELDS.len())
             .ok_or_else(|| LogError::UnknownGaitField(name.to_owned()))?;
         self.gait.push((i, value));
         Ok(())
