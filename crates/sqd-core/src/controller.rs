@@ -1422,7 +1422,7 @@ mod tests {
                 );
             }
             assert!(out.tracker.iterations <= 4);
-            let tol = if stabilizer {
+            if stabilizer {
                 saturated +=
                     usize::from(out.stabilizer.com_saturated || out.stabilizer.ankle_saturated);
                 for v in out.stabilizer.com_offset {
@@ -1436,11 +1436,10 @@ mod tests {
                 {
                     max_ankle = max_ankle.max(v.abs());
                 }
-                0.1
             } else {
                 assert_eq!(out.stabilizer, StabilizerOutput::default());
-                1e-3
-            };
+            }
+            let ankles = [out.stabilizer.ankle_left, out.stabilizer.ankle_right];
             let st = *ctl.tracker().state();
             let r = ctl.reference(st.k, st.h);
             let base = Isometry3::translation(
@@ -1466,9 +1465,16 @@ mod tests {
                     );
                 }
                 let (_, pitch_out, _) = sole.rotation.euler_angles();
-                // Without the stabilizer the sole pitch is the pattern's (IK
-                // tolerance); with it, the ankle offsets tilt the sole.
-                assert!(contact == Contact::Swing || (pitch_out - pitch).abs() < tol);
+                // The sole pitch is the pattern's within the IK tolerance
+                // (1e-3 rad) plus, with the stabilizer, this leg's ankle
+                // offsets (pitch, and roll for its coupling into the Euler
+                // pitch), which tilt the sole on purpose.
+                // (Zero offsets without it: asserted above.)
+                let tol = 1e-3 + ankles[leg][0].abs() + ankles[leg][1].abs();
+                assert!(
+                    contact == Contact::Swing || (pitch_out - pitch).abs() < tol,
+                    "cycle {cycles} leg {leg}: pitch {pitch_out} against {pitch}, tol {tol}"
+                );
                 let single = r.feet[1 - leg].2 == Contact::Swing;
                 if single && contact != Contact::Swing && r.q[leg][KNEE] <= 1e-6 {
                     // In single support the stretched knee stays exactly
