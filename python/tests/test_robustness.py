@@ -32,9 +32,10 @@ def test_a_hard_sideways_push_is_detected_as_a_fall(pushed):
     assert fall["controller_fall_time_s"] is not None
     assert fall["push_time_s"] < fall["controller_fall_time_s"] <= fall["fall_time_s"] + 0.5
     assert fall["nonfinite_target_cycles"] == 0
-    # The impulse is 1.0 m/s times the robot's mass (62.4 kg), to the left.
+    # The impulse is 1.0 m/s times the robot's mass, to the left (the push is
+    # a 1 ms force pulse: the impulse is exact up to rounding).
     jx, jy, jz = fall["impulse_ns"]
-    assert jx == 0.0 and jz == 0.0 and jy == pytest.approx(62.4, rel=1e-3)
+    assert jx == 0.0 and jz == 0.0 and jy == pytest.approx(1.0 * sqd.Robot.default().mass, rel=1e-9)
 
 
 def test_a_mild_push_is_survived(pushed):
@@ -54,18 +55,24 @@ def test_bad_pushes_raise():
 
 
 @pytest.mark.parametrize("dv", [1e34, 10.5, float("nan"), -0.1])
-def test_a_push_outside_the_range_is_rejected_before_any_walk(dv):
+def test_a_push_outside_the_range_is_rejected_before_any_walk(dv, capsys):
     # 1e34 m/s used to vanish in the simulator's f32 and "survive"; NaN was
-    # rejected only after the unpushed walk. Now both fail at once.
-    import time
-
+    # rejected only after the unpushed walk. Now both fail at once: a valid
+    # push listed first is not walked either (its progress line would show).
     robot = sqd.Robot.default()
     plan = sqd.plan_walk(robot, n_steps=3, step_length=WALK_STEP_LENGTH)
-    start = time.perf_counter()
     with pytest.raises(sqd.InvalidInputError, match="dv"):
-        sqd.push_walks(robot, plan, pushes=[("left", "single_support", dv)])
-    # No walk ran (one takes about 0.5 s here): a generous bound, not a timing test.
-    assert time.perf_counter() - start < 0.3
+        sqd.push_walks(robot, plan, pushes=[("left", "single_support", 0.1), ("left", "single_support", dv)],
+                       progress=True)
+    assert "push_walks" not in capsys.readouterr().err
+
+
+def test_push_walks_reports_each_walk(capsys):
+    robot = sqd.Robot.default()
+    plan = sqd.plan_walk(robot, n_steps=3, step_length=WALK_STEP_LENGTH)
+    sqd.push_walks(robot, plan, pushes=[("forward", "single_support", MILD_DV)], progress=True)
+    err = capsys.readouterr().err
+    assert "sqd push_walks: 1/1: forward in single support, dv 0.1 m/s: survived true" in err
 
 
 def test_the_robustness_command_is_registered():
