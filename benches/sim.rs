@@ -52,6 +52,7 @@ fn bench(c: &mut Criterion) {
     ] {
         let mut sim = standing(log);
         let q0 = vec![0.0; sim.joint_names().len()];
+        let z0 = sim.true_sensors().base_position[2];
         g.bench_function(name, |b| {
             b.iter(|| {
                 for _ in 0..500 {
@@ -59,6 +60,16 @@ fn bench(c: &mut Criterion) {
                 }
             })
         });
+        // What was timed is a robot standing on both feet (a fallen one has
+        // other contacts and another cost): pelvis within 1 cm of its start,
+        // both feet loaded.
+        let s = sim.true_sensors();
+        assert!(
+            (s.base_position[2] - z0).abs() < 0.01 && s.foot_contact == [true, true],
+            "{name}: the robot did not stand ({:?}, {:?})",
+            s.base_position,
+            s.foot_contact
+        );
         sim.finish_log().expect("finish");
     }
     g.finish();
