@@ -677,23 +677,32 @@ mod tests {
 
     #[test]
     fn jacobian_matches_finite_differences() {
-        let leg = classic();
-        let q = [0.1, -0.2, -0.5, 0.8, -0.3, 0.15];
-        let (pose, j) = leg.jacobian(&q);
-        let h = 1e-6;
-        for i in 0..6 {
-            let mut qp = q;
-            qp[i] += h;
-            let mut qm = q;
-            qm[i] -= h;
-            // Central difference of the pose error: O(h²) ≈ 1e-12 truncation.
-            let d = (pose_error(&leg.forward(&qp), &pose) - pose_error(&leg.forward(&qm), &pose))
-                / (2.0 * h);
-            assert!(
-                (d - j.column(i)).norm() < 1e-8,
-                "column {i}: {d} vs {}",
-                j.column(i)
-            );
+        // Every leg kind: the classic one, reordered axes, and the general
+        // one (offset knee and ankle, tilted knee axis) whose IK is Newton's.
+        for (name, leg) in [
+            ("classic", classic()),
+            ("reordered", reordered()),
+            ("general", general()),
+        ] {
+            let q = [0.1, -0.2, -0.5, 0.8, -0.3, 0.15];
+            let (pose, j) = leg.jacobian(&q);
+            let h = 1e-6;
+            for i in 0..6 {
+                let mut qp = q;
+                qp[i] += h;
+                let mut qm = q;
+                qm[i] -= h;
+                // Central difference of the pose error: O(h²) ≈ 1e-12
+                // truncation, ~1e-10 rounding (1e-16 / h): 1e-8 is far above both.
+                let d = (pose_error(&leg.forward(&qp), &pose)
+                    - pose_error(&leg.forward(&qm), &pose))
+                    / (2.0 * h);
+                assert!(
+                    (d - j.column(i)).norm() < 1e-8,
+                    "{name} column {i}: {d} vs {}",
+                    j.column(i)
+                );
+            }
         }
     }
 
