@@ -41,6 +41,16 @@ def arrays(lo, hi, max_len=40):
     return st.one_of(one_d, one_d, one_d, two_d)
 
 
+def paired_arrays(a, b, max_len=40):
+    """Two 1-D arrays: usually of one length (2..max_len) with entries in the
+    ranges ``a`` and ``b`` (so an API that needs matching arrays runs its full
+    path in most examples), sometimes two independent :func:`arrays` draws."""
+    same = st.integers(2, max_len).flatmap(lambda n: st.tuples(
+        st.lists(st.floats(*a), min_size=n, max_size=n).map(lambda v: np.array(v, dtype=float)),
+        st.lists(st.floats(*b), min_size=n, max_size=n).map(lambda v: np.array(v, dtype=float))))
+    return st.one_of(same, same, same, st.tuples(arrays(*a, max_len=max_len), arrays(*b, max_len=max_len)))
+
+
 def call(fn, *args, **kwargs):
     """Calls `fn`; returns its result, or None if it raised InvalidInputError.
     Any other exception fails the test (a PanicException is a BaseException)."""
@@ -79,9 +89,10 @@ def test_sagittal_commands(step_length, n_steps, v_max, dx, eps):
 
 
 @SETTINGS
-@given(p_cmd=arrays(-1.0, 2.0), v_cmd=arrays(0.0, 1.0), com_height=param(0.3, 1.2),
+@given(cmds=paired_arrays((-1.0, 2.0), (0.0, 1.0)), com_height=param(0.3, 1.2),
        dx=param(1e-3, 0.05), beta=param(0.0, 10.0), eps=param(1e-3, 0.05), g=param(1.0, 20.0))
-def test_local_optimization(p_cmd, v_cmd, com_height, dx, beta, eps, g):
+def test_local_optimization(cmds, com_height, dx, beta, eps, g):
+    p_cmd, v_cmd = cmds
     out = call(sqd.local_optimization, p_cmd, v_cmd, com_height=com_height, dx=dx, beta=beta, eps=eps, g=g)
     if out is None:
         return
@@ -92,9 +103,10 @@ def test_local_optimization(p_cmd, v_cmd, com_height, dx, beta, eps, g):
 
 
 @SETTINGS
-@given(p_cmd=arrays(-1.0, 2.0, 25), v_cmd=arrays(0.0, 1.0, 25), p_init=st.one_of(st.none(), arrays(-1.0, 2.0, 25)),
+@given(cmds=paired_arrays((-1.0, 2.0), (0.0, 1.0), 25), p_init=st.one_of(st.none(), arrays(-1.0, 2.0, 25)),
        com_height=param(0.3, 1.2), max_iter=st.integers(-2, 15), tol=param(1e-12, 1e-3))
-def test_optimize_pattern(p_cmd, v_cmd, p_init, com_height, max_iter, tol):
+def test_optimize_pattern(cmds, p_init, com_height, max_iter, tol):
+    p_cmd, v_cmd = cmds
     sol = call(sqd.optimize_pattern, p_cmd, v_cmd, com_height=com_height, dx=0.01, p_init=p_init,
                max_iter=max_iter, tol=tol)
     if sol is None:
@@ -106,11 +118,12 @@ def test_optimize_pattern(p_cmd, v_cmd, p_init, com_height, max_iter, tol):
 
 
 @SETTINGS
-@given(v_star=arrays(0.01, 1.0), p_star=arrays(-0.5, 2.0), com_height=param(0.3, 1.2), dt=param(1e-4, 0.05),
+@given(pattern=paired_arrays((0.01, 1.0), (-0.5, 2.0)), com_height=param(0.3, 1.2), dt=param(1e-4, 0.05),
        kv=param(-1.0, 1.0), kzmp=param(-3.0, 1.0), max_speed_error=param(0.01, 2.0),
        max_iterations=st.one_of(st.none(), st.integers(0, 5)),
        sensors=st.lists(st.tuples(wild, wild), min_size=1, max_size=60))
-def test_tracker(v_star, p_star, com_height, dt, kv, kzmp, max_speed_error, max_iterations, sensors):
+def test_tracker(pattern, com_height, dt, kv, kzmp, max_speed_error, max_iterations, sensors):
+    v_star, p_star = pattern
     trk = call(sqd.SqdTracker, v_star, p_star, com_height=com_height, dx=0.01, dt=dt, kv=kv, kzmp=kzmp,
                max_speed_error=max_speed_error, max_iterations=max_iterations)
     if trk is None:
