@@ -319,16 +319,7 @@ impl Geometry<'_> {
         }
         // Footprint whose single-support interval or following double support contains x.
         let j = libm::floor(x / l + 0.5).clamp(0.0, self.n as f64) as usize;
-        let start = if j == 0 {
-            half
-        } else {
-            (j as f64 - 0.5) * l + half
-        };
-        let end = if j == self.n {
-            d - half
-        } else {
-            (j as f64 + 0.5) * l - half
-        };
+        let (start, end) = self.single_interval(j);
         if x < start {
             // In the double support before j.
             let j0 = j.saturating_sub(1);
@@ -354,6 +345,14 @@ impl Geometry<'_> {
 
     /// Hip travel of the single support on footprint j, m.
     fn single_span(&self, j: usize) -> f64 {
+        let (start, end) = self.single_interval(j);
+        end - start
+    }
+
+    /// Hip positions `(start, end)` (m) of the single support on footprint
+    /// `j`: from `m_{j−1} + d/2` to `m_j − d/2` between the midpoints `m` of
+    /// consecutive footprints, `d/2` and `D − d/2` at the ends of the walk.
+    fn single_interval(&self, j: usize) -> (f64, f64) {
         let l = self.plan.step_length;
         let half = 0.5 * self.plan.double_support;
         let start = if j == 0 {
@@ -366,7 +365,7 @@ impl Geometry<'_> {
         } else {
             (j as f64 + 0.5) * l - half
         };
-        end - start
+        (start, end)
     }
 
     /// Rate (d x, d z, d pitch per metre of hip travel) of the rear sole at
