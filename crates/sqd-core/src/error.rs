@@ -165,6 +165,25 @@ impl Error {
         }
     }
 
+    /// The count or index `value` must lie in `range` (bounds included).
+    pub(crate) fn check_index(
+        name: &'static str,
+        value: usize,
+        range: RangeInclusive<usize>,
+    ) -> Result<(), Error> {
+        if range.contains(&value) {
+            Ok(())
+        } else {
+            Err(Error::OutOfRange {
+                name,
+                value: value as f64,
+                min: *range.start() as f64,
+                max: *range.end() as f64,
+                strict: false,
+            })
+        }
+    }
+
     /// `value` must be finite and `>= min`.
     pub(crate) fn check_at_least(name: &'static str, value: f64, min: f64) -> Result<(), Error> {
         Error::check_range(name, value, &(min..=f64::INFINITY))

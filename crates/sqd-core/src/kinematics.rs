@@ -178,15 +178,11 @@ impl IkSettings {
     /// errors name the field as `ik.<field>` (the [`crate::controller::GaitSettings`]
     /// field that holds these settings).
     pub fn validate(&self) -> Result<(), Error> {
-        if !(1..=MAX_IK_ITERATIONS).contains(&self.max_iterations) {
-            return Err(Error::OutOfRange {
-                name: "ik.max_iterations",
-                value: self.max_iterations as f64,
-                min: 1.0,
-                max: MAX_IK_ITERATIONS as f64,
-                strict: false,
-            });
-        }
+        Error::check_index(
+            "ik.max_iterations",
+            self.max_iterations,
+            1..=MAX_IK_ITERATIONS,
+        )?;
         Error::check_positive("ik.tolerance", self.tolerance)?;
         Error::check_positive("ik.max_step", self.max_step)?;
         Error::check_finite("ik.damping", self.damping)

@@ -64,19 +64,8 @@ impl<'a> MassModel<'a> {
             }
             Error::check_positive("mass", m.mass)?;
             if let MassFrame::Leg { leg, joint } = m.frame {
-                for (name, value, max) in
-                    [("mass frame leg", leg, 1), ("mass frame joint", joint, 5)]
-                {
-                    if value > max {
-                        return Err(Error::OutOfRange {
-                            name,
-                            value: value as f64,
-                            min: 0.0,
-                            max: max as f64,
-                            strict: false,
-                        });
-                    }
-                }
+                Error::check_index("mass frame leg", leg, 0..=1)?;
+                Error::check_index("mass frame joint", joint, 0..=5)?;
             }
             total += m.mass;
         }

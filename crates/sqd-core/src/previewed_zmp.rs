@@ -189,15 +189,7 @@ impl PreviewedZmp {
     ) -> Result<PreviewedZmpInfo, Error> {
         Error::check_len("out", self.len + 1, out.len())?;
         let n = pattern.intervals();
-        if start.k > n {
-            return Err(Error::OutOfRange {
-                name: "k",
-                value: start.k as f64,
-                min: 0.0,
-                max: n as f64,
-                strict: false,
-            });
-        }
+        Error::check_index("k", start.k, 0..=n)?;
         Error::check_range("t_k", start.t_k, &TIME_RANGE)?;
         Error::check_range("t_now", start.t_now, &TIME_RANGE)?;
         // v_k >= eps >= 1e-6 m/s (EPS_RANGE): dx / v_k <= 1e6 s, so every

@@ -144,16 +144,7 @@ impl TrackerSettings {
         Error::check_range("max_speed_error", self.max_speed_error, &SPEED_RANGE)?;
         Error::check_positive("max_zmp_error", self.max_zmp_error)?;
         Error::check_range("max_zmp_error", self.max_zmp_error, &POSITION_RANGE)?;
-        if self.max_iterations == 0 {
-            return Err(Error::OutOfRange {
-                name: "max_iterations",
-                value: 0.0,
-                min: 1.0,
-                max: f64::INFINITY,
-                strict: false,
-            });
-        }
-        Ok(())
+        Error::check_index("max_iterations", self.max_iterations, 1..=usize::MAX)
     }
 }
 
