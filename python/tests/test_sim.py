@@ -56,8 +56,14 @@ def test_standing_balances_weight_and_zmp_under_com(sim):
     assert np.max(np.abs(fz[late] / (sim.mass * G) - 1)) < 5e-3
     assert np.max(np.linalg.norm(run.zmp[late] - run.com[late, :2], axis=1)) < 2e-3
     assert run.foot_contact[late].all()
-    # The tqdm path (quiet when stderr is not a TTY) runs too.
+
+
+
+def test_run_shows_its_progress_on_stderr(sim, capsys):
+    # Shown although the captured stderr is not a TTY (a notebook's is not either).
     assert len(sim.run(3, progress=True)) == 3
+    err = capsys.readouterr().err
+    assert "sqd.Simulator.run" in err and "3/3" in err, err
 
 
 def test_accepts_sqd_robot_and_urdf_path():

@@ -596,7 +596,8 @@ impl PySimulator {
     ///     targets: ``None`` (hold the current targets), an array (n_cycles, n_joints)
     ///         of q* in rad, or a callable ``f(i, sensors) -> q*`` called every cycle
     ///         with the sensors the controller sees.
-    ///     progress: show a tqdm progress bar on stderr (quiet when not a TTY).
+    ///     progress: show a tqdm progress bar (``tqdm.auto``: a widget in
+    ///         Jupyter, text on ``sys.stderr`` elsewhere).
     ///
     /// Raises:
     ///     sqd.InvalidInputError: wrong target shape, or n_cycles out of range.
@@ -612,12 +613,14 @@ impl PySimulator {
         let n_cycles = n_cycles.count(py, "n_cycles", 0, MAX_RUN_CYCLES)?;
         let n = self.with(py, |s| Ok(s.joint_names().len()))?;
         let bar = if progress && n_cycles > 0 {
-            match py.import("tqdm") {
+            // tqdm.auto: a widget in Jupyter, text on sys.stderr elsewhere
+            // (shown even when stderr is not a TTY, as a notebook's is not).
+            match py.import("tqdm.auto") {
                 Ok(m) => {
                     let kw = PyDict::new(py);
                     kw.set_item("total", n_cycles)?;
                     kw.set_item("unit", "cycle")?;
-                    kw.set_item("disable", py.None())?;
+                    kw.set_item("file", py.import("sys")?.getattr("stderr")?)?;
                     kw.set_item("desc", "sqd.Simulator.run")?;
                     Some(m.getattr("tqdm")?.call((), Some(&kw))?)
                 }
