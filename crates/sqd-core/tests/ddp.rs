@@ -402,8 +402,12 @@ proptest! {
         // gradient in p, amplified by the eq 6 sensitivity), but is never NaN.
         prop_assert!(r.cost.is_finite() && !r.residual.is_nan());
         // Accepted iterations never increase the cost, recomputed here from the
-        // iterates' speeds (the first entry is the start).
-        let costs: Vec<f64> = trace.iter().map(|s| cost_of_speeds(s)).collect();
+        // iterates' speeds, starting from the start point (the local
+        // optimisation, which the observer does not report).
+        let costs: Vec<f64> = std::iter::once(&v_loc)
+            .chain(trace.iter())
+            .map(|s| cost_of_speeds(s))
+            .collect();
         for w in costs.windows(2) {
             prop_assert!(w[1] <= w[0] * (1.0 + 1e-14), "cost rose from {} to {}", w[0], w[1]);
         }
