@@ -62,10 +62,11 @@ fn bench(c: &mut Criterion) {
         });
         // What was timed is a robot standing on both feet (a fallen one has
         // other contacts and another cost): pelvis within 1 cm of its start,
-        // both feet loaded.
+        // both feet loaded. (No cycle ran when a filter skipped this variant.)
         let s = sim.true_sensors();
         assert!(
-            (s.base_position[2] - z0).abs() < 0.01 && s.foot_contact == [true, true],
+            sim.cycle() == 0
+                || ((s.base_position[2] - z0).abs() < 0.01 && s.foot_contact == [true, true]),
             "{name}: the robot did not stand ({:?}, {:?})",
             s.base_position,
             s.foot_contact
