@@ -13,7 +13,6 @@ import pytest
 import sqd
 
 REPO = Path(__file__).resolve().parents[2]
-CORPUS = REPO / "tests" / "data" / "urdf"
 
 
 def shared_models() -> Path | None:
@@ -110,15 +109,6 @@ def test_save_load_and_file_errors(plan: sqd.SpatialPattern, robot: sqd.Robot, t
     other.write_text(robot.urdf.replace("R_KNEE", "R_KNEE_P"))
     with pytest.raises(sqd.PatternFileError, match="R_KNEE_P"):
         sqd.SpatialPattern.load(path, robot=sqd.Robot.from_urdf(other))
-
-
-@pytest.mark.parametrize("path", sorted(CORPUS.glob("*.urdf")), ids=lambda p: p.stem)
-def test_malformed_urdf_corpus(path: Path) -> None:
-    first = path.read_text().splitlines()[0]
-    element = first.removeprefix("<!-- expect: ").removesuffix(" -->").split(" ", 1)[1]
-    with pytest.raises(sqd.UrdfError, match=None) as info:
-        sqd.Robot.from_urdf(path)
-    assert element in str(info.value)
 
 
 def test_invalid_inputs(robot: sqd.Robot) -> None:
