@@ -991,13 +991,20 @@ mod tests {
         assert!(st.zmp.is_finite() && st.next_speed.is_finite());
     }
 
-    #[test]
-    fn the_iteration_cap_keeps_every_computed_node_and_lags() {
+    /// The dyadic model with the iteration cap `cap`, and its still pattern
+    /// of 20 intervals (`v*`, `p*`).
+    fn capped(cap: usize) -> (Sqd, TrackerSettings, std::vec::Vec<f64>, std::vec::Vec<f64>) {
         let (sqd, mut settings, _) = dyadic();
-        settings.max_iterations = 2;
+        settings.max_iterations = cap;
         let n = 20;
         let (v, p) = still_pattern(&sqd, n);
-        let (v, p) = (&v[..=n], &p[..=n]);
+        (sqd, settings, v[..=n].to_vec(), p[..=n].to_vec())
+    }
+
+    #[test]
+    fn the_iteration_cap_keeps_every_computed_node_and_lags() {
+        let (sqd, settings, v, p) = capped(2);
+        let (v, p) = (&v[..], &p[..]);
         let mut trk = SqdTracker::new(sqd, settings, v, p).unwrap();
         let uncapped = TrackerSettings {
             max_iterations: usize::MAX,
@@ -1020,11 +1027,9 @@ mod tests {
 
     #[test]
     fn a_cap_of_one_pass_still_walks_to_the_end() {
-        let (sqd, mut settings, _) = dyadic();
-        settings.max_iterations = 1;
-        let n = 20;
-        let (v, p) = still_pattern(&sqd, n);
-        let (v, p) = (&v[..=n], &p[..=n]);
+        let (sqd, settings, v, p) = capped(1);
+        let n = v.len() - 1;
+        let (v, p) = (&v[..], &p[..]);
         let mut trk = SqdTracker::new(sqd, settings, v, p).unwrap();
         let mut last_k = 0;
         let mut cycles = 0;
