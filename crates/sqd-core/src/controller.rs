@@ -134,9 +134,32 @@ pub struct GaitSettings {
     /// and the preview controller's ZMP (y; [`PreviewController::step_within`])
     /// this far (m, `>= 0`) inside the pattern's support box, the extents of
     /// the soles the pattern loads at the node (a sole rolling on its heel or
-    /// toe counts whole); `None` leaves both unbounded, as the paper prints
-    /// them. Default `Some(0.02)`.
+    /// toe by more than [`Self::rolling_edge_angle`] only at that edge);
+    /// `None` leaves both unbounded, as the paper prints them. Default
+    /// `Some(0.02)`.
     pub zmp_command_margin: Option<f64>,
+    /// A loaded sole that the pattern rolls on its heel or toe edge by more
+    /// than this angle (rad, in `[0, 1]`) adds only that edge to the
+    /// support box along x ([`Self::zmp_command_margin`] and the
+    /// stabilizer's clamp): it bears load only there. `None`: a loaded sole
+    /// always counts whole. Default `Some(0.01)`.
+    ///
+    /// Why: in a heel/toe double support the pattern's ZMP moves onto the
+    /// front sole while it is still toe-up; counted whole, that sole lets
+    /// the commands go where only a flat foot could put the ZMP, the
+    /// foot force control then unloads the rear toe, and the robot rests on
+    /// the front heel edge with the ZMP on it. 0.01 rad lifts the far edge
+    /// of a 0.25 m sole by 2.5 mm, beyond the ~1 mm the contact yields
+    /// ([`crate::walking_pattern`] rolls the soles by `θ (1 − s)³` and
+    /// `θ s³`, so the edge counts for the first 63 % of the heel roll and
+    /// from 37 % of the toe roll on). Measured on the built-in robot's
+    /// default walk (2026-12-12, the `walk_debug` example with `EDGE`): the
+    /// measured ZMP is strictly inside the measured support polygon in
+    /// 96.9 % of the cycles with `None`, 97.7/97.6/97.4 % with 0.007/0.01/
+    /// 0.013 rad, 97.0 % with 0.005 and 0.02; over twelve variants of the
+    /// walk (steps, gains, model errors, substeps) 0.01 rad beats `None` in
+    /// every one, by 0.3–2.7 points.
+    pub rolling_edge_angle: Option<f64>,
     /// A loaded leg whose interpolated pattern knee is within this of
     /// stretched (rad) is solved stretched (module docs), `>= 0`. Default 0.05
     /// (3°): between two nodes of a double support the pattern's stretched
@@ -191,6 +214,7 @@ impl GaitSettings {
             ik_accept_error: 1e-4,
             sole_half_width: 0.05,
             zmp_command_margin: Some(0.02),
+            rolling_edge_angle: Some(0.01),
             stretched_knee_band: 0.05,
             fall_com_error: 0.15,
             com_bias_calibration: Some(0.4),
@@ -482,6 +506,9 @@ impl<'a> GaitController<'a> {
         if let Some(m) = s.zmp_command_margin {
             Error::check_range("zmp_command_margin", m, &(0.0..=1.0))?;
         }
+        if let Some(a) = s.rolling_edge_angle {
+            Error::check_range("rolling_edge_angle", a, &(0.0..=1.0))?;
+        }
         Error::check_at_least("stretched_knee_band", s.stretched_knee_band, 0.0)?;
         Error::check_positive("fall_com_error", s.fall_com_error)?;
         let com_bias_window = match s.com_bias_calibration {
@@ -635,7 +662,9 @@ impl<'a> GaitController<'a> {
     }
 
     /// Support polygon `[x_min, x_max, y_min, y_max]` of the loaded feet
-    /// (both feet when the pattern has neither loaded).
+    /// (both feet when the pattern has neither loaded); along x a sole
+    /// rolling on an edge counts as that edge
+    /// ([`GaitSettings::rolling_edge_angle`]).
     fn support(&self, r: &Reference) -> [f64; 4] {
         let sole = self.robot.sole;
         let w = self.settings.sole_half_width;
@@ -646,12 +675,29 @@ impl<'a> GaitController<'a> {
             f64::NEG_INFINITY,
         ];
         let any = r.feet.iter().any(|f| f.2 != Contact::Swing);
-        for (p, _, contact) in r.feet.iter() {
+        for (p, pitch, contact) in r.feet.iter() {
             if any && *contact == Contact::Swing {
                 continue;
             }
-            b[0] = b[0].min(p.x - sole.heel);
-            b[1] = b[1].max(p.x + sole.toe);
+            let rolling = self
+                .settings
+                .rolling_edge_angle
+                .is_some_and(|a| pitch.abs() > a);
+            // `p` is the sole origin, which the roll moves: the edge it rolls
+            // on stays at `±(length) cos(pitch)` from it.
+            let (x_min, x_max) = match contact {
+                Contact::Heel if rolling => {
+                    let edge = p.x - sole.heel * libm::cos(*pitch);
+                    (edge, edge)
+                }
+                Contact::Toe if rolling => {
+                    let edge = p.x + sole.toe * libm::cos(*pitch);
+                    (edge, edge)
+                }
+                _ => (p.x - sole.heel, p.x + sole.toe),
+            };
+            b[0] = b[0].min(x_min);
+            b[1] = b[1].max(x_max);
             b[2] = b[2].min(p.y - w);
             b[3] = b[3].max(p.y + w);
         }
@@ -1260,6 +1306,16 @@ mod tests {
         for (s, name) in preview_cases {
             assert_eq!(name_of(build(s, robot()).unwrap_err()), name);
         }
+        for bad in [-0.01, 1.5, f64::NAN] {
+            let s = GaitSettings {
+                rolling_edge_angle: Some(bad),
+                ..good
+            };
+            assert_eq!(
+                name_of(build(s, robot()).unwrap_err()),
+                "rolling_edge_angle"
+            );
+        }
         let mut outside = robot();
         outside.leg_joints[1][5] = 12;
         assert_eq!(name_of(build(good, outside).unwrap_err()), "leg_joints");
@@ -1366,6 +1422,87 @@ mod tests {
             max_world > 1e-3,
             "world-frame targets differ by only {max_world} rad"
         );
+    }
+
+    /// A sole rolling on its heel or toe by more than `rolling_edge_angle`
+    /// bounds the ZMP commands at that edge: in a heel/toe double support the
+    /// support box spans exactly the rear toe edge to the front heel edge
+    /// (the footprints', about which the pattern rolls the soles); with
+    /// `None` it spans the whole soles, rear heel to front toe.
+    #[test]
+    fn a_rolling_sole_supports_only_at_its_edge() {
+        let w = walk();
+        let plan = FootstepPlan::default();
+        let sizes = WorkspaceSizes::new(w.nodes.len(), 0.002, 1.6).unwrap();
+        let pattern = GaitPattern {
+            v_star: &w.v,
+            px_star: &w.p,
+            nodes: &w.nodes,
+        };
+        for angle in [Some(0.01), None] {
+            let settings = GaitSettings {
+                rolling_edge_angle: angle,
+                ..GaitSettings::new(w.com_height)
+            };
+            let (mut gp, mut window, mut py) = (
+                vec![0.0; sizes.preview_gains],
+                vec![0.0; sizes.previewed_zmp],
+                vec![0.0; sizes.py_star],
+            );
+            let ws = GaitWorkspace {
+                preview_gains: &mut gp,
+                previewed_zmp: &mut window,
+                py_star: &mut py,
+            };
+            let mut ctl = GaitController::new(settings, robot(), pattern, ws).unwrap();
+            let mut q = [0.0; 12];
+            let mut input = GaitInput {
+                com: [w.nodes[0].com.x, w.nodes[0].com.y, w.nodes[0].com.z],
+                zmp: [w.p[0], w.nodes[0].zmp_y],
+                foot_force: [300.0, 300.0],
+                ..GaitInput::default()
+            };
+            // The footprint under a rolling sole: the nearest multiple of the
+            // step length (straight walking from x = 0).
+            let footprint = |x: f64| libm::round(x / plan.step_length) * plan.step_length;
+            let mut checked = 0;
+            for _ in 0..20000 {
+                let mut out = GaitOutput::new(&mut q);
+                ctl.step(&input, &mut out);
+                let st = *ctl.tracker().state();
+                let r = ctl.reference(st.k, st.h);
+                let toe = r.feet.iter().find(|f| f.2 == Contact::Toe);
+                let heel = r.feet.iter().find(|f| f.2 == Contact::Heel);
+                if let (Some(rear), Some(front)) = (toe, heel) {
+                    let (toe_edge, heel_edge) =
+                        (footprint(rear.0.x) + 0.125, footprint(front.0.x) - 0.125);
+                    if angle.is_some() && rear.1.abs() > 0.01 && front.1.abs() > 0.01 {
+                        // Line 24 interpolates the sole origin and pitch
+                        // linearly between nodes, which leaves the edge off
+                        // the footprint's by at most heel·Δθ²/8 ≈ 1 µm
+                        // (Δθ ≈ 3·0.2 rad/0.08 m · 1 mm per node).
+                        let tol = 2e-6;
+                        assert!((out.support[0] - toe_edge).abs() < tol, "{:?}", out.support);
+                        assert!(
+                            (out.support[1] - heel_edge).abs() < tol,
+                            "{:?}",
+                            out.support
+                        );
+                        checked += 1;
+                    } else if angle.is_none() {
+                        assert!((out.support[0] - (rear.0.x - 0.125)).abs() < 1e-12);
+                        assert!((out.support[1] - (front.0.x + 0.125)).abs() < 1e-12);
+                        checked += 1;
+                    }
+                }
+                ideal_sensors(&out, &mut input, true);
+                if out.tracker.finished {
+                    break;
+                }
+            }
+            // Three heel/toe double supports of 40 nodes, at 1-3 nodes a cycle.
+            assert!(checked > 20, "{angle:?}: {checked} cycles checked");
+        }
     }
 
     fn run_ideal(stabilizer: bool) {
