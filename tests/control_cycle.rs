@@ -41,7 +41,8 @@ fn a_million_cycles_allocate_nothing_and_stay_bounded() {
         for cycle in 0..1_000_000u64 {
             // Every 7th cycle a wild reading, in turn NaN, ±inf, a huge ZMP,
             // zero speed, a fallen robot (CoM on the ground, 1 m off), bad
-            // forces, non-finite and implausible sole positions.
+            // forces, non-finite and implausible sole positions, a NaN and an
+            // impossible trunk pitch.
             lcg = lcg
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
@@ -90,7 +91,7 @@ fn a_million_cycles_allocate_nothing_and_stay_bounded() {
 }
 
 /// Number of kinds of wild reading of [`apply_wild`].
-const WILD_KINDS: usize = 8;
+const WILD_KINDS: usize = 10;
 
 /// Applies wild reading `kind` (`0..WILD_KINDS`) to `input`.
 fn apply_wild(kind: usize, input: &mut GaitInput) {
@@ -102,11 +103,14 @@ fn apply_wild(kind: usize, input: &mut GaitInput) {
         4 => input.com = [input.com[0] + 1.0, 0.5, 0.1],
         5 => input.foot_force = [f64::NAN, -1e9],
         6 => input.sole_position = Some([[f64::NAN, 0.1], [f64::INFINITY, -0.1]]),
-        _ => {
+        7 => {
             // One sole beyond any plausible reading, the other 7 m off, both loaded.
             input.sole_position = Some([[1e300, -1e300], [0.3, 7.0]]);
             input.foot_force = [600.0, 600.0];
         }
+        8 => input.base_pitch = Some(f64::NAN),
+        // Beyond ±π/2, where the Euler pitch is undefined.
+        _ => input.base_pitch = Some(3.0),
     }
 }
 

@@ -103,6 +103,9 @@ def walk(args: argparse.Namespace) -> int:
         stabilizer=not args.no_stabilizer,
         foot_force_control=not args.no_foot_force_control,
         sole_anchor=not args.world_frame,
+        swing_pitch_gain=args.swing_pitch_gain,
+        # None: every loaded sole counts whole; otherwise simulate's default.
+        **({"rolling_edge_angle": None} if args.whole_rolling_soles else {}),
     )
     summary = run["summary"]
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
@@ -152,6 +155,12 @@ def _parser() -> tuple[argparse.ArgumentParser, dict[str, Callable[[argparse.Nam
     w.add_argument("--world-frame", action="store_true",
                    help="compare the measured CoM and ZMP with the pattern in the world frame, "
                         "not relative to the loaded soles (an ablation)")
+    w.add_argument("--swing-pitch-gain", type=float, default=0.0, metavar="G",
+                   help="solve the swing legs in the pelvis frame pitched by G (0-1) times the measured trunk "
+                        "pitch (1: swing soles placed in the world frame; a higher ZMP ratio, lower push margins)")
+    w.add_argument("--whole-rolling-soles", action="store_true",
+                   help="let a sole rolling on its heel or toe bound the ZMP commands with its whole length, "
+                        "not only its rolling edge (an ablation)")
     w.add_argument("--quiet", action="store_true", help="no progress bar")
     commands["walk"] = walk
     r = sub.add_parser("robustness", help="robustness of the walk: pushes, model errors, sensor noise, a fall "

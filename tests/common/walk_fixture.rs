@@ -132,4 +132,6 @@ pub fn ideal_sensors(out: &GaitOutput<'_>, input: &mut GaitInput) {
         *z += a * (r - *z);
     }
     input.foot_force = [300.0, 300.0];
+    // An upright trunk: the swing legs go through the pitched-pelvis solve.
+    input.base_pitch = Some(0.0);
 }

@@ -42,7 +42,20 @@
 //!   reach higher, bends slightly; otherwise the pattern's height, lowered to
 //!   `min_i z_i` if a loaded leg cannot reach it;
 //! - the legs not at that height (the swing leg, the bent leg of a double
-//!   support) are solved by [`Leg::inverse`].
+//!   support) are solved by [`Leg::inverse`]; a swing leg in the pelvis frame
+//!   pitched by `g θ`, the measured trunk pitch `θ`
+//!   ([`GaitInput::base_pitch`]) times [`GaitSettings::swing_pitch_gain`]
+//!   (default 0: upright). The pattern assumes an upright pelvis, but the
+//!   stance leg's servos and contact let the trunk lean: a pitch `θ` lowers
+//!   a swing heel `d` ahead of the hip by `≈ d·θ` (2.4 mm for `d` = 0.35 m
+//!   at the 0.4° the built-in robot leans late in single support), so the
+//!   foot lands early, at speed, and short of its footprint; with `g = 1`
+//!   the swing sole follows the pattern in the world frame (the trade-off
+//!   against push margins is on the setting). Only the swing leg: a loaded
+//!   leg's sole is held by the ground, and rotating its target would feed
+//!   the trunk pitch back through the ankle (measured: it rocks the robot).
+//!   Only the pitch: the same compensation of the roll made the walk worse
+//!   in 3 of 6 variants (measured 2026-12-12).
 //!
 //! Both solves are warm-started from the previous cycle and capped at
 //! [`IkSettings::max_iterations`] Newton iterations.
@@ -160,6 +173,32 @@ pub struct GaitSettings {
     /// walk (steps, gains, model errors, substeps) 0.01 rad beats `None` in
     /// every one, by 0.3–2.7 points.
     pub rolling_edge_angle: Option<f64>,
+    /// Fraction `g` (in `[0, 1]`) of the measured trunk pitch
+    /// [`GaitInput::base_pitch`] by which the swing legs' pelvis frame is
+    /// pitched in the merge (module docs): 1 solves them in the measured
+    /// pelvis frame, so the swing soles follow the pattern in the world
+    /// frame; 0 in the upright frame the pattern assumes, the reading
+    /// unused. Default 0.
+    ///
+    /// Why off (measured on the built-in robot, 2026-12-12, `walk_debug`
+    /// with `SWING_PITCH` and the `robustness` example): the trunk leans
+    /// 0.3–0.6° forward late in each single support, which puts the swing
+    /// heel 2–3 mm below the pattern, so it lands up to 14 nodes early at up
+    /// to 3.7 kN and 1.7 cm short of its footprint. `g = 1` removes that:
+    /// the ZMP is strictly inside the support polygon in 98.8 % of the
+    /// cycles instead of 97.6 %, the walk travels 1.510 m instead of 1.484,
+    /// and twelve of fifteen walk variants gain 0.3–6.9 points. But it
+    /// closes a loop: a trunk pitched back swings the leg forward, whose
+    /// reaction pitches the trunk further back. The push margins fall (7 of
+    /// 8 push cases survive 0.15 m/s with `g = 0`, 5 of 8 with `g = 1`;
+    /// backward in double support 0.26 → 0.08 m/s) and a CoM 2.5 cm behind
+    /// the model makes the walk stall and fall (it walks to −4.0 cm with
+    /// `g = 0`). `g = 0.5`: ZMP 98.3 %, 7 of 8, backward in double support
+    /// 0.18 m/s, right 0.15; `g = 0.3`: 97.9 %, push margins within 0.02 m/s
+    /// of `g = 0`. Low-pass filtering the pitch (0.05–0.5 s) or
+    /// compensating only within 1–5 cm of the ground lost the ZMP gain
+    /// before it kept the margins.
+    pub swing_pitch_gain: f64,
     /// A loaded leg whose interpolated pattern knee is within this of
     /// stretched (rad) is solved stretched (module docs), `>= 0`. Default 0.05
     /// (3°): between two nodes of a double support the pattern's stretched
@@ -215,6 +254,7 @@ impl GaitSettings {
             sole_half_width: 0.05,
             zmp_command_margin: Some(0.02),
             rolling_edge_angle: Some(0.01),
+            swing_pitch_gain: 0.0,
             stretched_knee_band: 0.05,
             fall_com_error: 0.15,
             com_bias_calibration: Some(0.4),
@@ -300,6 +340,16 @@ pub struct GaitInput {
     /// as a robot's own force sensors and kinematics measure them; `None`
     /// compares them in the world frame as they are.
     pub sole_position: Option<[[f64; 2]; 2]>,
+    /// Measured pitch of the root link (rad; the Euler pitch about the world
+    /// y axis, positive tipping the front down, from the IMU). The swing
+    /// legs are solved in the pelvis frame pitched by
+    /// [`GaitSettings::swing_pitch_gain`] times it, so that the swing soles
+    /// follow the pattern in the world frame although the trunk leans
+    /// (module docs, the merge); `None` (or a gain of 0) solves them in the
+    /// upright pelvis frame the pattern assumes. A reading that is not
+    /// [`plausible`] or beyond ±π/2 is reported as
+    /// [`GaitFlags::sensor_invalid`] and not used.
+    pub base_pitch: Option<f64>,
 }
 
 /// Degraded modes of one cycle. All `false` in a nominal cycle.
@@ -411,6 +461,12 @@ struct MergeReport {
     iterations: usize,
 }
 
+/// A trunk pitch reading the merge may use: [`plausible`] and within ±π/2
+/// (beyond, the Euler pitch is not defined).
+fn pitch_reading_valid(pitch: f64) -> bool {
+    plausible(pitch) && pitch.abs() <= core::f64::consts::FRAC_PI_2
+}
+
 /// The per-cycle gait controller of the module docs.
 #[derive(Debug)]
 pub struct GaitController<'a> {
@@ -509,6 +565,7 @@ impl<'a> GaitController<'a> {
         if let Some(a) = s.rolling_edge_angle {
             Error::check_range("rolling_edge_angle", a, &(0.0..=1.0))?;
         }
+        Error::check_range("swing_pitch_gain", s.swing_pitch_gain, &(0.0..=1.0))?;
         Error::check_at_least("stretched_knee_band", s.stretched_knee_band, 0.0)?;
         Error::check_positive("fall_com_error", s.fall_com_error)?;
         let com_bias_window = match s.com_bias_calibration {
@@ -716,7 +773,8 @@ impl<'a> GaitController<'a> {
                 && input.foot_force.iter().all(|v| plausible(*v))
                 && input
                     .sole_position
-                    .is_none_or(|s| s.iter().flatten().all(|v| plausible(*v)))),
+                    .is_none_or(|s| s.iter().flatten().all(|v| plausible(*v)))
+                && input.base_pitch.is_none_or(pitch_reading_valid)),
             ..GaitFlags::default()
         };
         if out.q.len() != self.robot.n_joints {
@@ -876,7 +934,12 @@ impl<'a> GaitController<'a> {
             0.0,
         );
         let ankle = [stab.ankle_left, stab.ankle_right];
-        let (base, ik) = self.merge(&reference, shift, ankle);
+        let swing_pitch = self.settings.swing_pitch_gain
+            * input
+                .base_pitch
+                .filter(|p| pitch_reading_valid(*p))
+                .unwrap_or(0.0);
+        let (base, ik) = self.merge(&reference, shift, ankle, swing_pitch);
         self.planned_soles = [0, 1].map(|i| [reference.feet[i].0.x, reference.feet[i].0.y]);
         // A swing sole a little off its target is harmless; a loaded one is not.
         flags.ik_degraded = (0..2).any(|i| {
@@ -932,6 +995,7 @@ impl<'a> GaitController<'a> {
         r: &Reference,
         shift: Vector3<f64>,
         ankle: [[f64; 2]; 2],
+        swing_pitch: f64,
     ) -> (Vector3<f64>, MergeReport) {
         let ik = self.settings.ik;
         let base_xy = Vector3::new(r.base.x + shift.x, r.base.y + shift.y, 0.0);
@@ -994,6 +1058,13 @@ impl<'a> GaitController<'a> {
                 _ => {
                     let mut target = targets[i];
                     target.translation.vector.z -= z;
+                    if !loaded(i) {
+                        // Into the measured, pitched pelvis frame.
+                        let pelvis =
+                            UnitQuaternion::from_axis_angle(&Vector3::y_axis(), swing_pitch);
+                        target = Isometry3::from_parts(Translation3::identity(), pelvis.inverse())
+                            * target;
+                    }
                     let mut q = self.q_legs[i];
                     match self.robot.legs[i].inverse(&target, &mut q, &ik) {
                         Ok(rep) if q.iter().all(|v| v.is_finite()) => {
@@ -1315,6 +1386,11 @@ mod tests {
                 name_of(build(s, robot()).unwrap_err()),
                 "rolling_edge_angle"
             );
+            let s = GaitSettings {
+                swing_pitch_gain: bad,
+                ..good
+            };
+            assert_eq!(name_of(build(s, robot()).unwrap_err()), "swing_pitch_gain");
         }
         let mut outside = robot();
         outside.leg_joints[1][5] = 12;
@@ -1424,6 +1500,90 @@ mod tests {
         );
     }
 
+    /// With a measured trunk pitch and `swing_pitch_gain` 1, the swing soles
+    /// follow the pattern in the world frame: forward kinematics from the pelvis pitched by the reading
+    /// puts every swing sole on its pattern pose (within the IK acceptance),
+    /// while from an upright pelvis the same joint targets miss it by up to
+    /// about `d·θ` (the test can fail: without the compensation the two
+    /// swap).
+    #[test]
+    fn a_leaning_trunk_keeps_the_swing_sole_on_the_pattern() {
+        let w = walk();
+        let settings = GaitSettings {
+            swing_pitch_gain: 1.0,
+            ..GaitSettings::new(w.com_height)
+        };
+        let sizes = WorkspaceSizes::new(w.nodes.len(), 0.002, 1.6).unwrap();
+        let pattern = GaitPattern {
+            v_star: &w.v,
+            px_star: &w.p,
+            nodes: &w.nodes,
+        };
+        let (mut gp, mut window, mut py) = (
+            vec![0.0; sizes.preview_gains],
+            vec![0.0; sizes.previewed_zmp],
+            vec![0.0; sizes.py_star],
+        );
+        let ws = GaitWorkspace {
+            preview_gains: &mut gp,
+            previewed_zmp: &mut window,
+            py_star: &mut py,
+        };
+        let mut ctl = GaitController::new(settings, robot(), pattern, ws).unwrap();
+        let pitch = 0.01;
+        let mut q = [0.0; 12];
+        let mut input = GaitInput {
+            com: [w.nodes[0].com.x, w.nodes[0].com.y, w.nodes[0].com.z],
+            zmp: [w.p[0], w.nodes[0].zmp_y],
+            foot_force: [300.0, 300.0],
+            base_pitch: Some(pitch),
+            ..GaitInput::default()
+        };
+        let legs = legs();
+        let (mut max_pitched, mut max_upright, mut swing_cycles) = (0.0f64, 0.0f64, 0);
+        for _ in 0..20000 {
+            let mut out = GaitOutput::new(&mut q);
+            ctl.step(&input, &mut out);
+            assert!(!out.flags.sensor_invalid);
+            let st = *ctl.tracker().state();
+            let r = ctl.reference(st.k, st.h);
+            let b = Translation3::new(
+                out.base_position[0],
+                out.base_position[1],
+                out.base_position[2],
+            );
+            let pitched = Isometry3::from_parts(
+                b,
+                UnitQuaternion::from_axis_angle(&Vector3::y_axis(), pitch),
+            );
+            let upright = Isometry3::from_parts(b, UnitQuaternion::identity());
+            for (leg, model) in legs.iter().enumerate() {
+                if r.feet[leg].2 != Contact::Swing || out.ik_error[leg] > 1e-4 {
+                    continue;
+                }
+                let ql: [f64; 6] = core::array::from_fn(|j| out.q[6 * leg + j]);
+                let sole = model.forward(&ql);
+                // Raised or lowered by the foot force control's decaying offset.
+                let mut target = r.feet[leg].0;
+                target.z += out.foot_height_offset[leg];
+                max_pitched =
+                    max_pitched.max(((pitched * sole).translation.vector - target).norm());
+                max_upright =
+                    max_upright.max(((upright * sole).translation.vector - target).norm());
+                swing_cycles += 1;
+            }
+            ideal_sensors(&out, &mut input, true);
+            if out.tracker.finished {
+                break;
+            }
+        }
+        assert!(swing_cycles > 500, "{swing_cycles} swing cycles checked");
+        // The IK acceptance of a converged solve.
+        assert!(max_pitched < 1e-4, "pitched pelvis: {max_pitched} m");
+        // A sole ~0.4 m from the hip moves by ~0.4 m · 0.01 rad.
+        assert!(max_upright > 2e-3, "upright pelvis: {max_upright} m");
+    }
+
     /// A sole rolling on its heel or toe by more than `rolling_edge_angle`
     /// bounds the ZMP commands at that edge: in a heel/toe double support the
     /// support box spans exactly the rear toe edge to the front heel edge
@@ -1531,6 +1691,7 @@ mod tests {
             zmp: [w.p[0], w.nodes[0].zmp_y],
             foot_force: [300.0, 300.0],
             sole_position: None,
+            base_pitch: None,
         };
         let legs = legs();
         let mut max_lateral: f64 = 0.0;

@@ -157,6 +157,16 @@ fn stabilizer_settings(
 ///     zmp_command_margin: keep the ZMP command of eq 12 and the lateral
 ///         preview ZMP this far (m) inside the pattern's support polygon;
 ///         None leaves them unbounded (eq 12 as printed).
+///     rolling_edge_angle: a sole the pattern rolls on its heel or toe by
+///         more than this (rad, in [0, 1]) bounds those ZMP commands only at
+///         that edge (GaitSettings::rolling_edge_angle); None counts every
+///         loaded sole whole.
+///     swing_pitch_gain: fraction (in [0, 1]) of the measured trunk pitch
+///         by which the swing legs are solved in the leaning pelvis frame, so
+///         the swing soles follow the pattern in the world frame
+///         (GaitSettings::swing_pitch_gain; 1 raises the ZMP ratio and lowers
+///         the push margins, measured there); 0 solves them in the upright
+///         pelvis frame the pattern assumes.
 ///     com_bias_calibration: length (s) of the CoM bias calibration at the
 ///         start of the walk (sqd_core::com_bias): the CoM offset from the
 ///         model measured while the robot stands, then removed; None: off.
@@ -200,8 +210,8 @@ fn stabilizer_settings(
 #[pyfunction]
 #[pyo3(signature = (robot, plan, *, log=None, progress=true, kv=-0.03, kzmp=-1.5, terminal_ramp_nodes=Int::new(100),
                     stabilizer=true, foot_force_control=true, stabilizer_gains=None, sole_anchor=true, zmp_command_margin=Some(0.02),
-                    com_bias_calibration=Some(0.4), ankle_roll_servo=Some((6000.0, 60.0)), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001),
-       text_signature = "(robot, plan, *, log=None, progress=True, kv=-0.03, kzmp=-1.5, terminal_ramp_nodes=100, stabilizer=True, foot_force_control=True, stabilizer_gains=None, sole_anchor=True, zmp_command_margin=0.02, com_bias_calibration=0.4, ankle_roll_servo=(6000.0, 60.0), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001)")]
+                    rolling_edge_angle=Some(0.01), swing_pitch_gain=0.0, com_bias_calibration=Some(0.4), ankle_roll_servo=Some((6000.0, 60.0)), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001),
+       text_signature = "(robot, plan, *, log=None, progress=True, kv=-0.03, kzmp=-1.5, terminal_ramp_nodes=100, stabilizer=True, foot_force_control=True, stabilizer_gains=None, sole_anchor=True, zmp_command_margin=0.02, rolling_edge_angle=0.01, swing_pitch_gain=0.0, com_bias_calibration=0.4, ankle_roll_servo=(6000.0, 60.0), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001)")]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -217,6 +227,8 @@ pub fn simulate<'py>(
     stabilizer_gains: Option<Bound<'py, PyDict>>,
     sole_anchor: bool,
     zmp_command_margin: Option<f64>,
+    rolling_edge_angle: Option<f64>,
+    swing_pitch_gain: f64,
     com_bias_calibration: Option<f64>,
     ankle_roll_servo: Option<(f64, f64)>,
     settle_time: f64,
@@ -256,6 +268,8 @@ pub fn simulate<'py>(
         foot_force_control: foot_force_control.then_some(foot_force),
         sole_anchor,
         zmp_command_margin,
+        rolling_edge_angle,
+        swing_pitch_gain,
         com_bias_calibration,
         ankle_roll_servo,
         settle_time,
@@ -326,6 +340,8 @@ pub fn simulate<'py>(
     summary.set_item("foot_force_control", foot_force_control)?;
     summary.set_item("sole_anchor", sole_anchor)?;
     summary.set_item("zmp_command_margin", zmp_command_margin)?;
+    summary.set_item("rolling_edge_angle", rolling_edge_angle)?;
+    summary.set_item("swing_pitch_gain", swing_pitch_gain)?;
     summary.set_item("com_bias_calibration", com_bias_calibration)?;
     summary.set_item("com_bias_m", s.com_bias_m)?;
     summary.set_item("ankle_roll_servo", ankle_roll_servo)?;

@@ -5,7 +5,8 @@
 //!
 //! Usage: `STEP=0.5 cargo run --release -p sqd-sim --example robustness`
 //! (`STEP`: step length, m; default the planner's; `STAB=0`: the walk without
-//! the stabilizer, `FFC=0`: without its foot force control — the ablations).
+//! the stabilizer, `FFC=0`: without its foot force control — the ablations;
+//! `SWING_PITCH`: the swing pitch gain, 0–1).
 use sqd_sim::robot_model::RobotModel;
 use sqd_sim::robustness::{robustness, RobustnessOptions};
 use sqd_sim::sim::RobotDescription;
@@ -24,6 +25,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let settings = WalkSettings {
         stabilizer: !off("STAB"),
         foot_force_control: defaults.foot_force_control.filter(|_| !off("FFC")),
+        swing_pitch_gain: std::env::var("SWING_PITCH")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(defaults.swing_pitch_gain),
         ..defaults
     };
     let t0 = std::time::Instant::now();

@@ -6,8 +6,8 @@
 //! `KZMP`, `RAMP` (terminal ramp, nodes), `STAB` (0/1), `FFC` (0: no foot force control), `FFD`, `FFT` (its damping, N·s/m, and return time, s), `KP`, `KD` (servo gains), `EVERY` (print period,
 //! cycles), `MU` (friction), `ANKLEKP`, `ANKLEKD` (ankle servo gains), `ROLLKP`, `ROLLKD`, `PITCHKP`, `PITCHKD`, `HIPRKP`, `HIPRKD` (ankle roll, ankle pitch, hip roll servo gains), `HEEL`, `TOE` (heel-strike and toe-off angles,
 //! rad), `SWING` (swing height, m), `DS` (double support, m), `TMAX` (s), `PDT`
-//! (physics step, s), `SUB` (substeps), `ANCHOR` (0/1: sole anchor), `COMBIAS` (s; ≤ 0: no CoM bias calibration), `ZMARGIN` (m; < 0: no ZMP command bound), `PUSH` (`t,dvx,dvy`: an impulse of M·dv at t s), `NOROLL` (1: no ankle roll servo default), `ADP` (stabilizer ankle
-//! damping, N·m·s/rad), `DCM` (stabilizer DCM pole, rad/s), `CS` (com_share), `ADPP`, `ADPR` (ankle damping pitch, roll), `ZPOLE` (ZMP pole), `TC` (ankle return time, s), `LOG` (path: write the walk's MCAP log there), `MODEL` (`kind,value`: the simulated robot off from the model, as in `sqd robustness`: mass, com_x, com_y, inertia).
+//! (physics step, s), `SUB` (substeps), `ANCHOR` (0/1: sole anchor), `COMBIAS` (s; ≤ 0: no CoM bias calibration), `ZMARGIN` (m; < 0: no ZMP command bound), `EDGE` (rolling edge angle, rad; < 0: none), `SWING_PITCH` (swing pitch gain, 0–1), `PUSH` (`t,dvx,dvy`: an impulse of M·dv at t s), `NOROLL` (1: no ankle roll servo default), `ADP` (stabilizer ankle
+//! damping, N·m·s/rad), `DCM` (stabilizer DCM pole, rad/s), `CS` (com_share), `ADPP`, `ADPR` (ankle damping pitch, roll), `ZPOLE` (ZMP pole), `TC` (ankle return time, s), `LOG` (path: write the walk's MCAP log there), `MODEL` (`kind,value`, several separated by `;`: the simulated robot off from the model, as in `sqd robustness`: mass, com_x, com_y, inertia).
 //! After the per-cycle lines it lists the runs of cycles in which the ZMP is not strictly inside the measured
 //! support polygon, and the misses per pattern phase.
 use sqd_sim::robot_model::RobotModel;
@@ -87,6 +87,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(v) = env("ZMARGIN") {
         s.zmp_command_margin = (v >= 0.0).then_some(v);
     }
+    if let Some(v) = env("EDGE") {
+        s.rolling_edge_angle = (v >= 0.0).then_some(v);
+    }
+    set("SWING_PITCH", &mut s.swing_pitch_gain);
     if let Some(v) = env("COMBIAS") {
         s.com_bias_calibration = (v > 0.0).then_some(v);
     }
@@ -123,18 +127,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     s.max_time = env("TMAX").unwrap_or(s.max_time);
     let every = env("EVERY").unwrap_or(50.0) as usize;
     let mut description = RobotDescription::from_model(&model);
-    if let Ok(spec) = std::env::var("MODEL") {
-        // "kind,value": the simulated robot off from the model (robustness::ModelError).
-        let (kind, value) = spec.split_once(',').ok_or("MODEL is kind,value")?;
-        let kind = ModelErrorKind::ALL
-            .into_iter()
-            .find(|k| k.name() == kind)
-            .ok_or("MODEL kind is mass, com_x, com_y or inertia")?;
-        description = ModelError {
-            kind,
-            value: value.parse()?,
+    if let Ok(specs) = std::env::var("MODEL") {
+        // "kind,value[;kind,value...]": the simulated robot off from the
+        // model (robustness::ModelError), one error after the other.
+        for spec in specs.split(';') {
+            let (kind, value) = spec.split_once(',').ok_or("MODEL is kind,value")?;
+            let kind = ModelErrorKind::ALL
+                .into_iter()
+                .find(|k| k.name() == kind)
+                .ok_or("MODEL kind is mass, com_x, com_y or inertia")?;
+            description = ModelError {
+                kind,
+                value: value.parse()?,
+            }
+            .apply(&description, model.root_link())?;
         }
-        .apply(&description, model.root_link())?;
     }
     let r = walk(&model, description, &pattern, &s, |_| {})?;
     let rec = &r.record;

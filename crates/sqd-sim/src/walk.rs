@@ -138,6 +138,13 @@ pub struct WalkSettings {
     pub sole_anchor: bool,
     /// [`GaitSettings::zmp_command_margin`] (m). Default `Some(0.02)`.
     pub zmp_command_margin: Option<f64>,
+    /// [`GaitSettings::rolling_edge_angle`] (rad). Default `Some(0.01)`.
+    pub rolling_edge_angle: Option<f64>,
+    /// [`GaitSettings::swing_pitch_gain`]: the fraction of the measured
+    /// trunk pitch (the simulated IMU, [`GaitInput::base_pitch`]) by which
+    /// the swing legs are solved in the leaning pelvis frame. Default 0 (the
+    /// trade-off of ZMP ratio against push margins is measured there).
+    pub swing_pitch_gain: f64,
     /// [`GaitSettings::com_bias_calibration`] (s). Default `Some(0.4)`.
     pub com_bias_calibration: Option<f64>,
     /// Servo gains `(kp N·m/rad, kd N·m·s/rad)` of the two ankle roll joints
@@ -197,6 +204,8 @@ impl Default for WalkSettings {
             input_noise: InputNoise::default(),
             sole_anchor: true,
             zmp_command_margin: Some(0.02),
+            rolling_edge_angle: Some(0.01),
+            swing_pitch_gain: 0.0,
             com_bias_calibration: Some(0.4),
             ankle_roll_servo: Some((6000.0, 60.0)),
         }
@@ -641,6 +650,8 @@ pub fn walk<R: Progress>(
     gait.stabilizer_enabled = settings.stabilizer;
     gait.foot_force_control = settings.foot_force_control;
     gait.zmp_command_margin = settings.zmp_command_margin;
+    gait.rolling_edge_angle = settings.rolling_edge_angle;
+    gait.swing_pitch_gain = settings.swing_pitch_gain;
     gait.com_bias_calibration = settings.com_bias_calibration;
     let sole = model
         .sole()
@@ -708,6 +719,11 @@ pub fn walk<R: Progress>(
                 format!("{:?}", settings.zmp_command_margin),
             ),
             (
+                "rolling_edge_angle",
+                format!("{:?}", settings.rolling_edge_angle),
+            ),
+            ("swing_pitch_gain", settings.swing_pitch_gain.to_string()),
+            (
                 "com_bias_calibration",
                 format!("{:?}", settings.com_bias_calibration),
             ),
@@ -772,6 +788,8 @@ pub fn walk<R: Progress>(
             sole_position: settings
                 .sole_anchor
                 .then(|| soles.map(|(p, _)| [p[0], p[1]])),
+            // The simulated IMU.
+            base_pitch: Some(pitch_of(&s.base_orientation)),
         };
         for i in 0..2 {
             input.zmp[i] += rng.sample(noise.zmp_std);
