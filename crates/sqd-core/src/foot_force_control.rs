@@ -58,7 +58,11 @@
 //! K_v, K_zmp) 0.05, 0.1 and 0.2 s differ by at most 1.2 points per variant
 //! (92.8–97.2 %) with no consistent winner, so the default keeps the
 //! shortest, which leaves the least of `z` to the next single support. `D` sits in the middle of its plateau,
-//! not at its edge.
+//! not at its edge. These sweeps counted a rolling sole whole in the support
+//! box; with [`crate::controller::GaitSettings::rolling_edge_angle`] (the
+//! default since) the walk gives 97.6 % (93.3 % without the control), and
+//! the plateau is where it was: `D` = 2·10⁴ 90.3 %, 3·10⁴ 97.2 %, 5·10⁴
+//! 96.2 %, 10⁵ 94.4 %; `T_z` = 0.02 s 95.4 %, 0.1 s 97.6 %, 0.2 s 97.4 %.
 //!
 //! # Bound on the work per cycle
 //! Constant: two feet, no loops over data.

@@ -74,9 +74,8 @@ pub struct WalkSettings {
     pub kv: f64,
     /// ZMP feedback gain `K_zmp` of eq 12. Default −1.5 (the paper's).
     /// Measured with the other defaults (`tests/walk.rs`): −0.9 … −2 stay
-    /// up (ZMP inside 96.5–97.1 %); without the feedback (K_zmp = K_v = 0)
-    /// the walk stays up but the ZMP is inside only 85.4 % and the soles
-    /// slip 1.1 cm.
+    /// up (ZMP inside 96.5–97.2 %); without the feedback (K_zmp = K_v = 0)
+    /// the walk falls at 5.0 s, its soles slipping 5.9 cm.
     pub kzmp: f64,
     /// [`TrackerSettings::terminal_ramp_nodes`](sqd_core::tracker::TrackerSettings::terminal_ramp_nodes):
     /// over the last `n` nodes the ZMP weight of eq 8 falls to zero, so
@@ -84,20 +83,22 @@ pub struct WalkSettings {
     /// (`sqd_core::terminal_ramp`; an extension of the paper). Default 100
     /// (10 cm). Measured on the default walk (2026-12-12, `walk_debug` with
     /// `RAMP`; `final_speed_error_mps`, over the pattern's last 0.5 s): 0
-    /// (Algorithm 1 as printed) reaches the last node at 5.56 s with a speed
-    /// error of 0.20 m/s, and the final pose stops the robot with the ZMP on
-    /// its toe edges (118 misses with both feet flat); 50 nodes: 0.17 m/s at
-    /// 5.83 s; 100: 0.0020 m/s at 6.24 s (the pattern's t_N is 6.86 s); 200:
-    /// 0.0020 m/s at 6.52 s.
+    /// (Algorithm 1 as printed) reaches the last node at 5.59 s with a speed
+    /// error of 0.17 m/s, and the final pose stops the robot with the ZMP on
+    /// its toe edges (95 misses with both feet flat); 50 nodes: 0.13 m/s at
+    /// 5.96 s; 100: 0.0020 m/s at 6.31 s (the pattern's t_N is 6.86 s); 200:
+    /// 0.0020 m/s at 6.57 s.
     pub terminal_ramp_nodes: usize,
     /// Run the stabilizer (with its foot force control). Default `true`.
     /// What it buys (measured 2026-12-12; `sqd robustness`, and the
-    /// `robustness` example with `STAB=0`): the ZMP is inside 96.9 % of the
-    /// cycles instead of 92.0 %, the backward push in single support
-    /// survives 0.26 m/s instead of 0.18, a CoM model error of −3.2 … +2.4
-    /// cm (x) instead of −2.2 … +2.0 and of −6.2 … +6.8 cm (y) instead of
-    /// −5.4 … +6.4; it costs the right push in double support (0.19 m/s
-    /// instead of 0.23).
+    /// `robustness` example with `STAB=0`): the ZMP is inside 97.6 % of the
+    /// cycles instead of 92.0 %; the backward pushes survive 0.24/0.26 m/s
+    /// (single/double support) instead of 0.19/0.22, the left push in single
+    /// support 0.19 instead of 0.16, the right one in double support 0.19
+    /// instead of 0.16; a CoM model error of −4.0 … +2.6 cm (x) instead of
+    /// −2.6 … +1.4 (the issue's +2 cm falls without it) and of −6.2 … +6.8
+    /// cm (y) instead of −5.4 … +6.4. It costs the forward pushes a little
+    /// (0.35/0.58 m/s instead of 0.36/0.60).
     pub stabilizer: bool,
     /// Stabilizer settings (`com_height`, `g`, `dt` are taken from the pattern
     /// and the simulator).
@@ -107,18 +108,18 @@ pub struct WalkSettings {
     /// (`sqd_core::foot_force_control`; off with `stabilizer = false`).
     /// Default `Some` of the defaults (D = 4e4 N·s/m, T_z = 0.05 s).
     /// What it buys (measured 2026-12-12, `walk_debug` with `FFC=0` and the
-    /// `robustness` example with `FFC=0`): the ZMP is inside 96.9 % of the
-    /// cycles instead of 92.9 % (misses in the heel/toe double supports 62
-    /// of 234 cycles instead of 159 of 239, in single support 55 of 1584
-    /// instead of 138 of 1810; cycles with both feet unloaded 38 instead of
-    /// 50), and it raises the ZMP ratio of every variant of
-    /// `tests/walk.rs` but the soft servos (kp 1e4: 93.7 % instead of
-    /// 95.0 %). It costs push margin: backward in single support 0.26 m/s
-    /// instead of 0.60, forward in single/double support 0.35/0.57 instead
-    /// of 0.37/0.60, CoM model error +2.4 cm (x) instead of +3.0; it gains
-    /// backward (0.25 instead of 0.20) and right (0.19 instead of 0.17)
-    /// pushes in double support and −3.2 cm (x) instead of −2.2. The right
-    /// push in single support stays at 0.08 m/s.
+    /// `robustness` example with `FFC=0`): the ZMP is inside 97.6 % of the
+    /// cycles instead of 93.3 % (misses in the heel/toe double supports 53
+    /// of 237 cycles instead of 161 of 245, in single support 41 of 1582
+    /// instead of 99 of 1832; cycles with both feet unloaded 39 instead of
+    /// 49), and it raises the ZMP ratio of every variant of
+    /// `tests/walk.rs` but the soft servos (kp 1e4: 94.4 % instead of
+    /// 95.4 %). It costs push margin: backward in single support 0.24 m/s
+    /// instead of 0.60, forward in single/double support 0.35/0.58 instead
+    /// of 0.38/0.60, CoM model error +2.6 cm (x) instead of +2.8; it gains
+    /// backward (0.26 instead of 0.20) and right (0.19 instead of 0.15)
+    /// pushes in double support and −4.0 cm (x) instead of −2.4. The right
+    /// push in single support: 0.08 m/s (0.09 without).
     pub foot_force_control: Option<FootForceSettings>,
     /// Simulator settings (control cycle `dt` = `T`, physics step, servos).
     /// Default: T = 2 ms, physics 1 ms, servos kp 3e4 N·m/rad, kd 300
@@ -164,9 +165,9 @@ pub struct WalkSettings {
     /// toppled it during the crawl and 5 of 8 push cases passed 0.15 m/s;
     /// 6000 passed 7 of 8 (as it does with the calibration), 5000 and 7000
     /// 6 of 8, 8000 7 of 8: the push margins are that sensitive. With the
-    /// foot force control (2026-12-12): the stiff roll keeps the ZMP inside
-    /// 94.0 % of the cycles, kp 3000 94.3 % (last node at 6.77 s: no crawl
-    /// any more), 6000 96.9 %.
+    /// foot force control and the rolling-edge support box (2026-12-12): the
+    /// stiff roll keeps the ZMP inside 94.6 % of the cycles, kp 3000 94.5 %
+    /// (last node at 6.85 s: no crawl any more), 6000 97.6 %.
     pub ankle_roll_servo: Option<(f64, f64)>,
 }
 

@@ -37,59 +37,64 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 /// support polygon, the CoM bias calibrated in the first 0.4 s, the terminal
 /// speed ramp over the last 100 nodes.
 /// Measured 2026-12-12 (`cargo run --release -p sqd-sim --example
-/// walk_debug`): no fall, CoM travel 1.4838 m, support knee ≤ 0.09°, heel
-/// strike and toe-off on the three full steps, sole slip 3.4 mm, CoM speed
-/// 0.0002 m/s 1 s after the end, Algorithm 1 at the last node at 6.24 s (the
-/// pattern's own t_N is 6.86 s), its speed error over the last 0.5 s at most
-/// 0.0020 m/s, ZMP strictly inside the measured support polygon in 96.9 % of
-/// the cycles with a measured ZMP, min margin −4.2 mm (one cycle with a
-/// single sole corner loaded; the median miss is 0.1 mm outside). By phase
-/// (walk_debug's list): single support 55 misses of 1584 cycles, heel/toe
-/// double support 62 of 234, flat double support 0 of 2015; 38 cycles
-/// airborne (both feet unloaded, not counted), right after the heel strikes.
-/// Calibrated CoM bias (−0.01, −0.9) mm: the robot is its own model.
+/// walk_debug`; with the rolling-edge support box, `GaitSettings::rolling_edge_angle`):
+/// no fall, CoM travel 1.4841 m, support knee ≤ 0.09°, heel strike and
+/// toe-off on the three full steps, sole slip 3.3 mm, CoM speed 0.0002 m/s
+/// 1 s after the end, Algorithm 1 at the last node at 6.31 s (the pattern's
+/// own t_N is 6.86 s), its speed error over the last 0.5 s at most 0.0020
+/// m/s, ZMP strictly inside the measured support polygon in 97.6 % of the
+/// cycles with a measured ZMP, min margin −8.6 mm (in a run of 13 missed
+/// cycles after a heel strike; most misses are within 0.5 mm of an edge). By phase (walk_debug's list): single support 41
+/// misses of 1582 cycles, heel/toe double support 53 of 237, flat double
+/// support 0 of 2045; 39 cycles airborne (both feet unloaded, not counted),
+/// right after the heel strikes. Calibrated CoM bias (−0.01, −0.9) mm: the
+/// robot is its own model.
 /// NOT met and not asserted: ZMP inside ≥ 99 %. The misses: (1) each heel
 /// strike is an impact (1.5–2.8 kN on the landing heel edge, then a few
 /// cycles with the robot thrown off both feet) and the soles rock on their
-/// edges for 10–40 ms after it; (2) in single support the stiff robot
-/// still rocks in pitch on its stance sole (the ZMP on the heel edge after
-/// the landing, on the toe edge before the next). Almost every miss is on an
-/// edge.
+/// edges for 10–40 ms after it; the trunk leans 0.3–0.6° forward late in
+/// single support, so the swing heel runs 2–3 mm low and lands early
+/// (`GaitSettings::swing_pitch_gain` 1 removes that: 98.8 %, at a cost in
+/// push margins); (2) in single support the stiff robot still rocks in
+/// pitch on its stance sole (the ZMP on the heel edge after the landing, on
+/// the toe edge before the next). Almost every miss is on an edge.
 ///
 /// Ablations (same run, one change; the issue's closing note):
-/// - no foot force control (`foot_force_control: None`): ZMP 92.9 % (138
-///   misses in single support, 159 of 239 in heel/toe double support), 50
-///   airborne cycles, slip 5.1 mm, last node at 6.97 s;
+/// - no foot force control (`foot_force_control: None`): ZMP 93.3 % (99
+///   misses in single support, 161 of 245 in heel/toe double support), 49
+///   airborne cycles, slip 4.3 mm, last node at 7.12 s;
 /// - stabilizer off (and with it the foot force control): no fall, 1.480 m,
-///   ZMP 92.0 % (119 misses in single support, 140 in heel/toe double
-///   support, 42 in the final one), slip 4.4 mm, last node at 6.08 s;
-/// - K_v = K_zmp = 0: stays up, but ZMP 85.4 % and slip 1.1 cm (test below;
-///   it fell at 5.1 s without the foot force control);
+///   ZMP 92.0 % (177 misses in single support, 141 in heel/toe double
+///   support), slip 4.4 mm, last node at 6.58 s;
+/// - K_v = K_zmp = 0: falls at 5.03 s (the controller's fall flag at 5.09 s)
+///   after slipping 5.9 cm, ZMP 57.4 % until then (test below; with the
+///   whole-sole support box it stayed up at 85.4 %);
 /// - world-frame CoM/ZMP (`sole_anchor: false`; the CoM bias calibration
-///   then stays off too): no fall, last node at 7.23 s (a foot that lands
-///   short reads as a constant ZMP error), ZMP 95.9 %;
-/// - no ZMP command bound (`zmp_command_margin: None`): no fall (it fell at
-///   6.1 s without the foot force control), but a closing crawl to 8.10 s,
-///   ZMP 95.3 %;
-/// - stiff ankle roll (`ankle_roll_servo: None`): no fall, ZMP 94.0 %;
-/// - ankle roll kp 3000 / kd 30 (the default until 2026-12-12): no fall,
-///   ZMP 94.3 %, last node at 6.77 s (`WalkSettings::ankle_roll_servo`);
-/// - no CoM bias calibration: ZMP 96.5 %, last node 6.19 s; what it is for
+///   then stays off too): no fall, last node at 7.36 s (a foot that lands
+///   short reads as a constant ZMP error), ZMP 96.7 %;
+/// - no ZMP command bound (`zmp_command_margin: None`): no fall, but a
+///   closing crawl to 7.66 s, ZMP 95.3 %;
+/// - the whole soles in the support box (`rolling_edge_angle: None`): ZMP
+///   96.9 %, last node at 6.24 s;
+/// - stiff ankle roll (`ankle_roll_servo: None`): no fall, ZMP 94.6 %;
+/// - ankle roll kp 3000 / kd 30: no fall, ZMP 94.5 %, last node at 6.85 s
+///   (`WalkSettings::ankle_roll_servo`);
+/// - no CoM bias calibration: ZMP 97.4 %, last node 6.37 s; what it is for
 ///   is the test further below;
 /// - the stabilizer's CoM shift (`com_share` 1): falls (5.1 s);
-/// - toe-off 0.2 rad: no fall, slip 3.1 mm, ZMP 93.0 % (it slipped 4.5 cm
-///   and kept the ZMP inside 52 % without the foot force control).
+/// - toe-off 0.2 rad: no fall, slip 6.2 mm, ZMP 87.4 %.
 ///
 /// Robustness of the default (all stay up, come to rest below 0.0003 m/s
-/// and slip ≤ 6.1 mm): 2 and 3 solver substeps (ZMP 96.3 %, 95.3 %), physics
-/// step 0.5 ms (96.9 %), friction 0.9 and 1.2 (97.0 %, 97.0 %), two and four
-/// steps (0.99 m, 97.2 %; 1.98 m, 95.7 %), the simulator's default servos
-/// kp 1e4 / kd 100 (knee 0.22°, 1.475 m, 93.7 %, slip 6.0 mm), K_zmp −0.9
-/// and −2 (96.5 %, 97.1 %), K_v −0.1 and −0.3 (97.0 %, 96.1 %). The last
-/// node comes at 6.15–6.48 s on the three-step plan.
+/// and slip ≤ 6.1 mm): 2 and 3 solver substeps (ZMP 96.6 %, 95.9 %), physics
+/// step 0.5 ms (97.5 %), friction 0.9 and 1.2 (97.2 %, 97.5 %), two and four
+/// steps (0.99 m, 97.5 %; 1.98 m, 96.7 %), the simulator's default servos
+/// kp 1e4 / kd 100 (knee 0.22°, 1.475 m, 94.4 %, slip 6.1 mm), K_zmp −0.9
+/// and −2 (96.5 %, 97.2 %), K_v −0.1 and −0.3 (97.4 %, 96.8 %). The last
+/// node comes at 6.21–6.59 s on the three-step plan.
 ///
-/// Why the toe-off angle is 0.3: with 0.2 the ZMP is inside 93.0 % of the
-/// cycles against 96.9 %. Without the foot force control 0.2 slipped 4.5 cm
+/// Why the toe-off angle is 0.3: with 0.2 the ZMP is inside 87.4 % of the
+/// cycles against 97.6 % (93.0 % against 96.9 % with the whole-sole support
+/// box). Without the foot force control 0.2 slipped 4.5 cm
 /// and did not come to rest; the mechanism, measured in an earlier
 /// configuration (world-frame feedback, no stabilizer, K_zmp −0.9, where
 /// 0.2 fell): the trailing sole was unloaded before the leading heel landed
@@ -149,15 +154,15 @@ fn the_paper_walk() {
     );
     assert!(s.zmp_inside_ratio > 0.0 && s.zmp_inside_ratio <= 1.0);
     // Not the issue's 99 % (doc above), but a guard on what the foot force
-    // control bought: measured 96.9 %, 92.9 % without it (next test).
+    // control bought: measured 97.6 %, 93.3 % without it (next test).
     assert!(s.zmp_inside_ratio > 0.95, "{}", s.zmp_inside_ratio);
 }
 
 /// Ablation: without the stabilizer's foot force control the two stretched
 /// legs share the load in the heel/toe double supports by chance, the rear
 /// toe mostly carrying the whole robot with the ZMP on its edge: ZMP inside
-/// 92.9 % of the cycles (159 misses in 239 heel/toe double-support cycles)
-/// against 96.9 % (62 in 234) with it (measured 2026-12-12). The bound 0.95
+/// 93.3 % of the cycles (161 misses in 245 heel/toe double-support cycles)
+/// against 97.6 % (53 in 237) with it (measured 2026-12-12). The bound 0.95
 /// lies between the two.
 #[test]
 fn without_the_foot_force_control_the_zmp_is_inside_less_often() {
@@ -190,12 +195,12 @@ fn without_the_terminal_ramp_the_speed_error_stays_at_the_end() {
 }
 
 /// Ablation: the same walk with K_v = K_zmp = 0. Measured 2026-12-12: it
-/// stays up (it fell at 5.1 s before the stabilizer's foot force control),
-/// but the measured ZMP is strictly inside the support polygon in only
-/// 85.4 % of the cycles (96.9 % with the feedback, `the_paper_walk`), 64 of
-/// them misses with both feet flat while the robot stops (none with the
-/// feedback), and the soles slip 1.1 cm (0.34 cm with it; the issue allows
-/// 1 cm). The bound 0.9 lies between the two ratios.
+/// falls at 5.03 s, its soles slipping 5.9 cm, with the measured ZMP
+/// strictly inside the support polygon in 57.4 % of the cycles until then
+/// (97.6 % with the feedback, `the_paper_walk`). With the whole-sole
+/// support box (`rolling_edge_angle: None`) it stayed up, at 85.4 % and a
+/// slip of 1.1 cm. Either failure passes: the bound 0.9 lies between the
+/// ratios.
 #[test]
 fn without_the_feedback_of_eqs_11_12_the_zmp_leaves_the_support_polygon() {
     let settings = WalkSettings {
