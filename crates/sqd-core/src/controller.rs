@@ -1500,12 +1500,62 @@ mod tests {
         );
     }
 
+    /// Walks the pattern of `w` to its end under `settings` with the ideal
+    /// sensors of a stiff robot ([`ideal_sensors`]) and the trunk pitch
+    /// reading `base_pitch`, calling `each` after every cycle with its output
+    /// and the reference it stepped at. Returns the number of cycles.
+    fn walk_ideally(
+        w: &Walk,
+        settings: GaitSettings,
+        base_pitch: Option<f64>,
+        mut each: impl FnMut(&GaitOutput<'_>, &Reference),
+    ) -> usize {
+        let stabilizer = settings.stabilizer_enabled;
+        let sizes = WorkspaceSizes::new(w.nodes.len(), 0.002, 1.6).unwrap();
+        let (mut gp, mut window, mut py) = (
+            vec![0.0; sizes.preview_gains],
+            vec![0.0; sizes.previewed_zmp],
+            vec![0.0; sizes.py_star],
+        );
+        let pattern = GaitPattern {
+            v_star: &w.v,
+            px_star: &w.p,
+            nodes: &w.nodes,
+        };
+        let ws = GaitWorkspace {
+            preview_gains: &mut gp,
+            previewed_zmp: &mut window,
+            py_star: &mut py,
+        };
+        let mut ctl = GaitController::new(settings, robot(), pattern, ws).unwrap();
+        let mut q = [0.0; 12];
+        let mut input = GaitInput {
+            com: [w.nodes[0].com.x, w.nodes[0].com.y, w.nodes[0].com.z],
+            zmp: [w.p[0], w.nodes[0].zmp_y],
+            foot_force: [300.0, 300.0],
+            base_pitch,
+            ..GaitInput::default()
+        };
+        for cycle in 1..=20000 {
+            let mut out = GaitOutput::new(&mut q);
+            ctl.step(&input, &mut out);
+            assert!(!out.flags.sensor_invalid && !out.flags.internal_error);
+            let st = *ctl.tracker().state();
+            each(&out, &ctl.reference(st.k, st.h));
+            ideal_sensors(&out, &mut input, stabilizer);
+            if out.tracker.finished {
+                return cycle;
+            }
+        }
+        panic!("walk not finished after 20000 cycles");
+    }
+
     /// With a measured trunk pitch and `swing_pitch_gain` 1, the swing soles
-    /// follow the pattern in the world frame: forward kinematics from the pelvis pitched by the reading
-    /// puts every swing sole on its pattern pose (within the IK acceptance),
-    /// while from an upright pelvis the same joint targets miss it by up to
-    /// about `d·θ` (the test can fail: without the compensation the two
-    /// swap).
+    /// follow the pattern in the world frame: forward kinematics from the
+    /// pelvis pitched by the reading puts every swing sole on its pattern
+    /// pose (within the IK acceptance), while from an upright pelvis the same
+    /// joint targets miss it by up to about `d·θ` (the test can fail: without
+    /// the compensation the two swap).
     #[test]
     fn a_leaning_trunk_keeps_the_swing_sole_on_the_pattern() {
         let w = walk();
@@ -1513,40 +1563,10 @@ mod tests {
             swing_pitch_gain: 1.0,
             ..GaitSettings::new(w.com_height)
         };
-        let sizes = WorkspaceSizes::new(w.nodes.len(), 0.002, 1.6).unwrap();
-        let pattern = GaitPattern {
-            v_star: &w.v,
-            px_star: &w.p,
-            nodes: &w.nodes,
-        };
-        let (mut gp, mut window, mut py) = (
-            vec![0.0; sizes.preview_gains],
-            vec![0.0; sizes.previewed_zmp],
-            vec![0.0; sizes.py_star],
-        );
-        let ws = GaitWorkspace {
-            preview_gains: &mut gp,
-            previewed_zmp: &mut window,
-            py_star: &mut py,
-        };
-        let mut ctl = GaitController::new(settings, robot(), pattern, ws).unwrap();
         let pitch = 0.01;
-        let mut q = [0.0; 12];
-        let mut input = GaitInput {
-            com: [w.nodes[0].com.x, w.nodes[0].com.y, w.nodes[0].com.z],
-            zmp: [w.p[0], w.nodes[0].zmp_y],
-            foot_force: [300.0, 300.0],
-            base_pitch: Some(pitch),
-            ..GaitInput::default()
-        };
         let legs = legs();
         let (mut max_pitched, mut max_upright, mut swing_cycles) = (0.0f64, 0.0f64, 0);
-        for _ in 0..20000 {
-            let mut out = GaitOutput::new(&mut q);
-            ctl.step(&input, &mut out);
-            assert!(!out.flags.sensor_invalid);
-            let st = *ctl.tracker().state();
-            let r = ctl.reference(st.k, st.h);
+        walk_ideally(&w, settings, Some(pitch), |out, r| {
             let b = Translation3::new(
                 out.base_position[0],
                 out.base_position[1],
@@ -1572,11 +1592,7 @@ mod tests {
                     max_upright.max(((upright * sole).translation.vector - target).norm());
                 swing_cycles += 1;
             }
-            ideal_sensors(&out, &mut input, true);
-            if out.tracker.finished {
-                break;
-            }
-        }
+        });
         assert!(swing_cycles > 500, "{swing_cycles} swing cycles checked");
         // The IK acceptance of a converged solve.
         assert!(max_pitched < 1e-4, "pitched pelvis: {max_pitched} m");
@@ -1593,74 +1609,39 @@ mod tests {
     fn a_rolling_sole_supports_only_at_its_edge() {
         let w = walk();
         let plan = FootstepPlan::default();
-        let sizes = WorkspaceSizes::new(w.nodes.len(), 0.002, 1.6).unwrap();
-        let pattern = GaitPattern {
-            v_star: &w.v,
-            px_star: &w.p,
-            nodes: &w.nodes,
-        };
+        // The footprint under a rolling sole: the nearest multiple of the
+        // step length (straight walking from x = 0).
+        let footprint = |x: f64| libm::round(x / plan.step_length) * plan.step_length;
         for angle in [Some(0.01), None] {
             let settings = GaitSettings {
                 rolling_edge_angle: angle,
                 ..GaitSettings::new(w.com_height)
             };
-            let (mut gp, mut window, mut py) = (
-                vec![0.0; sizes.preview_gains],
-                vec![0.0; sizes.previewed_zmp],
-                vec![0.0; sizes.py_star],
-            );
-            let ws = GaitWorkspace {
-                preview_gains: &mut gp,
-                previewed_zmp: &mut window,
-                py_star: &mut py,
-            };
-            let mut ctl = GaitController::new(settings, robot(), pattern, ws).unwrap();
-            let mut q = [0.0; 12];
-            let mut input = GaitInput {
-                com: [w.nodes[0].com.x, w.nodes[0].com.y, w.nodes[0].com.z],
-                zmp: [w.p[0], w.nodes[0].zmp_y],
-                foot_force: [300.0, 300.0],
-                ..GaitInput::default()
-            };
-            // The footprint under a rolling sole: the nearest multiple of the
-            // step length (straight walking from x = 0).
-            let footprint = |x: f64| libm::round(x / plan.step_length) * plan.step_length;
             let mut checked = 0;
-            for _ in 0..20000 {
-                let mut out = GaitOutput::new(&mut q);
-                ctl.step(&input, &mut out);
-                let st = *ctl.tracker().state();
-                let r = ctl.reference(st.k, st.h);
+            walk_ideally(&w, settings, None, |out, r| {
                 let toe = r.feet.iter().find(|f| f.2 == Contact::Toe);
                 let heel = r.feet.iter().find(|f| f.2 == Contact::Heel);
-                if let (Some(rear), Some(front)) = (toe, heel) {
-                    let (toe_edge, heel_edge) =
-                        (footprint(rear.0.x) + 0.125, footprint(front.0.x) - 0.125);
-                    if angle.is_some() && rear.1.abs() > 0.01 && front.1.abs() > 0.01 {
-                        // Line 24 interpolates the sole origin and pitch
-                        // linearly between nodes, which leaves the edge off
-                        // the footprint's by at most heel·Δθ²/8 ≈ 1 µm
-                        // (Δθ ≈ 3·0.2 rad/0.08 m · 1 mm per node).
-                        let tol = 2e-6;
-                        assert!((out.support[0] - toe_edge).abs() < tol, "{:?}", out.support);
-                        assert!(
-                            (out.support[1] - heel_edge).abs() < tol,
-                            "{:?}",
-                            out.support
-                        );
-                        checked += 1;
-                    } else if angle.is_none() {
-                        assert!((out.support[0] - (rear.0.x - 0.125)).abs() < 1e-12);
-                        assert!((out.support[1] - (front.0.x + 0.125)).abs() < 1e-12);
-                        checked += 1;
+                let (Some(rear), Some(front)) = (toe, heel) else {
+                    return;
+                };
+                if angle.is_some() && rear.1.abs() > 0.01 && front.1.abs() > 0.01 {
+                    // Line 24 interpolates the sole origin and pitch linearly
+                    // between nodes, which leaves the edge off the
+                    // footprint's by at most heel·Δθ²/8 ≈ 1 µm (Δθ ≈ 3·0.2
+                    // rad/0.08 m · 1 mm per node).
+                    let tol = 2e-6;
+                    let edges = [footprint(rear.0.x) + 0.125, footprint(front.0.x) - 0.125];
+                    for (b, e) in out.support[..2].iter().zip(edges) {
+                        assert!((b - e).abs() < tol, "{:?} against {edges:?}", out.support);
                     }
+                    checked += 1;
+                } else if angle.is_none() {
+                    assert!((out.support[0] - (rear.0.x - 0.125)).abs() < 1e-12);
+                    assert!((out.support[1] - (front.0.x + 0.125)).abs() < 1e-12);
+                    checked += 1;
                 }
-                ideal_sensors(&out, &mut input, true);
-                if out.tracker.finished {
-                    break;
-                }
-            }
-            // Three heel/toe double supports of 40 nodes, at 1-3 nodes a cycle.
+            });
+            // Three heel/toe double supports of 80 nodes, at 1-3 nodes a cycle.
             assert!(checked > 20, "{angle:?}: {checked} cycles checked");
         }
     }
@@ -1669,49 +1650,20 @@ mod tests {
         let w = walk();
         let mut settings = GaitSettings::new(w.com_height);
         settings.stabilizer_enabled = stabilizer;
-        let sizes = WorkspaceSizes::new(w.nodes.len(), 0.002, 1.6).unwrap();
-        let mut gp = vec![0.0; sizes.preview_gains];
-        let mut window = vec![0.0; sizes.previewed_zmp];
-        let mut py = vec![0.0; sizes.py_star];
-        let pattern = GaitPattern {
-            v_star: &w.v,
-            px_star: &w.p,
-            nodes: &w.nodes,
-        };
-        let ws = GaitWorkspace {
-            preview_gains: &mut gp,
-            previewed_zmp: &mut window,
-            py_star: &mut py,
-        };
-        let mut ctl = GaitController::new(settings, robot(), pattern, ws).unwrap();
-        let mut q = [0.0; 12];
-        let mut input = GaitInput {
-            com: [w.nodes[0].com.x, w.nodes[0].com.y, w.nodes[0].com.z],
-            com_velocity: [0.0; 3],
-            zmp: [w.p[0], w.nodes[0].zmp_y],
-            foot_force: [300.0, 300.0],
-            sole_position: None,
-            base_pitch: None,
-        };
         let legs = legs();
         let mut max_lateral: f64 = 0.0;
         let (mut max_offset, mut max_ankle) = (0.0f64, 0.0f64);
         let mut saturated = 0usize;
         let mut cycles = 0;
-        for _ in 0..20000 {
-            let mut out = GaitOutput::new(&mut q);
-            ctl.step(&input, &mut out);
+        let total = walk_ideally(&w, settings, None, |out, r| {
             cycles += 1;
-            assert!(!out.flags.internal_error && !out.flags.sensor_invalid);
             if out.flags.ik_degraded {
-                let st = *ctl.tracker().state();
-                let r = ctl.reference(st.k, st.h);
                 panic!(
                     "cycle {cycles}: {:?} {:?} k {} h {} feet {:?} knees {} {} base {:?} stab {:?}",
                     out.ik_status,
                     out.ik_error,
-                    st.k,
-                    st.h,
+                    out.tracker.k,
+                    out.tracker.h,
                     r.feet,
                     r.q[0][KNEE],
                     r.q[1][KNEE],
@@ -1738,8 +1690,6 @@ mod tests {
                 assert_eq!(out.stabilizer, StabilizerOutput::default());
             }
             let ankles = [out.stabilizer.ankle_left, out.stabilizer.ankle_right];
-            let st = *ctl.tracker().state();
-            let r = ctl.reference(st.k, st.h);
             let base = Isometry3::translation(
                 out.base_position[0],
                 out.base_position[1],
@@ -1784,12 +1734,8 @@ mod tests {
             let dy = out.lateral_com[0] - r.com.y + out.stabilizer.com_offset[1] - out.com_bias[1];
             assert!((out.base_position[1] - dy).abs() < 1e-12);
             max_lateral = max_lateral.max(out.lateral_com[0].abs());
-            ideal_sensors(&out, &mut input, stabilizer);
-            if out.tracker.finished {
-                break;
-            }
-        }
-        assert!(ctl.finished(), "walk not finished after {cycles} cycles");
+        });
+        assert_eq!(total, cycles);
         std::eprintln!(
             "stabilizer {stabilizer}: {cycles} cycles, max CoM offset {max_offset} m, \
              max ankle offset {max_ankle} rad, max lateral CoM {max_lateral} m"
