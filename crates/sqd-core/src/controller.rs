@@ -164,8 +164,9 @@ pub struct GaitSettings {
     /// the front heel edge with the ZMP on it. 0.01 rad lifts the far edge
     /// of a 0.25 m sole by 2.5 mm, beyond the ~1 mm the contact yields
     /// ([`crate::walking_pattern`] rolls the soles by `θ (1 − s)³` and
-    /// `θ s³`, so the edge counts for the first 63 % of the heel roll and
-    /// from 37 % of the toe roll on). Measured on the built-in robot's
+    /// `θ s³`, so with the built-in walk's 0.2 and 0.3 rad the edge counts
+    /// for the first 63 % of the heel roll and from 32 % of the toe roll
+    /// on). Measured on the built-in robot's
     /// default walk (2026-12-12, the `walk_debug` example with `EDGE`): the
     /// measured ZMP is strictly inside the measured support polygon in
     /// 96.9 % of the cycles with `None`, 97.7/97.6/97.4 % with 0.007/0.01/
