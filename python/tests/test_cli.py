@@ -84,3 +84,33 @@ def test_the_installed_sqd_script_runs():
     out = subprocess.run([script, "walk", "--help"], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert "--out" in out.stdout
+
+
+def test_the_ablation_flags_reach_simulate(tmp_path, monkeypatch):
+    # Each ablation flag of `sqd walk` sets its keyword of sqd.simulate; without
+    # the flags simulate's own defaults apply.
+    import sqd
+
+    class Stop(Exception):
+        pass
+
+    seen = []
+
+    def fake_simulate(robot, plan, **kwargs):
+        seen.append(kwargs)
+        raise Stop
+
+    monkeypatch.setattr(sqd, "simulate", fake_simulate)
+    with pytest.raises(Stop):
+        main(["walk", "--out", str(tmp_path / "a"), "--quiet", "--no-stabilizer", "--no-foot-force-control",
+              "--world-frame", "--whole-rolling-soles", "--swing-pitch-gain", "0.5", "--kv", "0", "--kzmp", "0",
+              "--terminal-ramp-nodes", "0"])
+    with pytest.raises(Stop):
+        main(["walk", "--out", str(tmp_path / "b"), "--quiet"])
+    ablated, default = seen
+    assert ablated["stabilizer"] is False and ablated["foot_force_control"] is False
+    assert ablated["sole_anchor"] is False and ablated["rolling_edge_angle"] is None
+    assert ablated["swing_pitch_gain"] == 0.5
+    assert (ablated["kv"], ablated["kzmp"], ablated["terminal_ramp_nodes"]) == (0.0, 0.0, 0)
+    assert default["stabilizer"] and default["foot_force_control"] and default["sole_anchor"]
+    assert "rolling_edge_angle" not in default and default["swing_pitch_gain"] == 0.0
