@@ -188,7 +188,10 @@ pub struct GaitSettings {
     /// to 3.7 kN and 1.7 cm short of its footprint. `g = 1` removes that:
     /// the ZMP is strictly inside the support polygon in 98.8 % of the
     /// cycles instead of 97.6 %, the walk travels 1.510 m instead of 1.484,
-    /// and twelve of fifteen walk variants gain 0.3–6.9 points. But it
+    /// and of seventeen walk variants thirteen gain 0.8–6.7 points (0.45 m
+    /// steps: 89.6 → 96.3 %; K_v = K_zmp = 0 no longer falls) while four
+    /// lose (without the stabilizer −1.1, without the foot force control
+    /// −3.6, the CoM 1 cm ahead of the model −0.3, 0.4 m steps −0.1). But it
     /// closes a loop: a trunk pitched back swings the leg forward, whose
     /// reaction pitches the trunk further back. The push margins fall (7 of
     /// 8 push cases survive 0.15 m/s with `g = 0`, 5 of 8 with `g = 1`;
