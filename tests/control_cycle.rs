@@ -15,6 +15,9 @@ static GLOBAL: CountingAllocator = CountingAllocator;
 #[test]
 fn a_million_cycles_allocate_nothing_and_stay_bounded() {
     let mut fx = Fixture::paper_walk();
+    // The swing legs solved in the pitched pelvis frame (the ideal sensors
+    // lean 0.3°): the longest path of the merge.
+    fx.settings.swing_pitch_gain = 1.0;
     let cap = fx.settings.tracker.max_iterations;
     // The module docs' bound on the IK work of a cycle.
     let ik_cap = 6 * fx.settings.ik.max_iterations;
@@ -142,6 +145,9 @@ fn hold(
 #[test]
 fn sustained_wild_readings_stay_bounded() {
     let mut fx = Fixture::paper_walk();
+    // The swing legs solved in the pitched pelvis frame (the ideal sensors
+    // lean 0.3°): the longest path of the merge.
+    fx.settings.swing_pitch_gain = 1.0;
     let cap = fx.settings.tracker.max_iterations;
     let ik_cap = 6 * fx.settings.ik.max_iterations;
     let n_joints = fx.robot.n_joints;

@@ -132,6 +132,7 @@ pub fn ideal_sensors(out: &GaitOutput<'_>, input: &mut GaitInput) {
         *z += a * (r - *z);
     }
     input.foot_force = [300.0, 300.0];
-    // An upright trunk: the swing legs go through the pitched-pelvis solve.
-    input.base_pitch = Some(0.0);
+    // A trunk leaning 0.3° forward, as the built-in robot's does in single
+    // support (used with GaitSettings::swing_pitch_gain > 0).
+    input.base_pitch = Some(0.005);
 }

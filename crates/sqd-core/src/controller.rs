@@ -1062,7 +1062,7 @@ impl<'a> GaitController<'a> {
                 _ => {
                     let mut target = targets[i];
                     target.translation.vector.z -= z;
-                    if !loaded(i) {
+                    if !loaded(i) && swing_pitch != 0.0 {
                         // Into the measured, pitched pelvis frame.
                         let pelvis =
                             UnitQuaternion::from_axis_angle(&Vector3::y_axis(), swing_pitch);
