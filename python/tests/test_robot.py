@@ -116,6 +116,9 @@ def test_invalid_inputs(robot: sqd.Robot) -> None:
         sqd.plan_walk(robot, step_length=-0.5)
     with pytest.raises(ValueError):
         sqd.plan_walk(robot, double_support=0.3)
+    # Half a step is already too long: the interval in the message is open there.
+    with pytest.raises(sqd.InvalidInputError, match=r"`double_support` = 0.25 is outside \[0, 0.25\)"):
+        sqd.plan_walk(robot, step_length=0.5, double_support=0.25)
     with pytest.raises(sqd.InvalidInputError, match="reach"):
         sqd.plan_walk(robot, n_steps=2, step_length=0.9)
     with pytest.raises(sqd.UrdfError):

@@ -93,7 +93,7 @@ use crate::stabilizer::{
 };
 use crate::tracker::{SqdTracker, TrackerSettings, TrackerStatus};
 use crate::walking_pattern::{Contact, PatternNode, SoleGeometry};
-use crate::Error;
+use crate::{Bounds, Error};
 
 /// Longest [`GaitSettings::com_bias_calibration`] (s).
 pub const MAX_COM_BIAS_CALIBRATION: f64 = 10.0;
@@ -551,7 +551,7 @@ impl<'a> GaitController<'a> {
                     value: j as f64,
                     min: 0.0,
                     max: robot.n_joints as f64 - 1.0,
-                    strict: false,
+                    bounds: Bounds::Closed,
                 });
             }
             // Two leg joints on one index: one target would overwrite the other.

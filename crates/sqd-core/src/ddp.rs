@@ -63,7 +63,7 @@
 
 use crate::local_optimization::{check_commands, local_optimization};
 use crate::sqd::Sqd;
-use crate::Error;
+use crate::{Bounds, Error};
 
 /// Settings of the DDP solver. Every field has a unit-free default.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -119,7 +119,7 @@ impl DdpSettings {
                 value: self.mu_factor,
                 min: 1.0,
                 max: f64::INFINITY,
-                strict: true,
+                bounds: Bounds::Open,
             });
         }
         Error::check_finite("armijo", self.armijo)?;
@@ -129,7 +129,7 @@ impl DdpSettings {
                 value: self.armijo,
                 min: 0.0,
                 max: 1.0,
-                strict: true,
+                bounds: Bounds::Open,
             });
         }
         if self.max_line_search == 0 {
@@ -138,7 +138,7 @@ impl DdpSettings {
                 value: 0.0,
                 min: 1.0,
                 max: f64::INFINITY,
-                strict: false,
+                bounds: Bounds::Closed,
             });
         }
         Ok(())

@@ -4,6 +4,20 @@
 use core::fmt;
 use core::ops::RangeInclusive;
 
+/// Which ends of an allowed range `min … max` are allowed values
+/// ([`Error::OutOfRange`]; printed as interval brackets).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Bounds {
+    /// `[min, max]`: both bounds allowed.
+    Closed,
+    /// `(min, max)`: neither bound allowed (e.g. a strictly positive step).
+    Open,
+    /// `[min, max)`: `min` allowed, `max` not.
+    ClosedOpen,
+    /// `(min, max]`: `max` allowed, `min` not.
+    OpenClosed,
+}
+
 /// Everything that can go wrong in sqd-core when it is given bad input.
 ///
 /// "It ran and here is the status" (a solver that hit its iteration limit) is
@@ -18,19 +32,20 @@ pub enum Error {
         /// Index of the first bad element (0 for a scalar).
         index: usize,
     },
-    /// A value lies outside its allowed range `[min, max]` (bounds may be infinite;
-    /// a strict bound is reported with `strict = true`).
+    /// A value lies outside its allowed range from `min` to `max` (bounds may
+    /// be infinite; [`Bounds`] says which of them belong to the range).
     OutOfRange {
         /// Name of the parameter.
         name: &'static str,
         /// The value given.
         value: f64,
-        /// Smallest allowed value.
+        /// Lower bound of the allowed range.
         min: f64,
-        /// Largest allowed value.
+        /// Upper bound of the allowed range.
         max: f64,
-        /// `true` when the bounds themselves are excluded (e.g. `dx > 0`).
-        strict: bool,
+        /// Which bounds are allowed values themselves (e.g. [`Bounds::Open`]
+        /// for `dx > 0`, [`Bounds::ClosedOpen`] for `0 ≤ d < L/2`).
+        bounds: Bounds,
     },
     /// A buffer or array has the wrong length.
     LengthMismatch {
@@ -122,7 +137,7 @@ impl Error {
                 value,
                 min: 0.0,
                 max: f64::INFINITY,
-                strict: true,
+                bounds: Bounds::Open,
             });
         }
         Ok(())
@@ -160,7 +175,7 @@ impl Error {
                 value,
                 min: *range.start(),
                 max: *range.end(),
-                strict: false,
+                bounds: Bounds::Closed,
             })
         }
     }
@@ -179,7 +194,7 @@ impl Error {
                 value: value as f64,
                 min: *range.start() as f64,
                 max: *range.end() as f64,
-                strict: false,
+                bounds: Bounds::Closed,
             })
         }
     }
@@ -245,9 +260,14 @@ impl fmt::Display for Error {
                 value,
                 min,
                 max,
-                strict,
+                bounds,
             } => {
-                let (lo, hi) = if strict { ("(", ")") } else { ("[", "]") };
+                let (lo, hi) = match bounds {
+                    Bounds::Closed => ("[", "]"),
+                    Bounds::Open => ("(", ")"),
+                    Bounds::ClosedOpen => ("[", ")"),
+                    Bounds::OpenClosed => ("(", "]"),
+                };
                 write!(
                     f,
                     "`{name}` = {} is outside {lo}{}, {}{hi}",

@@ -35,6 +35,6 @@ pub mod terminal_ramp;
 pub mod tracker;
 pub mod walking_pattern;
 
-pub use error::Error;
+pub use error::{Bounds, Error};
 /// The nalgebra version sqd-core's types use (isometries, vectors).
 pub use nalgebra;

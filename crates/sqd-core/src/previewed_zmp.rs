@@ -663,7 +663,7 @@ mod tests {
                     value: v_k,
                     min: 0.005,
                     max: f64::INFINITY,
-                    strict: false
+                    bounds: crate::Bounds::Closed
                 })
             );
         }

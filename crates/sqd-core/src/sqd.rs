@@ -26,7 +26,7 @@
 //! [`SpeedFloor::Eps`] keeps a NaN speed NaN, so the caller's finiteness
 //! check sees it.
 
-use crate::Error;
+use crate::{Bounds, Error};
 use core::ops::RangeInclusive;
 
 /// Standard gravity used as the default `g` (m/s²).
@@ -67,7 +67,7 @@ pub(crate) fn whole_steps(
             value: n,
             min: 0.0,
             max: u32::MAX as f64,
-            strict: false,
+            bounds: Bounds::Closed,
         });
     }
     Ok(n as usize)
@@ -213,7 +213,7 @@ impl Sqd {
                 value: bad,
                 min: 0.0,
                 max: f64::INFINITY,
-                strict: true,
+                bounds: Bounds::Open,
             });
         }
         let mut time = 0.0;
@@ -390,7 +390,7 @@ mod tests {
                 value: -0.25,
                 min: 0.0,
                 max: f64::INFINITY,
-                strict: true
+                bounds: Bounds::Open
             })
         );
         assert_eq!(

@@ -106,7 +106,7 @@
 //! Constant: two axes × (S2, S4) and two feet × (S5); no loops over data.
 
 use crate::sensor_reading::plausible;
-use crate::Error;
+use crate::{Bounds, Error};
 
 /// Settings of [`Stabilizer`]. `Default` gives the values documented on each
 /// field (see the module docs for why).
@@ -211,7 +211,7 @@ impl StabilizerSettings {
                 value: self.com_share,
                 min: 0.0,
                 max: 1.0,
-                strict: false,
+                bounds: Bounds::Closed,
             });
         }
         Error::check_positive("com_return_time", self.com_return_time)?;

@@ -78,7 +78,7 @@
 
 use crate::sqd::{NodeStep, SpeedFloor, Sqd};
 use crate::terminal_ramp;
-use crate::Error;
+use crate::{Bounds, Error};
 use core::ops::RangeInclusive;
 
 /// Accepted control cycles `T`, s (the paper: 2 ms).
@@ -290,7 +290,7 @@ impl SqdTracker {
                 value: v_star.get(index).copied().unwrap_or(0.0),
                 min: 0.0,
                 max: f64::INFINITY,
-                strict: true,
+                bounds: Bounds::Open,
             });
         }
         Ok(Self {
@@ -545,7 +545,7 @@ impl SqdTracker {
                 value: 0.0,
                 min: 1.0,
                 max: f64::INFINITY,
-                strict: false,
+                bounds: Bounds::Closed,
             });
         }
         let n_nodes = self.intervals + 1;
@@ -554,7 +554,7 @@ impl SqdTracker {
             value: width as f64,
             min: 1.0,
             max: (usize::MAX / n_nodes) as f64,
-            strict: false,
+            bounds: Bounds::Closed,
         })?;
         Error::check_len(name, expected, table.len())?;
         Error::check_len("out", width, out.len())?;
@@ -602,7 +602,7 @@ fn node_pattern(v_star: &[f64], p_star: &[f64], k: usize) -> Result<(f64, f64), 
             value: v,
             min: 0.0,
             max: f64::INFINITY,
-            strict: true,
+            bounds: Bounds::Open,
         });
     }
     if !p.is_finite() {

@@ -38,7 +38,7 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use crate::kinematics::{IkSettings, IkStatus, Leg, KNEE};
 use crate::mass_model::MassModel;
 use crate::sqd::node_count;
-use crate::Error;
+use crate::{Bounds, Error};
 
 /// Sole dimensions used for heel and toe contact, m, in the sole frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -224,7 +224,7 @@ impl FootstepPlan {
                 value: 0.0,
                 min: 1.0,
                 max: f64::INFINITY,
-                strict: false,
+                bounds: Bounds::Closed,
             });
         }
         Error::check_positive("step_length", self.step_length)?;
@@ -242,7 +242,7 @@ impl FootstepPlan {
                     value: v,
                     min: 0.0,
                     max,
-                    strict: false,
+                    bounds: Bounds::Closed,
                 });
             }
         }
@@ -253,7 +253,7 @@ impl FootstepPlan {
                 value: self.double_support,
                 min: 0.0,
                 max: 0.5 * self.step_length,
-                strict: false,
+                bounds: Bounds::ClosedOpen,
             });
         }
         node_count(self.distance(), self.dx)

@@ -2,7 +2,8 @@
 //! for 1e300 used to print its 301 digits.
 
 use sqd_core::error::ShortFloat;
-use sqd_core::Error;
+use sqd_core::walking_pattern::FootstepPlan;
+use sqd_core::{Bounds, Error};
 
 #[test]
 fn range_errors_print_short_numbers() {
@@ -11,7 +12,7 @@ fn range_errors_print_short_numbers() {
         value: 1e300,
         min: 1e-6,
         max: 10.0,
-        strict: false,
+        bounds: sqd_core::Bounds::Closed,
     };
     assert_eq!(e.to_string(), "`dt` = 1e300 is outside [1e-6, 10]");
     let strict = Error::OutOfRange {
@@ -19,12 +20,47 @@ fn range_errors_print_short_numbers() {
         value: -0.5,
         min: 0.0,
         max: f64::INFINITY,
-        strict: true,
+        bounds: sqd_core::Bounds::Open,
     };
     assert_eq!(
         strict.to_string(),
         "`com_height` = -0.5 is outside (0, inf)"
     );
+}
+
+/// The double support must be shorter than half a step: at exactly L/2 the
+/// message's interval excludes the value it rejects (it used to print
+/// `[0, 0.25]` for 0.25).
+#[test]
+fn a_half_open_range_prints_its_open_end() {
+    let plan = FootstepPlan {
+        step_length: 0.5,
+        double_support: 0.25,
+        ..FootstepPlan::default()
+    };
+    let e = plan.validate().unwrap_err();
+    assert_eq!(
+        e,
+        Error::OutOfRange {
+            name: "double_support",
+            value: 0.25,
+            min: 0.0,
+            max: 0.25,
+            bounds: Bounds::ClosedOpen,
+        }
+    );
+    assert_eq!(
+        e.to_string(),
+        "`double_support` = 0.25 is outside [0, 0.25)"
+    );
+    let open_closed = Error::OutOfRange {
+        name: "x",
+        value: 0.0,
+        min: 0.0,
+        max: 1.0,
+        bounds: Bounds::OpenClosed,
+    };
+    assert_eq!(open_closed.to_string(), "`x` = 0 is outside (0, 1]");
 }
 
 #[test]

@@ -266,7 +266,7 @@ impl PyPattern {
 ///     step_length: m. step_width: distance between sole centres, m.
 ///     swing_height: swing clearance bump, m.
 ///     heel_strike_angle, toe_off_angle: foot angles, rad.
-///     double_support: double-support extent in hip travel, m (< step_length/2).
+///     double_support: double-support extent in hip travel, m, in [0, step_length/2).
 ///     dx: grid size, m. v_max: top commanded speed, m/s. eps: lowest speed, m/s.
 ///     beta: ZMP weight. g: gravity, m/s². com_height: z of eq 3, m
 ///         (default: the pattern's average CoM height).

@@ -211,7 +211,7 @@ pub fn plan_walk(model: &RobotModel, options: &WalkOptions) -> Result<SpatialPat
             value: plan.step_length,
             min: plan.dx,
             max: f64::INFINITY,
-            strict: false,
+            bounds: sqd_core::Bounds::Closed,
         }));
     }
     if n > MAX_PLAN_NODES {
@@ -220,7 +220,7 @@ pub fn plan_walk(model: &RobotModel, options: &WalkOptions) -> Result<SpatialPat
             value: n as f64,
             min: 1.0,
             max: MAX_PLAN_NODES as f64,
-            strict: false,
+            bounds: sqd_core::Bounds::Closed,
         }));
     }
     let sole = model.sole().ok_or_else(|| PlanError::NoSoleBox {

@@ -44,7 +44,7 @@ pub fn bisect<E: From<sqd_core::Error>>(
                 value,
                 min,
                 max,
-                strict: false,
+                bounds: sqd_core::Bounds::Closed,
             })
         }
     };
@@ -54,7 +54,7 @@ pub fn bisect<E: From<sqd_core::Error>>(
             value: resolution,
             min: 0.0,
             max: f64::INFINITY,
-            strict: true,
+            bounds: sqd_core::Bounds::Open,
         }
         .into());
     }

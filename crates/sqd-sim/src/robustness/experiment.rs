@@ -154,7 +154,7 @@ fn check_within(name: &'static str, v: f64, max: f64) -> Result<(), WalkError> {
             value: v,
             min: 0.0,
             max,
-            strict: false,
+            bounds: sqd_core::Bounds::Closed,
         }))
     }
 }

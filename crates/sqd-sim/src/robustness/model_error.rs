@@ -79,7 +79,7 @@ impl ModelError {
                 value: v,
                 min,
                 max: f64::INFINITY,
-                strict: true,
+                bounds: sqd_core::Bounds::Open,
             }));
         }
         let mut d = description.clone();
