@@ -6,20 +6,25 @@ use std::sync::Arc;
 
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use pyo3::types::PyTuple;
-use sqd_core::ddp::DdpSettings;
+use pyo3::types::{PyBytes, PyTuple};
+use sqd_core::ddp::{DdpResult, DdpSettings};
 use sqd_core::walking_pattern::FootstepPlan;
 use sqd_sim::robot_model::{LoadOptions, RobotModel};
 use sqd_sim::spatial_pattern::{plan_walk as plan, PlanError, SpatialPattern, WalkOptions};
+use sqd_sim::urdf::UrdfSource;
 
 use crate::convert::{self, Int};
 use crate::errors;
+use crate::sagittal::{status_from_name, status_name};
 
 /// Largest `n_steps` of a step plan (10^5 steps, 50 km at 0.5 m): the plan
 /// allocates per step, so an absurd count is an error, not an out-of-memory abort.
 pub const MAX_STEPS: usize = 100_000;
 
 /// A humanoid robot model loaded from a URDF (root link = floating base).
+///
+/// Immutable: ``copy.copy`` and ``copy.deepcopy`` return the robot itself, and
+/// it pickles (e.g. to a ``multiprocessing`` worker) by its URDF text.
 #[pyclass(name = "Robot", module = "sqd._sqd", frozen)]
 pub struct PyRobot {
     pub(crate) model: Arc<RobotModel>,
@@ -105,6 +110,60 @@ impl PyRobot {
         convert::readonly1(py, self.model.com_zero_pose().as_slice().to_vec())
     }
 
+    /// Pickling: the URDF text, its folder, the package roots and the foot
+    /// links, from which the same model is rebuilt (the text is not read from
+    /// the file again; mesh paths are resolved again, so on another machine the
+    /// meshes must be where they were, or unpickling raises ``UrdfError``).
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let model = &slf.get().model;
+        let source = model.source();
+        let [left, right] = model.foot_links().clone();
+        let state = (
+            source.text.clone(),
+            source.dir.clone(),
+            source.package_dirs.clone(),
+            (left, right),
+        );
+        Ok((
+            slf.get_type().getattr("_from_state")?,
+            state.into_pyobject(py)?,
+        ))
+    }
+
+    /// Rebuilds a robot from the state of ``__reduce__``.
+    #[staticmethod]
+    fn _from_state(
+        py: Python<'_>,
+        text: String,
+        dir: Option<PathBuf>,
+        package_dirs: Vec<PathBuf>,
+        foot_links: (String, String),
+    ) -> PyResult<Self> {
+        let feet = [foot_links.0, foot_links.1];
+        let model = py
+            .detach(|| {
+                let source = UrdfSource::from_parts(text, dir, &package_dirs)?;
+                RobotModel::from_source(source, Some(&feet))
+            })
+            .map_err(|e| errors::urdf_error(&e))?;
+        Ok(Self {
+            model: Arc::new(model),
+        })
+    }
+
+    /// A robot is immutable: a copy is the robot itself.
+    fn __copy__(slf: Py<Self>) -> Py<Self> {
+        slf
+    }
+
+    /// A robot is immutable: a deep copy is the robot itself.
+    fn __deepcopy__(slf: Py<Self>, _memo: &Bound<'_, PyAny>) -> Py<Self> {
+        slf
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Robot(name={:?}, mass={:.3} kg, joints={})",
@@ -116,6 +175,9 @@ impl PyRobot {
 }
 
 /// The spatial walking pattern {p*_x, p*_y, v*, q*} on the hip grid x_k = dx·k.
+///
+/// Immutable: ``copy.copy`` and ``copy.deepcopy`` return the pattern itself,
+/// and it pickles with everything it holds, the DDP outcome included.
 #[pyclass(name = "SpatialPattern", module = "sqd._sqd", frozen)]
 pub struct PyPattern {
     pub(crate) inner: SpatialPattern,
@@ -241,6 +303,70 @@ impl PyPattern {
             })
             .map_err(|e| errors::pattern_file_error(&e))?;
         Ok(Self { inner })
+    }
+
+    /// Pickling: the pattern file's bytes (``save``) and the DDP outcome,
+    /// which the file does not hold.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let inner = &slf.get().inner;
+        let ddp = inner.ddp.map(|d| {
+            (
+                status_name(d.status),
+                d.cost,
+                d.iterations,
+                d.residual,
+                d.active_bounds,
+            )
+        });
+        let state = (PyBytes::new(py, &inner.to_bytes()), ddp);
+        Ok((
+            slf.get_type().getattr("_from_state")?,
+            state.into_pyobject(py)?,
+        ))
+    }
+
+    /// Rebuilds a pattern from the state of ``__reduce__``.
+    #[staticmethod]
+    fn _from_state(
+        py: Python<'_>,
+        bytes: Vec<u8>,
+        ddp: Option<(String, f64, usize, f64, usize)>,
+    ) -> PyResult<Self> {
+        let mut inner = py
+            .detach(|| SpatialPattern::from_bytes(&bytes))
+            .map_err(|e| errors::pattern_file_error(&e))?;
+        inner.ddp = match ddp {
+            None => None,
+            Some((status, cost, iterations, residual, active_bounds)) => Some(DdpResult {
+                status: status_from_name(&status).ok_or_else(|| {
+                    errors::invalid_input(
+                        py,
+                        format!(
+                            "unknown DDP status {status:?} (expected converged, max_iterations, \
+                             line_search_failed or non_finite)"
+                        ),
+                    )
+                })?,
+                cost,
+                iterations,
+                residual,
+                active_bounds,
+            }),
+        };
+        Ok(Self { inner })
+    }
+
+    /// A pattern is immutable: a copy is the pattern itself.
+    fn __copy__(slf: Py<Self>) -> Py<Self> {
+        slf
+    }
+
+    /// A pattern is immutable: a deep copy is the pattern itself.
+    fn __deepcopy__(slf: Py<Self>, _memo: &Bound<'_, PyAny>) -> Py<Self> {
+        slf
     }
 
     fn __len__(&self) -> usize {

@@ -156,13 +156,26 @@ fn local_optimization<'py>(
     PyTuple::new(py, [output(py, v)?, output(py, p)?])
 }
 
-fn status_name(status: DdpStatus) -> &'static str {
+/// The Python name of a DDP status.
+pub(crate) fn status_name(status: DdpStatus) -> &'static str {
     match status {
         DdpStatus::Converged => "converged",
         DdpStatus::MaxIterations => "max_iterations",
         DdpStatus::LineSearchFailed => "line_search_failed",
         DdpStatus::NonFinite => "non_finite",
     }
+}
+
+/// The DDP status named `name` by [`status_name`] (None for another name).
+pub(crate) fn status_from_name(name: &str) -> Option<DdpStatus> {
+    [
+        DdpStatus::Converged,
+        DdpStatus::MaxIterations,
+        DdpStatus::LineSearchFailed,
+        DdpStatus::NonFinite,
+    ]
+    .into_iter()
+    .find(|&s| status_name(s) == name)
 }
 
 /// The spatial walking pattern of eq 9 by control-limited DDP (Tassa, Mansard,

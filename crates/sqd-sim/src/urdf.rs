@@ -188,6 +188,8 @@ pub struct UrdfSource {
     pub text: String,
     /// The folder of the URDF file (None for text input).
     pub dir: Option<PathBuf>,
+    /// The `package://` roots given (empty: the ancestors of `dir`).
+    pub package_dirs: Vec<PathBuf>,
 }
 
 impl UrdfSource {
@@ -210,15 +212,20 @@ impl UrdfSource {
             .canonicalize()
             .ok()
             .and_then(|p| p.parent().map(Path::to_path_buf));
-        Self::parse(text, dir, package_dirs)
+        Self::from_parts(text, dir, package_dirs)
     }
 
     /// Parses URDF text; relative URIs are an error unless `package_dirs` holds them.
     pub fn from_text(text: &str, package_dirs: &[PathBuf]) -> Result<Self, UrdfError> {
-        Self::parse(text.to_owned(), None, package_dirs)
+        Self::from_parts(text.to_owned(), None, package_dirs)
     }
 
-    fn parse(
+    /// Parses URDF text as read from a file in `dir` (relative URIs resolve
+    /// against it as in [`Self::from_file`]; `None`: as in [`Self::from_text`]).
+    /// With a source's own [`Self::text`], [`Self::dir`] and
+    /// [`Self::package_dirs`] it rebuilds that source (as unpickling does)
+    /// without reading the file again.
+    pub fn from_parts(
         text: String,
         dir: Option<PathBuf>,
         package_dirs: &[PathBuf],
@@ -270,7 +277,12 @@ impl UrdfSource {
                 }
             }
         }
-        Ok(Self { robot, text, dir })
+        Ok(Self {
+            robot,
+            text,
+            dir,
+            package_dirs: package_dirs.to_vec(),
+        })
     }
 }
 
