@@ -41,6 +41,8 @@ pub(crate) struct JointDof {
     pub damping: f64,
     /// `(leader joint index, multiplier, offset)` for a `<mimic>` joint (not servoed).
     pub mimic: Option<(usize, f64, f64)>,
+    /// Whether the joint has position limits in rapier.
+    pub limited: bool,
 }
 
 /// The rapier world holding the robot on flat ground, and the maps into it.
@@ -254,12 +256,10 @@ pub(crate) fn build_world(
             .multibody_joints
             .get_multibody(multibody)
             .ok_or_else(|| LoadError::Multibody("multibody missing".into()))?;
-        let dof = mb
-            .link(link_id)
-            .ok_or_else(|| {
-                LoadError::Multibody(format!("joint '{}' has no multibody link", j.name))
-            })?
-            .assembly_id();
+        let link = mb.link(link_id).ok_or_else(|| {
+            LoadError::Multibody(format!("joint '{}' has no multibody link", j.name))
+        })?;
+        let dof = link.assembly_id();
         let axis = if matches!(j.joint_type, urdf_rs::JointType::Prismatic) {
             0
         } else {
@@ -294,6 +294,7 @@ pub(crate) fn build_world(
             effort,
             damping: j.dynamics.as_ref().map_or(0.0, |d| d.damping),
             mimic,
+            limited: link.joint.data.limit_axes.bits() & (1 << axis) != 0,
         });
     }
     if !unlimited.is_empty() {

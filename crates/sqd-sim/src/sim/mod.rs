@@ -8,6 +8,7 @@ mod config;
 mod contact;
 mod description;
 mod error;
+mod joint_limits;
 mod loader;
 mod lumping;
 mod noise;

@@ -8,6 +8,7 @@ use super::config::{Disturbance, SimConfig};
 use super::contact::{add_foot_contacts, convex_hull, zmp, ContactSums};
 use super::description::RobotDescription;
 use super::error::SimError;
+use super::joint_limits::arm_violated_limits;
 use super::loader::{build_world, LoadReport, LoadedWorld};
 use super::lumping::Frame;
 use super::noise::Gaussian;
@@ -61,6 +62,9 @@ pub struct Simulator {
     rng: Gaussian,
     contact_sums: ContactSums,
     log: Option<crate::log::SimLog>,
+    /// Keep rapier's limit row on every limited joint instead of arming only the
+    /// violated ones (`joint_limits`); the same steps, for the test that says so.
+    pub(super) every_limit_row: bool,
 }
 
 impl Simulator {
@@ -107,6 +111,7 @@ impl Simulator {
             delayed: VecDeque::new(),
             contact_sums: ContactSums::default(),
             log: None,
+            every_limit_row: false,
         };
         sim.reset(&vec![0.0; n])?;
         Ok(sim)
@@ -275,6 +280,16 @@ impl Simulator {
                         Vector::new(force[0] as Real, force[1] as Real, force[2] as Real),
                         true,
                     );
+                }
+            }
+            if !self.every_limit_row {
+                if let Some(mb) = self
+                    .lw
+                    .world
+                    .multibody_joints
+                    .get_multibody_mut(self.lw.multibody)
+                {
+                    arm_violated_limits(mb, &self.lw.joints);
                 }
             }
             self.lw.world.step();
