@@ -188,7 +188,9 @@ def test_progress_goes_to_sys_stderr():
     buf = io.StringIO()
     with contextlib.redirect_stderr(buf):
         sqd.simulate(robot, plan, progress=True, max_time=0.6)
-    assert "sqd walk [" in buf.getvalue() and "100%" in buf.getvalue()
+    # A tqdm bar (in percent of the run); it reaches 100 % although max_time
+    # stopped the walk before the pattern's end.
+    assert "sqd walk" in buf.getvalue() and "100/100" in buf.getvalue()
 
 
 def test_ctrl_c_interrupts_a_long_walk():
@@ -227,12 +229,15 @@ def test_ctrl_c_inside_a_progress_write_is_not_lost():
     # used to be swallowed with the write's errors, and the walk ran on.
     import contextlib
 
+    import re
+
     class Interrupting:
-        writes = 0
+        def __init__(self):
+            self.texts = []
 
         def write(self, text):
-            self.writes += 1
-            if self.writes == 3:
+            self.texts.append(text)
+            if len(self.texts) == 3:
                 raise KeyboardInterrupt
             return len(text)
 
@@ -244,7 +249,10 @@ def test_ctrl_c_inside_a_progress_write_is_not_lost():
     stream = Interrupting()
     with contextlib.redirect_stderr(stream), pytest.raises(KeyboardInterrupt):
         sqd.simulate(robot, plan, progress=True)
-    assert stream.writes == 3
+    # The walk stopped at the interrupting write: closing the bar afterwards
+    # only repeats the progress that write showed.
+    shown = [int(n) for t in stream.texts for n in re.findall(r"(\d+)/100", t)]
+    assert len(shown) >= 3 and shown[-1] == shown[2] < 100, stream.texts
 
 
 def test_the_walk_figures_are_written_from_a_run(short_run, tmp_path):
@@ -262,3 +270,4 @@ def test_the_walk_figures_are_written_from_a_run(short_run, tmp_path):
     for p in paths:
         data = p.read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000, p
+

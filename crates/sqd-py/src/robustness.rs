@@ -10,8 +10,9 @@ use sqd_sim::sim::RobotDescription;
 use sqd_sim::walk::{WalkError, WalkSettings};
 
 use crate::errors;
+use crate::progress::{report, write_stderr};
 use crate::robot::{PyPattern, PyRobot};
-use crate::walk::{report, walk_error};
+use crate::walk::walk_error;
 
 /// Parses a JSON text into a Python object.
 fn from_json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
@@ -65,7 +66,9 @@ pub fn robustness_report<'py>(
             // After every search (a few walks): Ctrl-C, and the line on sys.stderr.
             |line| {
                 let text = progress.then(|| format!("sqd robustness: {line}\n"));
-                report(&mut interrupt, text.as_deref())
+                report(&mut interrupt, |py| {
+                    text.map_or(Ok(()), |t| write_stderr(py, &t))
+                })
             },
         )
         .map(|r| (r.to_json().to_string(), r.markdown()));
@@ -162,7 +165,7 @@ pub fn push_walks<'py>(
             let mut out = Vec::with_capacity(parsed.len());
             for (i, p) in parsed.iter().enumerate() {
                 // Between walks: Ctrl-C.
-                if report(&mut interrupt, None).is_break() {
+                if report(&mut interrupt, |_| Ok(())).is_break() {
                     return Err(WalkError::Interrupted);
                 }
                 let outcome = ex.run(&Trial {
@@ -180,7 +183,11 @@ pub fn push_walks<'py>(
                         outcome.survived
                     )
                 });
-                if report(&mut interrupt, line.as_deref()).is_break() {
+                if report(&mut interrupt, |py| {
+                    line.map_or(Ok(()), |l| write_stderr(py, &l))
+                })
+                .is_break()
+                {
                     return Err(WalkError::Interrupted);
                 }
                 out.push(outcome.to_json());

@@ -21,6 +21,7 @@ use sqd_sim::sim::{
 
 use crate::convert::{self, Int};
 use crate::errors;
+use crate::progress::ProgressBar;
 use crate::robot::PyRobot;
 
 create_exception!(
@@ -612,23 +613,13 @@ impl PySimulator {
     ) -> PyResult<PySimRun> {
         let n_cycles = n_cycles.count(py, "n_cycles", 0, MAX_RUN_CYCLES)?;
         let n = self.with(py, |s| Ok(s.joint_names().len()))?;
-        let bar = if progress && n_cycles > 0 {
-            // tqdm.auto: a widget in Jupyter, text on sys.stderr elsewhere
-            // (shown even when stderr is not a TTY, as a notebook's is not).
-            match py.import("tqdm.auto") {
-                Ok(m) => {
-                    let kw = PyDict::new(py);
-                    kw.set_item("total", n_cycles)?;
-                    kw.set_item("unit", "cycle")?;
-                    kw.set_item("file", py.import("sys")?.getattr("stderr")?)?;
-                    kw.set_item("desc", "sqd.Simulator.run")?;
-                    Some(m.getattr("tqdm")?.call((), Some(&kw))?)
-                }
-                Err(_) => None,
-            }
-        } else {
-            None
-        };
+        let bar = ProgressBar::new(
+            py,
+            progress && n_cycles > 0,
+            n_cycles,
+            "cycle",
+            "sqd.Simulator.run",
+        )?;
         enum Targets {
             Hold,
             Table(Vec<f64>),
@@ -680,14 +671,9 @@ impl PySimulator {
                     got.iter().for_each(|s| rec.push(s));
                 }
             }
-            if let Some(b) = &bar {
-                b.call_method1("update", (end - i,))?;
-            }
+            bar.advance(py, end - i)?;
             py.check_signals()?;
             i = end;
-        }
-        if let Some(b) = &bar {
-            b.call_method0("close")?;
         }
         Ok(rec)
     }

@@ -1,6 +1,5 @@
 //! `sqd.simulate`: the closed-loop walk (sqd-sim `walk.rs`) for Python.
 
-use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 use pyo3::prelude::*;
@@ -12,43 +11,8 @@ use sqd_sim::walk::{walk, WalkError, WalkSettings};
 
 use crate::convert::{self, readonly1, readonly_rows, Int};
 use crate::errors;
+use crate::progress::{report, ProgressBar};
 use crate::robot::{PyPattern, PyRobot};
-
-/// Writes `text` to Python's `sys.stderr` (so that a notebook shows it and
-/// `contextlib.redirect_stderr` catches it). An `Exception` while writing is
-/// ignored (progress output must never fail a run); anything else — a
-/// `KeyboardInterrupt` raised by the SIGINT handler that Python runs inside
-/// `write` — is returned, so that the caller stops instead of losing it.
-fn write_stderr(py: Python<'_>, text: &str) -> PyResult<()> {
-    let keep = |r: PyResult<Bound<'_, PyAny>>| match r {
-        Err(e) if !e.is_instance_of::<pyo3::exceptions::PyException>(py) => Err(e),
-        _ => Ok(()),
-    };
-    if let Ok(err) = py.import("sys").and_then(|m| m.getattr("stderr")) {
-        keep(err.call_method1("write", (text,)))?;
-        keep(err.call_method0("flush"))?;
-    }
-    Ok(())
-}
-
-/// One progress report of a long run (called with the GIL released): takes
-/// the GIL, checks for Ctrl-C, then writes `text` (if any) with
-/// [`write_stderr`]. A signal's exception is kept in `interrupt` and the run
-/// is told to stop.
-pub(crate) fn report(interrupt: &mut Option<PyErr>, text: Option<&str>) -> ControlFlow<()> {
-    Python::attach(|py| {
-        let done = py
-            .check_signals()
-            .and_then(|()| text.map_or(Ok(()), |t| write_stderr(py, t)));
-        match done {
-            Ok(()) => ControlFlow::Continue(()),
-            Err(e) => {
-                *interrupt = Some(e);
-                ControlFlow::Break(())
-            }
-        }
-    })
-}
 
 /// The `KeyboardInterrupt` (or other signal exception) that stopped a run,
 /// with the `LogError` of finishing its log as its cause if that failed too.
@@ -127,7 +91,8 @@ fn stabilizer_settings(
 ///     robot: the sqd.Robot (the same URDF drives the controller and the simulator).
 ///     plan: the sqd.SpatialPattern to walk (sqd.plan_walk).
 ///     log: path of the MCAP log to write, or None.
-///     progress: print a progress bar on sys.stderr.
+///     progress: show a tqdm progress bar in percent of the run (``tqdm.auto``: a
+///         widget in Jupyter, text on ``sys.stderr`` elsewhere).
 ///     kv: speed feedback gain K_v of eq 11 (the paper's -0.03).
 ///     kzmp: ZMP feedback gain K_zmp of eq 12 (the paper's -1.5).
 ///     terminal_ramp_nodes: terminal speed ramp of Algorithm 1 and 2 (nodes,
@@ -279,25 +244,20 @@ pub fn simulate<'py>(
     };
     settings.sim.dt = dt;
     settings.sim.physics_dt = physics_dt;
-    let (result, interrupt) = py.detach(move || {
-        let mut last = -1i64;
+    let bar = ProgressBar::new(py, progress, 100, "%", "sqd walk")?;
+    let (result, interrupt) = py.detach(|| {
+        let mut shown = 0usize;
         let mut interrupt = None;
         let result = walk(&model, description, &pattern, &settings, |f| {
-            // Every 250 control cycles: Ctrl-C, and the bar on sys.stderr.
-            let pct = (f * 100.0).round() as i64;
-            let bar = (progress && pct != last).then(|| {
-                last = pct;
-                format!(
-                    "\rsqd walk [{:<50}] {:3}%{}",
-                    "#".repeat((pct / 2) as usize),
-                    pct,
-                    if pct >= 100 { "\n" } else { "" }
-                )
-            });
-            report(&mut interrupt, bar.as_deref())
+            // Every 250 control cycles: Ctrl-C, and the bar.
+            let pct = (f * 100.0).round().clamp(0.0, 100.0) as usize;
+            let steps = pct.saturating_sub(shown);
+            shown = shown.max(pct);
+            report(&mut interrupt, |py| bar.advance(py, steps))
         });
         (result, interrupt)
     });
+    drop(bar);
     if let Some(e) = interrupt {
         return Err(interrupted(py, e, result.map(|_| ())));
     }
