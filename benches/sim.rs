@@ -8,11 +8,13 @@
 //! iteration of 500 cycles measures its throughput too); `sensing+logging_inline`
 //! does all of it on the simulation's thread (one core).
 //!
-//! `bare_rapier_18dof` is the floor under both: rapier alone, no sqd code, on a
-//! humanoid of the same structure (floating base + two 6-joint legs = 13 bodies,
-//! 18 DoF, implicit spring servos, box feet on the ground, one solver iteration,
-//! 1 ms), standing for 1 s. The gap between it and `sensing_only` is what the
-//! simulator adds (sensing, contact sums, servo torques).
+//! `bare_rapier_18dof` is a reference point, not a floor: rapier alone, no sqd
+//! code, on a humanoid of the same structure (floating base + two 6-joint legs
+//! = 13 bodies, 18 DoF, implicit spring servos, box feet on the ground, one
+//! solver iteration, 1 ms, no joint limits), standing for 1 s. The simulator's
+//! `sensing_only` runs faster than it (by 19 % on 2026-12-13): the robots differ
+//! (masses, collision shapes — a ball on every link here — and collider sets),
+//! so the difference is not what the sensing costs.
 //! Run: `cargo bench --bench sim -- --warm-up-time 1 --measurement-time 3`.
 
 use std::hint::black_box;

@@ -72,13 +72,22 @@ def test_a_robot_from_a_file_unpickles_without_the_file(robot: sqd.Robot, tmp_pa
     assert again.urdf == robot.urdf and again.mass == robot.mass
 
 
-def test_jvrc1_pickles_with_its_package_dirs() -> None:
+def test_jvrc1_pickles_with_relative_package_dirs(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    # Its meshes resolve through package://; given relative to the working
+    # directory, the roots are kept absolute, so a worker elsewhere finds them.
     models = shared_models()
     if models is None:
         pytest.skip("shared models not found (set SQD_SHARED_MODELS)")
-    r = sqd.Robot.from_urdf(models / "jvrc_description" / "urdf" / "jvrc1.urdf", package_dirs=[models])
-    again = pickle.loads(pickle.dumps(r))
+    monkeypatch.chdir(models.parent)
+    rel = Path(models.name)
+    r = sqd.Robot.from_urdf(rel / "jvrc_description" / "urdf" / "jvrc1.urdf", package_dirs=[rel])
+    state = pickle.dumps(r)
+    monkeypatch.chdir(tmp_path)
+    again = pickle.loads(state)
     assert (again.mass, again.joint_names, again.foot_links) == (r.mass, r.joint_names, r.foot_links)
+    _, (_, folder, roots, _) = r.__reduce__()
+    # str, not pathlib objects (a PosixPath cannot be unpickled on Windows).
+    assert isinstance(folder, str) and all(isinstance(p, str) and Path(p).is_absolute() for p in roots)
 
 
 def test_copies_are_the_objects_themselves(robot: sqd.Robot, plan: sqd.SpatialPattern) -> None:
@@ -103,7 +112,8 @@ def test_bad_pickled_state_is_a_typed_error(plan: sqd.SpatialPattern) -> None:
     rebuild, (data, ddp) = plan.__reduce__()
     with pytest.raises(sqd.PatternFileError):
         rebuild(data[:-1], ddp)
-    with pytest.raises(sqd.InvalidInputError, match=r'unknown DDP status "fine" \(expected converged, '):
+    every_status = "converged, max_iterations, line_search_failed, non_finite"
+    with pytest.raises(sqd.InvalidInputError, match=rf'unknown DDP status "fine" \(expected one of {every_status}\)'):
         rebuild(data, ("fine",) + tuple(ddp[1:]))
     rebuild_robot, state = sqd.Robot.default().__reduce__()
     with pytest.raises(sqd.UrdfError):

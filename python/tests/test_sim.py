@@ -66,6 +66,30 @@ def test_run_shows_its_progress_on_stderr(sim, capsys):
     assert "sqd.Simulator.run" in err and "3/3" in err, err
 
 
+def test_a_ctrl_c_in_the_bars_last_write_is_not_lost(sim):
+    # The bar's close writes the final "10/10"; a KeyboardInterrupt raised by
+    # the SIGINT handler inside that write must reach the caller.
+    import contextlib
+
+    class InterruptAtTheEnd:
+        def write(self, text):
+            if "10/10" in text:
+                raise KeyboardInterrupt
+            return len(text)
+
+        def flush(self):
+            pass
+
+    with contextlib.redirect_stderr(InterruptAtTheEnd()), pytest.raises(KeyboardInterrupt):
+        sim.run(10, progress=True)
+
+
+def test_a_run_with_bad_targets_shows_no_bar(sim, capsys):
+    with pytest.raises(sqd.InvalidInputError):
+        sim.run(10, np.zeros((3, 3)), progress=True)
+    assert capsys.readouterr().err == ""
+
+
 def test_accepts_sqd_robot_and_urdf_path():
     robot = sqd.Robot.default()
     sim = sqd.Simulator(robot)

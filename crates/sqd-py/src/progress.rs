@@ -43,10 +43,21 @@ pub(crate) fn report(
     })
 }
 
+/// [`report`] with a line of text (if any) for `sys.stderr`.
+pub(crate) fn report_line(interrupt: &mut Option<PyErr>, line: Option<&str>) -> ControlFlow<()> {
+    report(interrupt, |py| line.map_or(Ok(()), |l| write_stderr(py, l)))
+}
+
 /// A `tqdm.auto` progress bar: a widget in Jupyter, text on `sys.stderr`
-/// elsewhere (also when that is not a TTY, as a notebook's is not). Closed
-/// when dropped, so a run that fails or is interrupted does not leave it
-/// open. `Send`: a run with the GIL released moves it along in [`report`].
+/// elsewhere (also when that is not a TTY, as a notebook's is not).
+/// [`Self::finish`] closes it at the end of a run; a run that fails or is
+/// interrupted drops it, which closes it too. `Sync`: a run with the GIL
+/// released moves it along in [`report`].
+///
+/// A `KeyboardInterrupt` raised inside one of tqdm's writes stops the run (as
+/// it should), but tqdm's `refresh` has no `finally`, so its class-wide lock
+/// stays held by the interrupted thread: other threads' bars then wait. That
+/// is tqdm's limitation.
 pub(crate) struct ProgressBar {
     bar: Option<Py<PyAny>>,
 }
@@ -87,13 +98,23 @@ impl ProgressBar {
             _ => Ok(()),
         }
     }
+
+    /// Closes the bar at the end of a run, with [`keep_interrupts`]' policy (a
+    /// Ctrl-C in its last write is the caller's).
+    pub(crate) fn finish(mut self, py: Python<'_>) -> PyResult<()> {
+        match self.bar.take() {
+            Some(bar) => keep_interrupts(py, bar.call_method0(py, "close")),
+            None => Ok(()),
+        }
+    }
 }
 
 impl Drop for ProgressBar {
+    /// The close of a run that already failed or was interrupted: whatever
+    /// closing raises is dropped (that run's own error is the one to report).
     fn drop(&mut self) {
         if let Some(bar) = self.bar.take() {
             Python::attach(|py| {
-                // A failing close must not turn into a panic in drop.
                 let _ = bar.call_method0(py, "close");
             });
         }

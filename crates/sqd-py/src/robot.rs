@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use numpy::PyArray1;
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyTuple};
 use sqd_core::ddp::{DdpResult, DdpSettings};
@@ -15,7 +16,7 @@ use sqd_sim::urdf::UrdfSource;
 
 use crate::convert::{self, Int};
 use crate::errors;
-use crate::sagittal::{status_from_name, status_name};
+use crate::sagittal::{status_from_name, status_name, STATUSES};
 
 /// Largest `n_steps` of a step plan (10^5 steps, 50 km at 0.5 m): the plan
 /// allocates per step, so an absurd count is an error, not an out-of-memory abort.
@@ -121,10 +122,20 @@ impl PyRobot {
         let model = &slf.get().model;
         let source = model.source();
         let [left, right] = model.foot_links().clone();
+        // Paths as str, not pathlib objects: a PosixPath cannot be unpickled on Windows.
+        let text_of = |p: &PathBuf| {
+            p.to_str().map(str::to_owned).ok_or_else(|| {
+                PyTypeError::new_err(format!("cannot pickle Robot: path {p:?} is not UTF-8"))
+            })
+        };
         let state = (
             source.text.clone(),
-            source.dir.clone(),
-            source.package_dirs.clone(),
+            source.dir.as_ref().map(text_of).transpose()?,
+            source
+                .package_dirs
+                .iter()
+                .map(text_of)
+                .collect::<PyResult<Vec<_>>>()?,
             (left, right),
         );
         Ok((
@@ -133,7 +144,8 @@ impl PyRobot {
         ))
     }
 
-    /// Rebuilds a robot from the state of ``__reduce__``.
+    /// Rebuilds a robot from the state of ``__reduce__`` (a state of the wrong
+    /// types raises ``TypeError``, a bad URDF ``UrdfError``).
     #[staticmethod]
     fn _from_state(
         py: Python<'_>,
@@ -328,7 +340,9 @@ impl PyPattern {
         ))
     }
 
-    /// Rebuilds a pattern from the state of ``__reduce__``.
+    /// Rebuilds a pattern from the state of ``__reduce__`` (a state of the
+    /// wrong types raises ``TypeError``, bad bytes ``PatternFileError``, an
+    /// unknown DDP status ``InvalidInputError``).
     #[staticmethod]
     fn _from_state(
         py: Python<'_>,
@@ -345,8 +359,8 @@ impl PyPattern {
                     errors::invalid_input(
                         py,
                         format!(
-                            "unknown DDP status {status:?} (expected converged, max_iterations, \
-                             line_search_failed or non_finite)"
+                            "unknown DDP status {status:?} (expected one of {})",
+                            STATUSES.map(status_name).join(", ")
                         ),
                     )
                 })?,

@@ -10,7 +10,7 @@ use sqd_sim::sim::RobotDescription;
 use sqd_sim::walk::{WalkError, WalkSettings};
 
 use crate::errors;
-use crate::progress::{report, write_stderr};
+use crate::progress::report_line;
 use crate::robot::{PyPattern, PyRobot};
 use crate::walk::walk_error;
 
@@ -66,9 +66,7 @@ pub fn robustness_report<'py>(
             // After every search (a few walks): Ctrl-C, and the line on sys.stderr.
             |line| {
                 let text = progress.then(|| format!("sqd robustness: {line}\n"));
-                report(&mut interrupt, |py| {
-                    text.map_or(Ok(()), |t| write_stderr(py, &t))
-                })
+                report_line(&mut interrupt, text.as_deref())
             },
         )
         .map(|r| (r.to_json().to_string(), r.markdown()));
@@ -165,7 +163,7 @@ pub fn push_walks<'py>(
             let mut out = Vec::with_capacity(parsed.len());
             for (i, p) in parsed.iter().enumerate() {
                 // Between walks: Ctrl-C.
-                if report(&mut interrupt, |_| Ok(())).is_break() {
+                if report_line(&mut interrupt, None).is_break() {
                     return Err(WalkError::Interrupted);
                 }
                 let outcome = ex.run(&Trial {
@@ -183,11 +181,7 @@ pub fn push_walks<'py>(
                         outcome.survived
                     )
                 });
-                if report(&mut interrupt, |py| {
-                    line.map_or(Ok(()), |l| write_stderr(py, &l))
-                })
-                .is_break()
-                {
+                if report_line(&mut interrupt, line.as_deref()).is_break() {
                     return Err(WalkError::Interrupted);
                 }
                 out.push(outcome.to_json());

@@ -166,16 +166,17 @@ pub(crate) fn status_name(status: DdpStatus) -> &'static str {
     }
 }
 
+/// Every DDP status.
+pub(crate) const STATUSES: [DdpStatus; 4] = [
+    DdpStatus::Converged,
+    DdpStatus::MaxIterations,
+    DdpStatus::LineSearchFailed,
+    DdpStatus::NonFinite,
+];
+
 /// The DDP status named `name` by [`status_name`] (None for another name).
 pub(crate) fn status_from_name(name: &str) -> Option<DdpStatus> {
-    [
-        DdpStatus::Converged,
-        DdpStatus::MaxIterations,
-        DdpStatus::LineSearchFailed,
-        DdpStatus::NonFinite,
-    ]
-    .into_iter()
-    .find(|&s| status_name(s) == name)
+    STATUSES.into_iter().find(|&s| status_name(s) == name)
 }
 
 /// The spatial walking pattern of eq 9 by control-limited DDP (Tassa, Mansard,

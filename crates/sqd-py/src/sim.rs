@@ -603,6 +603,8 @@ impl PySimulator {
     /// Raises:
     ///     sqd.InvalidInputError: wrong target shape, or n_cycles out of range.
     ///     sqd.SimulationError: the simulation diverged.
+    ///     KeyboardInterrupt: Ctrl-C (checked every 250 cycles).
+    ///     ImportError: ``progress=True`` without tqdm (a dependency of sqd).
     #[pyo3(signature = (n_cycles, targets=None, *, progress=true))]
     fn run(
         &self,
@@ -613,13 +615,6 @@ impl PySimulator {
     ) -> PyResult<PySimRun> {
         let n_cycles = n_cycles.count(py, "n_cycles", 0, MAX_RUN_CYCLES)?;
         let n = self.with(py, |s| Ok(s.joint_names().len()))?;
-        let bar = ProgressBar::new(
-            py,
-            progress && n_cycles > 0,
-            n_cycles,
-            "cycle",
-            "sqd.Simulator.run",
-        )?;
         enum Targets {
             Hold,
             Table(Vec<f64>),
@@ -634,6 +629,14 @@ impl PySimulator {
                 Targets::Table(table)
             }
         };
+        // After the targets are checked: a bad call shows no bar.
+        let bar = ProgressBar::new(
+            py,
+            progress && n_cycles > 0,
+            n_cycles,
+            "cycle",
+            "sqd.Simulator.run",
+        )?;
         let mut rec = PySimRun::new(n);
         let chunk = 250usize;
         let mut i = 0;
@@ -675,6 +678,7 @@ impl PySimulator {
             py.check_signals()?;
             i = end;
         }
+        bar.finish(py)?;
         Ok(rec)
     }
 

@@ -172,6 +172,7 @@ fn stabilizer_settings(
 ///     LogError: the log cannot be written.
 ///     KeyboardInterrupt: Ctrl-C (checked every 250 control cycles; the log
 ///         is finished up to there).
+///     ImportError: ``progress=True`` without tqdm (a dependency of sqd).
 #[pyfunction]
 #[pyo3(signature = (robot, plan, *, log=None, progress=true, kv=-0.03, kzmp=-1.5, terminal_ramp_nodes=Int::new(100),
                     stabilizer=true, foot_force_control=true, stabilizer_gains=None, sole_anchor=true, zmp_command_margin=Some(0.02),
@@ -244,8 +245,9 @@ pub fn simulate<'py>(
     };
     settings.sim.dt = dt;
     settings.sim.physics_dt = physics_dt;
-    let bar = ProgressBar::new(py, progress, 100, "%", "sqd walk")?;
-    let (result, interrupt) = py.detach(|| {
+    let (result, interrupt, bar) = py.detach(|| {
+        // Made at the first report, so a walk that fails to set up shows none.
+        let mut bar: Option<ProgressBar> = None;
         let mut shown = 0usize;
         let mut interrupt = None;
         let result = walk(&model, description, &pattern, &settings, |f| {
@@ -253,15 +255,22 @@ pub fn simulate<'py>(
             let pct = (f * 100.0).round().clamp(0.0, 100.0) as usize;
             let steps = pct.saturating_sub(shown);
             shown = shown.max(pct);
-            report(&mut interrupt, |py| bar.advance(py, steps))
+            report(&mut interrupt, |py| {
+                if bar.is_none() {
+                    bar = Some(ProgressBar::new(py, progress, 100, "%", "sqd walk")?);
+                }
+                bar.as_ref().map_or(Ok(()), |b| b.advance(py, steps))
+            })
         });
-        (result, interrupt)
+        (result, interrupt, bar)
     });
-    drop(bar);
     if let Some(e) = interrupt {
         return Err(interrupted(py, e, result.map(|_| ())));
     }
     let result = result.map_err(|e| walk_error(py, e))?;
+    if let Some(bar) = bar {
+        bar.finish(py)?;
+    }
     let s = &result.summary;
     let summary = PyDict::new(py);
     summary.set_item("fell", s.fell)?;

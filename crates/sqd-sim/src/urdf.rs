@@ -188,7 +188,8 @@ pub struct UrdfSource {
     pub text: String,
     /// The folder of the URDF file (None for text input).
     pub dir: Option<PathBuf>,
-    /// The `package://` roots given (empty: the ancestors of `dir`).
+    /// The `package://` roots given, made absolute against the working
+    /// directory of the load (empty: the ancestors of `dir`).
     pub package_dirs: Vec<PathBuf>,
 }
 
@@ -242,12 +243,19 @@ impl UrdfSource {
         let mut robot = urdf_rs::read_from_string(&text).map_err(|e| UrdfError::Parse {
             message: e.to_string(),
         })?;
+        // Absolute, so that a source rebuilt from its parts elsewhere (an
+        // unpickled robot in a worker with another working directory) resolves
+        // the same files; `absolute` fails only for an empty path, kept as given.
+        let package_dirs: Vec<PathBuf> = package_dirs
+            .iter()
+            .map(|p| std::path::absolute(p).unwrap_or_else(|_| p.clone()))
+            .collect();
         let roots: Vec<PathBuf> = if package_dirs.is_empty() {
             dir.iter()
                 .flat_map(|d| d.ancestors().map(Path::to_path_buf))
                 .collect()
         } else {
-            package_dirs.to_vec()
+            package_dirs.clone()
         };
         for link in &mut robot.links {
             let geoms = link
@@ -281,7 +289,7 @@ impl UrdfSource {
             robot,
             text,
             dir,
-            package_dirs: package_dirs.to_vec(),
+            package_dirs,
         })
     }
 }

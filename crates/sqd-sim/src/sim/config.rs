@@ -78,7 +78,8 @@ pub struct SimConfig {
     /// Physics step, s (default 0.001). `dt` must be an integer multiple of it.
     pub physics_dt: f64,
     /// Solver substeps per physics step (rapier `num_solver_iterations`, default 1;
-    /// the tangential contact forces are exact for 1 substep).
+    /// the tangential contact forces are exact for 1 substep, and only then does
+    /// the simulator skip rapier's inert joint-limit rows, `sim::joint_limits`).
     pub substeps: usize,
     /// Gravity, m/s² along −Z (default 9.81).
     pub gravity: f64,

@@ -1,19 +1,26 @@
 //! Joint limit rows only where they can act.
 //!
 //! rapier 0.36 builds a velocity-constraint row for every limited axis of a
-//! multibody in every step (`unit_joint_limit_constraint`): a column of the
-//! inverse mass matrix (one LU solve of the ndofs-square augmented mass matrix)
-//! and a row in every solver iteration. The row can only push when the joint
-//! already violates its limit at the start of the step: its impulse bounds are
+//! multibody in every solver substep (`unit_joint_limit_constraint`, from the
+//! joint coordinates at the start of that substep): a column of the inverse
+//! mass matrix (one LU solve of the ndofs-square augmented mass matrix) and a
+//! row in every solver iteration. The row can only push when the joint already
+//! violates its limit at the start of the substep: its impulse bounds are
 //! `[−∞, 0]` below the lower limit, `[0, +∞]` above the upper one and `[0, 0]`
 //! in between, where its bias is zero too, so it adds exactly zero impulse.
+//! (Multibody rows are not warm-started, so dropping rows shifts nothing else;
+//! the simulator drives no rapier motors, whose rows also read the limits.)
 //!
 //! [`arm_violated_limits`] therefore switches each limited axis's limit on
-//! before a step only if the joint is outside its range at that moment, from
-//! the same coordinates rapier reads. The step computes what it would with
-//! every row (bit for bit: the walk's log and the test below), with 12 fewer LU
+//! before a physics step only if the joint is outside its range at that
+//! moment, from the same coordinates and comparisons rapier uses. With one
+//! solver substep per step (the simulator's default,
+//! [`super::SimConfig::substeps`]) that step computes what it would with every
+//! row, bit for bit (the walk's log and the test below), with 12 fewer LU
 //! solves per step on the built-in robot's 12 limited joints when none is at a
-//! limit (about 7 % of the simulator's time).
+//! limit (about 7 % of the simulator's time). With several substeps a joint
+//! could cross its limit between substeps, so the simulator keeps every row
+//! then.
 
 use rapier3d::prelude::{JointAxesMask, Multibody};
 
@@ -49,11 +56,24 @@ mod tests {
     /// violated limits armed, every sensor reading is bit-identical to rapier
     /// with a row on every limited joint (compared through `{:?}`, which prints
     /// every f64 exactly and NaN as NaN), and the limits still hold.
+    ///
+    /// With two substeps a joint can cross its limit between them, so the
+    /// simulator keeps every row: the same comparison holds there too (it
+    /// failed at cycle 0 while substeps were armed as well).
     #[test]
     fn arming_only_violated_limits_changes_no_step() {
+        for substeps in [1, 2] {
+            compare_with_every_limit_row(substeps);
+        }
+    }
+
+    fn compare_with_every_limit_row(substeps: usize) {
         let run = |every_limit_row: bool| {
-            let mut sim =
-                Simulator::new(RobotDescription::builtin().unwrap(), SimConfig::default()).unwrap();
+            let cfg = SimConfig {
+                substeps,
+                ..SimConfig::default()
+            };
+            let mut sim = Simulator::new(RobotDescription::builtin().unwrap(), cfg).unwrap();
             sim.every_limit_row = every_limit_row;
             let names = sim.joint_names().to_vec();
             let index = |name: &str| names.iter().position(|n| n == name).unwrap();
@@ -80,7 +100,7 @@ mod tests {
         let (armed, lowest_knee) = run(false);
         let (every_row, _) = run(true);
         for (cycle, (a, b)) in armed.iter().zip(&every_row).enumerate() {
-            assert_eq!(a, b, "cycle {cycle}");
+            assert_eq!(a, b, "substeps {substeps}, cycle {cycle}");
         }
         // Without the limit the servo would take the knee to its −0.3 rad target
         // (kp = 1e4 N·m/rad, 3 kN·m at the limit); the soft limit row (rapier's

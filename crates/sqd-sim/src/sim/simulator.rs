@@ -282,7 +282,8 @@ impl Simulator {
                     );
                 }
             }
-            if !self.every_limit_row {
+            // Exact with one substep only (joint_limits.rs).
+            if !self.every_limit_row && self.cfg.substeps == 1 {
                 if let Some(mb) = self
                     .lw
                     .world
