@@ -22,6 +22,15 @@ use crate::sagittal::{status_from_name, status_name, STATUSES};
 /// allocates per step, so an absurd count is an error, not an out-of-memory abort.
 pub const MAX_STEPS: usize = 100_000;
 
+/// `__reduce__`'s answer for a class that rebuilds itself with its static
+/// `_from_state(*state)`.
+fn reduce_via_from_state<'py>(
+    slf: &Bound<'py, PyAny>,
+    state: Bound<'py, PyTuple>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+    Ok((slf.get_type().getattr("_from_state")?, state))
+}
+
 /// A humanoid robot model loaded from a URDF (root link = floating base).
 ///
 /// Immutable: ``copy.copy`` and ``copy.deepcopy`` return the robot itself, and
@@ -138,10 +147,7 @@ impl PyRobot {
                 .collect::<PyResult<Vec<_>>>()?,
             (left, right),
         );
-        Ok((
-            slf.get_type().getattr("_from_state")?,
-            state.into_pyobject(py)?,
-        ))
+        reduce_via_from_state(slf.as_any(), state.into_pyobject(py)?)
     }
 
     /// Rebuilds a robot from the state of ``__reduce__`` (a state of the wrong
@@ -334,10 +340,7 @@ impl PyPattern {
             )
         });
         let state = (PyBytes::new(py, &inner.to_bytes()), ddp);
-        Ok((
-            slf.get_type().getattr("_from_state")?,
-            state.into_pyobject(py)?,
-        ))
+        reduce_via_from_state(slf.as_any(), state.into_pyobject(py)?)
     }
 
     /// Rebuilds a pattern from the state of ``__reduce__`` (a state of the
