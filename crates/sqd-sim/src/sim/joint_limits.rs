@@ -55,7 +55,7 @@ mod tests {
     /// inside their ranges, so limit rows switch on and off. With only the
     /// violated limits armed, every sensor reading is bit-identical to rapier
     /// with a row on every limited joint (compared through `{:?}`, which prints
-    /// every f64 exactly and NaN as NaN), and the limits still hold.
+    /// every f64 exactly and NaN as NaN), and the knee limit still holds.
     ///
     /// With two substeps a joint can cross its limit between them, so the
     /// simulator keeps every row: the same comparison holds there too (it
