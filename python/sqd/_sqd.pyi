@@ -519,6 +519,7 @@ def plan_walk(
     com_height: Optional[float] = None,
     max_iter: int = 200,
     tol: float = 1e-10,
+    zmp_support_margin: Optional[float] = 0.04,
 ) -> SpatialPattern: ...
 
 def simulate(

@@ -91,7 +91,8 @@ def walk(args: argparse.Namespace) -> int:
     robot = sqd.Robot.default()
     if args.step_length != PAPER_STEP_LENGTH:
         print(f"  step length {args.step_length} m (the paper's is {PAPER_STEP_LENGTH} m)")
-    plan = sqd.plan_walk(robot, n_steps=3, step_length=args.step_length)
+    plan = sqd.plan_walk(robot, n_steps=3, step_length=args.step_length,
+                         **({"zmp_support_margin": None} if args.eq9_zmp else {}))
     run = sqd.simulate(
         robot,
         plan,
@@ -161,6 +162,9 @@ def _parser() -> tuple[argparse.ArgumentParser, dict[str, Callable[[argparse.Nam
     w.add_argument("--whole-rolling-soles", action="store_true",
                    help="let a sole rolling on its heel or toe bound the ZMP commands with its whole length, "
                         "not only its rolling edge (an ablation)")
+    w.add_argument("--eq9-zmp", action="store_true",
+                   help="plan the ZMP by eq 9 as printed, without keeping it inside the planned support region "
+                        "(an ablation)")
     w.add_argument("--quiet", action="store_true", help="no progress bar")
     commands["walk"] = walk
     r = sub.add_parser("robustness", help="robustness of the walk: pushes, model errors, sensor noise, a fall "

@@ -111,6 +111,31 @@ def test_save_load_and_file_errors(plan: sqd.SpatialPattern, robot: sqd.Robot, t
         sqd.SpatialPattern.load(path, robot=sqd.Robot.from_urdf(other))
 
 
+def test_the_planned_zmp_stays_between_the_rolling_edges(robot: sqd.Robot, plan: sqd.SpatialPattern) -> None:
+    # In the middle of each heel/toe double support (double-support progress
+    # s in [1/3, 0.6] around the midpoint m_j = (j + 1/2) L: the rear sole
+    # rolled by 0.3 s^3 >= 0.011 rad on its toe, the front by 0.2 (1 - s)^3
+    # >= 0.013 rad on its heel) only the rear toe and the front heel edges
+    # carry the robot: 0.5 - 0.25 m of sole apart, so the ZMP must stay
+    # within 0.125 m of m_j. Eq 9 as printed plans it at the foot centres.
+    length, d = 0.5, 0.08
+    eq9 = sqd.plan_walk(robot, zmp_support_margin=None)
+    worst = {"default": 0.0, "eq9": 0.0}
+    for j in range(3):
+        m = (j + 0.5) * length
+        window = (plan.x >= m - d / 6) & (plan.x <= m + 0.1 * d)
+        worst["default"] = max(worst["default"], np.abs(plan.px[window] - m).max())
+        worst["eq9"] = max(worst["eq9"], np.abs(eq9.px[window] - m).max())
+    # The default keeps it 4 cm inside the edges: within 0.125 - 0.04 m, plus
+    # 1 mm for the penalty's excursion (0.3 mm measured; max 0.0853 m here).
+    assert worst["default"] < 0.125 - 0.04 + 1e-3, worst
+    assert worst["eq9"] > 0.2, worst
+    # Both solve their problem.
+    assert plan.converged and eq9.converged
+    with pytest.raises(sqd.InvalidInputError, match="zmp_support_margin"):
+        sqd.plan_walk(robot, zmp_support_margin=-0.01)
+
+
 def test_invalid_inputs(robot: sqd.Robot) -> None:
     with pytest.raises(sqd.InvalidInputError):
         sqd.plan_walk(robot, step_length=-0.5)

@@ -91,6 +91,7 @@ use crate::sqd::Sqd;
 use crate::stabilizer::{
     shrunk_range, Stabilizer, StabilizerInput, StabilizerOutput, StabilizerSettings,
 };
+use crate::support_region::{sole_extent_x, DEFAULT_ROLLING_EDGE_ANGLE};
 use crate::tracker::{SqdTracker, TrackerSettings, TrackerStatus};
 use crate::walking_pattern::{Contact, PatternNode, SoleGeometry};
 use crate::{Bounds, Error};
@@ -257,7 +258,7 @@ impl GaitSettings {
             ik_accept_error: 1e-4,
             sole_half_width: 0.05,
             zmp_command_margin: Some(0.02),
-            rolling_edge_angle: Some(0.01),
+            rolling_edge_angle: Some(DEFAULT_ROLLING_EDGE_ANGLE),
             swing_pitch_gain: 0.0,
             stretched_knee_band: 0.05,
             fall_com_error: 0.15,
@@ -740,23 +741,13 @@ impl<'a> GaitController<'a> {
             if any && *contact == Contact::Swing {
                 continue;
             }
-            let rolling = self
-                .settings
-                .rolling_edge_angle
-                .is_some_and(|a| pitch.abs() > a);
-            // `p` is the sole origin, which the roll moves: the edge it rolls
-            // on stays at `±(length) cos(pitch)` from it.
-            let (x_min, x_max) = match contact {
-                Contact::Heel if rolling => {
-                    let edge = p.x - sole.heel * libm::cos(*pitch);
-                    (edge, edge)
-                }
-                Contact::Toe if rolling => {
-                    let edge = p.x + sole.toe * libm::cos(*pitch);
-                    (edge, edge)
-                }
-                _ => (p.x - sole.heel, p.x + sole.toe),
-            };
+            let (x_min, x_max) = sole_extent_x(
+                p.x,
+                *pitch,
+                *contact,
+                &sole,
+                self.settings.rolling_edge_angle,
+            );
             b[0] = b[0].min(x_min);
             b[1] = b[1].max(x_max);
             b[2] = b[2].min(p.y - w);

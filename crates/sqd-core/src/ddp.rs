@@ -13,6 +13,26 @@
 //!     v_k >= eps for k = 1..N                      (a true constraint).
 //! ```
 //!
+//! # An extension: keeping the ZMP inside the planned support region
+//!
+//! Eq 9 does not bound `p`: with the paper's staircase command and β = 1, the
+//! ZMP it plans for a heel-strike/toe-off walk sits at the foot centres
+//! through each heel/toe double support, where only the rear toe and the
+//! front heel edges carry the robot ([`crate::support_region`]).
+//! [`optimize_pattern_within`] adds, for given bounds `lo_k <= hi_k`,
+//!
+//! ```text
+//! J_S = J_G + w Σ_{k=0..N-1} d(p_k)²,   d(p) = p − hi_k if p > hi_k, lo_k − p if p < lo_k, 0 inside,
+//! ```
+//!
+//! an exterior quadratic penalty: where the eq 9 solution is inside the
+//! bounds it is unchanged; elsewhere a large `w` keeps `p` within about
+//! `|∂J_G/∂p| / (2w)` of them. `d²` is C¹ with a Hessian that jumps at the
+//! bounds, which the Newton steps and the line search below handle as they
+//! are (convergence is still to the tolerance: the built-in robot's walk at
+//! `w = 1000` m⁻² converges in 66 iterations, against 8 for eq 9). Its derivatives
+//! have the form of the β term with `hi_k` or `lo_k` for `p_cmd_k`.
+//!
 //! # The exact change of variables that turns the state bound into a control box
 //!
 //! Take the control of stage `k` to be the next speed, `u_k = v_{k+1}`. The
@@ -265,6 +285,33 @@ impl<'a> DdpWorkspace<'a> {
     }
 }
 
+/// The support-region term of [`optimize_pattern_within`]: bounds
+/// `lo_k <= hi_k` (m) on the ZMP `p_k`, `k = 0..N-1` (length `N` each), and
+/// the weight `w` (per m², `> 0`) of the squared excursion (module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ZmpSupport<'a> {
+    /// Lower bounds `lo_k` (m), length `N`.
+    pub lo: &'a [f64],
+    /// Upper bounds `hi_k` (m), length `N`, `>= lo_k`.
+    pub hi: &'a [f64],
+    /// Weight `w` of the squared excursion (per m², finite, `> 0`).
+    pub weight: f64,
+}
+
+impl ZmpSupport<'_> {
+    fn validate(&self, n: usize) -> Result<(), Error> {
+        Error::check_len("support.lo", n, self.lo.len())?;
+        Error::check_len("support.hi", n, self.hi.len())?;
+        Error::check_all_finite("support.lo", self.lo)?;
+        Error::check_all_finite("support.hi", self.hi)?;
+        Error::check_positive("support.weight", self.weight)?;
+        for (&lo, &hi) in self.lo.iter().zip(self.hi) {
+            Error::check_at_least("support.hi", hi, lo)?;
+        }
+        Ok(())
+    }
+}
+
 /// Stage `k` of eq 9 in the variables `(v_k, u_k = v_{k+1})`.
 #[derive(Debug, Clone, Copy)]
 struct Stage {
@@ -274,6 +321,8 @@ struct Stage {
     x: f64,
     p_cmd: f64,
     v_cmd: f64,
+    /// `(lo_k, hi_k, w)` of the support penalty, if any.
+    support: Option<(f64, f64, f64)>,
 }
 
 /// The stage cost and its first and second derivatives.
@@ -292,25 +341,45 @@ impl Stage {
         self.x - (u - v) * v * self.inv_c
     }
 
+    /// The excursion of `p` out of `[lo, hi]` (0 inside) and the weight.
+    fn excursion(&self, p: f64) -> (f64, f64) {
+        match self.support {
+            Some((lo, _, w)) if p < lo => (p - lo, w),
+            Some((_, hi, w)) if p > hi => (p - hi, w),
+            _ => (0.0, 0.0),
+        }
+    }
+
     fn cost(&self, v: f64, u: f64) -> f64 {
         let dv = v - self.v_cmd;
-        let e = self.zmp(v, u) - self.p_cmd;
-        dv * dv + self.beta * e * e
+        let p = self.zmp(v, u);
+        let e = p - self.p_cmd;
+        let (s, w) = self.excursion(p);
+        dv * dv + self.beta * e * e + w * s * s
     }
 
     fn derivatives(&self, v: f64, u: f64) -> StageDerivatives {
-        let e = self.zmp(v, u) - self.p_cmd;
+        let p = self.zmp(v, u);
         let p_v = (2.0 * v - u) * self.inv_c;
         let p_u = -v * self.inv_c;
-        // p_vv = 2/c, p_uv = −1/c, p_uu = 0.
-        let b2 = 2.0 * self.beta;
-        StageDerivatives {
-            l_v: 2.0 * (v - self.v_cmd) + b2 * e * p_v,
-            l_u: b2 * e * p_u,
-            l_vv: 2.0 + b2 * (p_v * p_v + 2.0 * e * self.inv_c),
-            l_uu: b2 * p_u * p_u,
-            l_uv: b2 * (p_u * p_v - e * self.inv_c),
+        let mut d = StageDerivatives {
+            l_v: 2.0 * (v - self.v_cmd),
+            l_u: 0.0,
+            l_vv: 2.0,
+            l_uu: 0.0,
+            l_uv: 0.0,
+        };
+        let (s, w) = self.excursion(p);
+        for (weight, e) in [(self.beta, p - self.p_cmd), (w, s)] {
+            // A term weight · e² with e = p − const: p_vv = 2/c, p_uv = −1/c, p_uu = 0.
+            let b2 = 2.0 * weight;
+            d.l_v += b2 * e * p_v;
+            d.l_u += b2 * e * p_u;
+            d.l_vv += b2 * (p_v * p_v + 2.0 * e * self.inv_c);
+            d.l_uu += b2 * p_u * p_u;
+            d.l_uv += b2 * (p_u * p_v - e * self.inv_c);
         }
+        d
     }
 }
 
@@ -321,6 +390,7 @@ struct Problem<'a> {
     inv_c: f64,
     p_cmd: &'a [f64],
     v_cmd: &'a [f64],
+    support: Option<ZmpSupport<'a>>,
 }
 
 impl Problem<'_> {
@@ -335,6 +405,7 @@ impl Problem<'_> {
             x: self.sqd.position(k),
             p_cmd: self.p_cmd[k],
             v_cmd: self.v_cmd[k],
+            support: self.support.map(|s| (s.lo[k], s.hi[k], s.weight)),
         }
     }
 
@@ -544,10 +615,53 @@ pub fn optimize_pattern_observed<F: FnMut(&DdpIteration<'_>)>(
     p_init: Option<&[f64]>,
     settings: &DdpSettings,
     ws: &mut DdpWorkspace<'_>,
+    observer: F,
+) -> Result<DdpResult, Error> {
+    solve(sqd, p_cmd, v_cmd, None, p_init, settings, ws, observer)
+}
+
+/// Solves eq 9 with the support-region term (module docs) by control-limited
+/// DDP: the arguments and the outcome as for [`optimize_pattern`], plus
+/// `support` (validated: lengths `N`, finite, `lo <= hi`, weight `> 0`). The
+/// reported cost and residual are those of the extended problem.
+pub fn optimize_pattern_within(
+    sqd: &Sqd,
+    p_cmd: &[f64],
+    v_cmd: &[f64],
+    support: ZmpSupport<'_>,
+    p_init: Option<&[f64]>,
+    settings: &DdpSettings,
+    ws: &mut DdpWorkspace<'_>,
+) -> Result<DdpResult, Error> {
+    solve(
+        sqd,
+        p_cmd,
+        v_cmd,
+        Some(support),
+        p_init,
+        settings,
+        ws,
+        |_| {},
+    )
+}
+
+/// The solver behind the public entry points; `support: None` is eq 9.
+#[allow(clippy::too_many_arguments)]
+fn solve<F: FnMut(&DdpIteration<'_>)>(
+    sqd: &Sqd,
+    p_cmd: &[f64],
+    v_cmd: &[f64],
+    support: Option<ZmpSupport<'_>>,
+    p_init: Option<&[f64]>,
+    settings: &DdpSettings,
+    ws: &mut DdpWorkspace<'_>,
     mut observer: F,
 ) -> Result<DdpResult, Error> {
     let len = check_commands(p_cmd, v_cmd)?;
     Error::check_len("workspace intervals", len - 1, ws.intervals())?;
+    if let Some(s) = &support {
+        s.validate(len - 1)?;
+    }
     settings.validate()?;
     let c = sqd.omega2() * sqd.dx();
     let problem = Problem {
@@ -556,6 +670,7 @@ pub fn optimize_pattern_observed<F: FnMut(&DdpIteration<'_>)>(
         inv_c: 1.0 / c,
         p_cmd,
         v_cmd,
+        support,
     };
     let n = problem.n();
     match p_init {
@@ -699,38 +814,51 @@ mod tests {
 
     #[test]
     fn stage_derivatives_match_finite_differences() {
-        let st = Stage {
+        let base = Stage {
             inv_c: 1.0 / (9.81 / 0.8 * 0.001),
             beta: 1.7,
             x: 0.3,
             p_cmd: 0.5,
             v_cmd: 0.4,
+            support: None,
         };
-        let l = |v: f64, u: f64| st.cost(v, u);
         // Central differences with h = 1e-5: the truncation error (h² times a
         // third derivative) and rounding (1e-16 l / h²) stay far below the
         // 1e-5 relative tolerance.
         let h = 1e-5;
         for &(v, u) in &[(0.3, 0.31), (0.05, 0.04), (0.6, 0.58)] {
-            let d = st.derivatives(v, u);
-            let fd_v = (l(v + h, u) - l(v - h, u)) / (2.0 * h);
-            let fd_u = (l(v, u + h) - l(v, u - h)) / (2.0 * h);
-            let fd_vv = (l(v + h, u) - 2.0 * l(v, u) + l(v - h, u)) / (h * h);
-            let fd_uu = (l(v, u + h) - 2.0 * l(v, u) + l(v, u - h)) / (h * h);
-            let fd_uv = (l(v + h, u + h) - l(v + h, u - h) - l(v - h, u + h) + l(v - h, u - h))
-                / (4.0 * h * h);
-            for (name, exact, fd) in [
-                ("l_v", d.l_v, fd_v),
-                ("l_u", d.l_u, fd_u),
-                ("l_vv", d.l_vv, fd_vv),
-                ("l_uu", d.l_uu, fd_uu),
-                ("l_uv", d.l_uv, fd_uv),
+            // The support term inactive, and active on either side: bounds 1 cm
+            // from p, beyond the 2.5e-4 m that a step h moves p (|p_v| h), so
+            // no difference straddles the jump of the Hessian at a bound.
+            let p = base.zmp(v, u);
+            for support in [
+                None,
+                Some((p - 0.01, p + 0.01, 300.0)),
+                Some((p + 0.01, p + 0.02, 300.0)),
+                Some((p - 0.02, p - 0.01, 300.0)),
             ] {
-                let scale = exact.abs().max(1.0);
-                assert!(
-                    (exact - fd).abs() < 1e-5 * scale,
-                    "{name}: {exact} vs {fd} at ({v}, {u})"
-                );
+                let st = Stage { support, ..base };
+                let l = |v: f64, u: f64| st.cost(v, u);
+                let d = st.derivatives(v, u);
+                let fd_v = (l(v + h, u) - l(v - h, u)) / (2.0 * h);
+                let fd_u = (l(v, u + h) - l(v, u - h)) / (2.0 * h);
+                let fd_vv = (l(v + h, u) - 2.0 * l(v, u) + l(v - h, u)) / (h * h);
+                let fd_uu = (l(v, u + h) - 2.0 * l(v, u) + l(v, u - h)) / (h * h);
+                let fd_uv = (l(v + h, u + h) - l(v + h, u - h) - l(v - h, u + h) + l(v - h, u - h))
+                    / (4.0 * h * h);
+                for (name, exact, fd) in [
+                    ("l_v", d.l_v, fd_v),
+                    ("l_u", d.l_u, fd_u),
+                    ("l_vv", d.l_vv, fd_vv),
+                    ("l_uu", d.l_uu, fd_uu),
+                    ("l_uv", d.l_uv, fd_uv),
+                ] {
+                    let scale = exact.abs().max(1.0);
+                    assert!(
+                        (exact - fd).abs() < 1e-5 * scale,
+                        "{name}: {exact} vs {fd} at ({v}, {u}), support {support:?}"
+                    );
+                }
             }
         }
     }
@@ -744,6 +872,7 @@ mod tests {
             x: sqd.position(250),
             p_cmd: 0.5,
             v_cmd: 0.5,
+            support: None,
         };
         let (v, u) = (0.45, 0.452);
         let p = st.zmp(v, u);

@@ -31,6 +31,7 @@ pub mod sensor_reading;
 pub mod sole_anchor;
 pub mod sqd;
 pub mod stabilizer;
+pub mod support_region;
 pub mod terminal_ramp;
 pub mod tracker;
 pub mod walking_pattern;

@@ -5,7 +5,8 @@
 use proptest::prelude::*;
 use sqd_core::commands::StepPlan;
 use sqd_core::ddp::{
-    optimize_pattern, optimize_pattern_observed, DdpResult, DdpSettings, DdpStatus, DdpWorkspace,
+    optimize_pattern, optimize_pattern_observed, optimize_pattern_within, DdpResult, DdpSettings,
+    DdpStatus, DdpWorkspace, ZmpSupport,
 };
 use sqd_core::local_optimization::local_optimization;
 use sqd_core::sqd::Sqd;
@@ -18,6 +19,8 @@ struct Case {
     com_height: f64,
     p_cmd: Vec<f64>,
     v_cmd: Vec<f64>,
+    /// Bounds `lo`, `hi` and weight of the support term, when it is on.
+    support: Option<(Vec<f64>, Vec<f64>, f64)>,
 }
 
 impl Case {
@@ -31,6 +34,7 @@ impl Case {
             com_height,
             p_cmd,
             v_cmd,
+            support: None,
         }
     }
 
@@ -67,13 +71,42 @@ impl Case {
             .zip(&self.p_cmd)
             .map(|(a, b)| (a - b).powi(2))
             .sum();
-        speed + self.sqd.beta() * zmp
+        // The support term: w · (distance of p_k outside [lo_k, hi_k])².
+        let outside: f64 = match &self.support {
+            Some((lo, hi, w)) => {
+                p.iter()
+                    .zip(lo.iter().zip(hi))
+                    .map(|(&pk, (&l, &h))| (l - pk).max(pk - h).max(0.0).powi(2))
+                    .sum::<f64>()
+                    * w
+            }
+            None => 0.0,
+        };
+        speed + self.sqd.beta() * zmp + outside
     }
 
     fn solve(&self, settings: &DdpSettings) -> (DdpResult, Vec<f64>, Vec<f64>, Vec<Vec<f64>>) {
         let n = self.n();
         let mut buf = vec![0.0; DdpWorkspace::required_len(n)];
         let mut ws = DdpWorkspace::new(&mut buf, n).unwrap();
+        if let Some((lo, hi, weight)) = &self.support {
+            let support = ZmpSupport {
+                lo,
+                hi,
+                weight: *weight,
+            };
+            let r = optimize_pattern_within(
+                &self.sqd,
+                &self.p_cmd,
+                &self.v_cmd,
+                support,
+                None,
+                settings,
+                &mut ws,
+            )
+            .unwrap();
+            return (r, ws.v().to_vec(), ws.p().to_vec(), Vec::new());
+        }
         let mut trace = Vec::new();
         let r = optimize_pattern_observed(
             &self.sqd,
@@ -174,6 +207,169 @@ fn the_fd_gradient_vanishes_except_at_active_bounds_fig4() {
     assert_eq!(r.status, DdpStatus::Converged);
     let active = check_kkt(&case, &p, &v, 1e-6, 1e-5);
     assert!(active >= 1);
+}
+
+/// The support term with bounds 2 cm either side of the staircase command,
+/// which the eq 9 solution of `case` leaves by several cm.
+fn with_support(mut case: Case, weight: f64) -> Case {
+    let n = case.n();
+    let lo = case.p_cmd[..n].iter().map(|p| p - 0.02).collect();
+    let hi = case.p_cmd[..n].iter().map(|p| p + 0.02).collect();
+    case.support = Some((lo, hi, weight));
+    case
+}
+
+/// Largest distance of `p` outside the support bounds of `case` (m).
+fn excursion(case: &Case, p: &[f64]) -> f64 {
+    let (lo, hi, _) = case.support.as_ref().unwrap();
+    p.iter()
+        .zip(lo.iter().zip(hi))
+        .map(|(&pk, (&l, &h))| (l - pk).max(pk - h))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn the_support_term_is_optimal_by_finite_differences_and_bounds_the_zmp() {
+    let free = small_case();
+    let (_, _, p_free, _) = free.solve(&DdpSettings::default());
+    let mut last = f64::INFINITY;
+    for weight in [1e2, 1e3, 1e4] {
+        let case = with_support(small_case(), weight);
+        assert!(
+            excursion(&case, &p_free) > 0.03,
+            "eq 9 alone must leave the bounds"
+        );
+        let (r, v, p, _) = case.solve(&DdpSettings::default());
+        assert_eq!(r.status, DdpStatus::Converged, "weight {weight}");
+        // The KKT conditions of the extended cost, by finite differences of
+        // the cost written in this file. The penalty is C¹ with a jump of its
+        // second derivative at a bound, so the differences hold where no p_k
+        // is within 10 h of a bound (h = 1e-7: rounding 1e-16 J / h ~ 1e-9,
+        // far below the 1e-5 tolerance). At 10⁴ the solution comes within
+        // 4e-7 m of a bound, so there only the reported residual is checked.
+        let (lo, hi, _) = case.support.as_ref().unwrap();
+        let nearest = p
+            .iter()
+            .zip(lo.iter().zip(hi))
+            .map(|(&pk, (&l, &u))| (pk - l).abs().min((pk - u).abs()))
+            .fold(f64::INFINITY, f64::min);
+        let h = 1e-7;
+        if weight <= 1e3 {
+            assert!(
+                nearest > 10.0 * h,
+                "weight {weight}: p within {nearest} of a bound"
+            );
+            let active = check_kkt(&case, &p, &v, h, 1e-5);
+            assert_eq!(active, r.active_bounds);
+        }
+        assert!(r.residual < 1e-7, "residual {}", r.residual);
+        // An exterior penalty: the excursion e balances the gradient of the
+        // rest of the cost, 2 w e ≈ |∂J_G/∂p| (0.26 per m here), so it falls
+        // as 1/w — 1.2 mm, 0.13 mm, 0.013 mm.
+        let e = excursion(&case, &p);
+        if last.is_finite() {
+            let ratio = (e * weight) / (last * weight / 10.0);
+            assert!(
+                (0.9..1.1).contains(&ratio),
+                "weight {weight}: e = {e}, w e ratio {ratio}"
+            );
+        }
+        last = e;
+    }
+    assert!(last < 2e-5, "excursion {last}");
+}
+
+#[test]
+fn bounds_the_solution_never_reaches_leave_eq9_unchanged_bit_for_bit() {
+    let free = Case::fig4();
+    let (r0, v0, p0, _) = free.solve(&DdpSettings::default());
+    let mut wide = Case::fig4();
+    let n = wide.n();
+    wide.support = Some((vec![-10.0; n], vec![10.0; n], 1e3));
+    let (r1, v1, p1, _) = wide.solve(&DdpSettings::default());
+    assert_eq!((r0, v0, p0), (r1, v1, p1));
+}
+
+#[test]
+fn bad_support_input_is_a_typed_error_naming_it() {
+    let case = small_case();
+    let n = case.n();
+    let mut buf = vec![0.0; DdpWorkspace::required_len(n)];
+    let (lo, hi) = (vec![0.0; n], vec![1.0; n]);
+    let short = vec![0.0; n - 1];
+    let mut nan = lo.clone();
+    nan[3] = f64::NAN;
+    let mut crossed = hi.clone();
+    crossed[5] = -1.0;
+    for (support, name) in [
+        (
+            ZmpSupport {
+                lo: &short,
+                hi: &hi,
+                weight: 1.0,
+            },
+            "support.lo",
+        ),
+        (
+            ZmpSupport {
+                lo: &lo,
+                hi: &short,
+                weight: 1.0,
+            },
+            "support.hi",
+        ),
+        (
+            ZmpSupport {
+                lo: &nan,
+                hi: &hi,
+                weight: 1.0,
+            },
+            "support.lo",
+        ),
+        (
+            ZmpSupport {
+                lo: &lo,
+                hi: &crossed,
+                weight: 1.0,
+            },
+            "support.hi",
+        ),
+        (
+            ZmpSupport {
+                lo: &lo,
+                hi: &hi,
+                weight: 0.0,
+            },
+            "support.weight",
+        ),
+        (
+            ZmpSupport {
+                lo: &lo,
+                hi: &hi,
+                weight: f64::INFINITY,
+            },
+            "support.weight",
+        ),
+    ] {
+        let mut ws = DdpWorkspace::new(&mut buf, n).unwrap();
+        let err = optimize_pattern_within(
+            &case.sqd,
+            &case.p_cmd,
+            &case.v_cmd,
+            support,
+            None,
+            &DdpSettings::default(),
+            &mut ws,
+        )
+        .unwrap_err();
+        let got = match err {
+            Error::LengthMismatch { name, .. }
+            | Error::NonFinite { name, .. }
+            | Error::OutOfRange { name, .. } => name,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(got, name, "{support:?}");
+    }
 }
 
 #[test]

@@ -414,6 +414,13 @@ impl PyPattern {
 ///     beta: ZMP weight. g: gravity, m/s². com_height: z of eq 3, m
 ///         (default: the pattern's average CoM height).
 ///     max_iter, tol: DDP iteration limit and convergence tolerance (eq 9).
+///     zmp_support_margin: keep the DDP's ZMP p* this far (m, >= 0) inside the
+///         support region the kinematic pattern plans along x (a sole rolled on
+///         its heel or toe by more than 0.01 rad counts only at that edge), by
+///         a penalty of weight 1000 per m² added to eq 9 (an extension of the
+///         paper: with β = 1 eq 9 alone puts p* at the foot centres through
+///         each heel/toe double support, where only the rolling edges carry
+///         the robot); None solves eq 9 as printed.
 ///
 /// Returns:
 ///     SpatialPattern with x, v (DDP of eq 9), t, px, py (N+1,), q (N+1, n_joints),
@@ -426,8 +433,9 @@ impl PyPattern {
 #[pyfunction]
 #[pyo3(signature = (robot, *, n_steps=Int::new(3), step_length=0.5, step_width=0.19, swing_height=0.05,
     heel_strike_angle=0.2, toe_off_angle=0.3, double_support=0.08, dx=0.001, v_max=0.5,
-    eps=0.005, beta=1.0, g=9.81, com_height=None, max_iter=Int::new(200), tol=1e-10),
-    text_signature = "(robot, *, n_steps=3, step_length=0.5, step_width=0.19, swing_height=0.05, heel_strike_angle=0.2, toe_off_angle=0.3, double_support=0.08, dx=0.001, v_max=0.5, eps=0.005, beta=1.0, g=9.81, com_height=None, max_iter=200, tol=1e-10)")]
+    eps=0.005, beta=1.0, g=9.81, com_height=None, max_iter=Int::new(200), tol=1e-10,
+    zmp_support_margin=Some(0.04)),
+    text_signature = "(robot, *, n_steps=3, step_length=0.5, step_width=0.19, swing_height=0.05, heel_strike_angle=0.2, toe_off_angle=0.3, double_support=0.08, dx=0.001, v_max=0.5, eps=0.005, beta=1.0, g=9.81, com_height=None, max_iter=200, tol=1e-10, zmp_support_margin=0.04)")]
 #[allow(clippy::too_many_arguments)]
 fn plan_walk(
     py: Python<'_>,
@@ -447,6 +455,7 @@ fn plan_walk(
     com_height: Option<f64>,
     max_iter: Int,
     tol: f64,
+    zmp_support_margin: Option<f64>,
 ) -> PyResult<PyPattern> {
     let n_steps = n_steps.count(py, "n_steps", 1, MAX_STEPS)?;
     let max_iter = max_iter.count(py, "max_iter", 0, usize::MAX)?;
@@ -470,6 +479,9 @@ fn plan_walk(
     if let Some(z) = com_height {
         convert::finite(py, &[("com_height", z)])?;
     }
+    if let Some(m) = zmp_support_margin {
+        convert::finite(py, &[("zmp_support_margin", m)])?;
+    }
     let options = WalkOptions {
         plan: FootstepPlan {
             n_steps,
@@ -491,6 +503,7 @@ fn plan_walk(
             tol,
             ..DdpSettings::default()
         },
+        zmp_support_margin,
     };
     let model = Arc::clone(&robot.model);
     let result = py.detach(|| plan(&model, &options));

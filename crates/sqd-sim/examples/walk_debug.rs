@@ -40,6 +40,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     set("DS", &mut opts.plan.double_support);
     set("BETA", &mut opts.beta);
     set("VMAX", &mut opts.v_max);
+    if let Some(v) = env("ZSUP") {
+        // The planned ZMP's support margin (m); negative: eq 9 alone.
+        opts.zmp_support_margin = (v >= 0.0).then_some(v);
+    }
     let pattern = plan_walk(&model, &opts)?;
     let mut s = WalkSettings::default();
     set("KV", &mut s.kv);

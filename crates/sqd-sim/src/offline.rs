@@ -7,7 +7,9 @@
 //! for memory is an [`OfflineError::Allocation`] rather than an abort.
 
 use sqd_core::commands::StepPlan;
-use sqd_core::ddp::{optimize_pattern, DdpResult, DdpSettings, DdpWorkspace};
+use sqd_core::ddp::{
+    optimize_pattern, optimize_pattern_within, DdpResult, DdpSettings, DdpWorkspace, ZmpSupport,
+};
 use sqd_core::sqd::Sqd;
 
 /// Errors of the offline wrappers.
@@ -130,8 +132,25 @@ impl PatternOptimizer {
         p_init: Option<&[f64]>,
         settings: &DdpSettings,
     ) -> Result<PatternSolution, OfflineError> {
+        self.optimize_within(sqd, p_cmd, v_cmd, None, p_init, settings)
+    }
+
+    /// As [`PatternOptimizer::optimize`], with the support-region term of
+    /// [`sqd_core::ddp::optimize_pattern_within`] when `support` is given.
+    pub fn optimize_within(
+        &mut self,
+        sqd: &Sqd,
+        p_cmd: &[f64],
+        v_cmd: &[f64],
+        support: Option<ZmpSupport<'_>>,
+        p_init: Option<&[f64]>,
+        settings: &DdpSettings,
+    ) -> Result<PatternSolution, OfflineError> {
         let mut ws = DdpWorkspace::new(&mut self.buffer, self.intervals)?;
-        let result = optimize_pattern(sqd, p_cmd, v_cmd, p_init, settings, &mut ws)?;
+        let result = match support {
+            None => optimize_pattern(sqd, p_cmd, v_cmd, p_init, settings, &mut ws)?,
+            Some(s) => optimize_pattern_within(sqd, p_cmd, v_cmd, s, p_init, settings, &mut ws)?,
+        };
         let v = ws.v().to_vec();
         let p = ws.p().to_vec();
         let mut t = zeros(v.len())?;

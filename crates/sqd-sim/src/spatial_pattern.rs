@@ -21,11 +21,12 @@
 use std::path::Path;
 
 use sqd_core::commands;
-use sqd_core::ddp::{DdpResult, DdpSettings};
+use sqd_core::ddp::{DdpResult, DdpSettings, ZmpSupport};
 use sqd_core::kinematics::IkSettings;
 use sqd_core::mass_model::MassModel;
 use sqd_core::nalgebra::{Isometry3, Point3};
 use sqd_core::sqd::{Sqd, DEFAULT_BETA, DEFAULT_EPS, DEFAULT_GRAVITY};
+use sqd_core::support_region::{shrunk_support_x, DEFAULT_ROLLING_EDGE_ANGLE};
 use sqd_core::walking_pattern::{generate, Biped, FootstepPlan, PatternNode};
 use thiserror::Error;
 
@@ -126,7 +127,36 @@ pub struct WalkOptions {
     pub com_height: Option<f64>,
     /// Settings of the DDP of eq 9.
     pub ddp: DdpSettings,
+    /// Keep the DDP's ZMP `p*` this far (m, `>= 0`) inside the support
+    /// region the kinematic pattern plans along x
+    /// ([`sqd_core::support_region`], a sole rolled by more than
+    /// [`DEFAULT_ROLLING_EDGE_ANGLE`] counting only at its edge), by the
+    /// penalty of [`sqd_core::ddp::optimize_pattern_within`] with weight
+    /// [`ZMP_SUPPORT_WEIGHT`] — an extension of the paper; `None` solves eq 9
+    /// as printed. Default `Some(0.04)`.
+    ///
+    /// Why (measured 2026-12-13 on the built-in robot, the `walk_debug`
+    /// example): eq 9 alone plans `p*` at the foot centres through each
+    /// heel/toe double support, up to 16.5 cm outside the rolling edges, and
+    /// up to 4.1 mm past the heel or toe in 77 single-support nodes. With
+    /// 0.04 m the walk's ZMP is strictly inside the support polygon in 98.1 %
+    /// of cycles instead of 97.6 % (single support 32 misses instead of 41,
+    /// heel/toe double support 39 instead of 53); over eight other
+    /// variants of the walk (2 and 4 steps, 0.4 and 0.45 m steps, 2 solver
+    /// substeps, K_v = −0.05, K_zmp = −1, servos of 5000 N·m/rad) it is
+    /// better in six by 0.5–1.3 points, worse in two by 0.1 and 0.5, and the
+    /// walk with 5000 N·m/rad servos, which falls without it, walks (so does
+    /// 4000; 3000 falls either way). Margins of 0.02–0.05 m give
+    /// 97.9–98.3 %; from 0.06 m the final stop starts to rock on the toes.
+    pub zmp_support_margin: Option<f64>,
 }
+
+/// Weight `w` (per m²) of the support-region penalty of
+/// [`WalkOptions::zmp_support_margin`]: against β = 1 on the ZMP command
+/// error, 1 cm outside costs as much as a 32 cm error of the command, so
+/// on the built-in robot's walk the planned ZMP stays within 0.3 mm of the
+/// bounds (the DDP converges in 66 iterations, against 8 for eq 9 alone).
+pub const ZMP_SUPPORT_WEIGHT: f64 = 1e3;
 
 impl Default for WalkOptions {
     fn default() -> Self {
@@ -138,6 +168,7 @@ impl Default for WalkOptions {
             g: DEFAULT_GRAVITY,
             com_height: None,
             ddp: DdpSettings::default(),
+            zmp_support_margin: Some(0.04),
         }
     }
 }
@@ -223,6 +254,17 @@ pub fn plan_walk(model: &RobotModel, options: &WalkOptions) -> Result<SpatialPat
             bounds: sqd_core::Bounds::Closed,
         }));
     }
+    if let Some(m) = options.zmp_support_margin {
+        if !(m.is_finite() && m >= 0.0) {
+            return Err(PlanError::Core(sqd_core::Error::OutOfRange {
+                name: "zmp_support_margin",
+                value: m,
+                min: 0.0,
+                max: f64::INFINITY,
+                bounds: sqd_core::Bounds::Closed,
+            }));
+        }
+    }
     let sole = model.sole().ok_or_else(|| PlanError::NoSoleBox {
         foot: model.foot_links()[0].clone(),
     })?;
@@ -253,8 +295,34 @@ pub fn plan_walk(model: &RobotModel, options: &WalkOptions) -> Result<SpatialPat
         eps: options.eps,
     })?;
     let mut optimizer = PatternOptimizer::new(n)?;
-    let solution =
-        optimizer.optimize(&sqd, &commands.p_cmd, &commands.v_cmd, None, &options.ddp)?;
+    let bounds = match options.zmp_support_margin {
+        Some(margin) => {
+            let (mut lo, mut hi) = (vec![0.0; n], vec![0.0; n]);
+            shrunk_support_x(
+                &nodes,
+                &sole,
+                Some(DEFAULT_ROLLING_EDGE_ANGLE),
+                margin,
+                &mut lo,
+                &mut hi,
+            )?;
+            Some((lo, hi))
+        }
+        None => None,
+    };
+    let support = bounds.as_ref().map(|(lo, hi)| ZmpSupport {
+        lo,
+        hi,
+        weight: ZMP_SUPPORT_WEIGHT,
+    });
+    let solution = optimizer.optimize_within(
+        &sqd,
+        &commands.p_cmd,
+        &commands.v_cmd,
+        support,
+        None,
+        &options.ddp,
+    )?;
     // p*_N is not produced by eq 9: it is the command (DESIGN.md §3 item 5).
     let mut px = solution.p;
     px.push(commands.p_cmd[n]);
