@@ -95,19 +95,28 @@ def test_the_ablation_flags_reach_simulate(tmp_path, monkeypatch):
         pass
 
     seen = []
+    planned = []
+    plan_walk = sqd.plan_walk
 
     def fake_simulate(robot, plan, **kwargs):
         seen.append(kwargs)
         raise Stop
 
+    def spy_plan_walk(robot, **kwargs):
+        planned.append(kwargs)
+        return plan_walk(robot, **kwargs)
+
     monkeypatch.setattr(sqd, "simulate", fake_simulate)
+    monkeypatch.setattr(sqd, "plan_walk", spy_plan_walk)
     with pytest.raises(Stop):
         main(["walk", "--out", str(tmp_path / "a"), "--quiet", "--no-stabilizer", "--no-foot-force-control",
               "--world-frame", "--whole-rolling-soles", "--swing-pitch-gain", "0.5", "--kv", "0", "--kzmp", "0",
-              "--terminal-ramp-nodes", "0"])
+              "--terminal-ramp-nodes", "0", "--eq9-zmp"])
     with pytest.raises(Stop):
         main(["walk", "--out", str(tmp_path / "b"), "--quiet"])
     ablated, default = seen
+    # --eq9-zmp plans by eq 9 as printed; by default plan_walk's own margin applies.
+    assert planned[0]["zmp_support_margin"] is None and "zmp_support_margin" not in planned[1]
     assert ablated["stabilizer"] is False and ablated["foot_force_control"] is False
     assert ablated["sole_anchor"] is False and ablated["rolling_edge_angle"] is None
     assert ablated["swing_pitch_gain"] == 0.5

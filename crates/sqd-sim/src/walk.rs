@@ -90,15 +90,20 @@ pub struct WalkSettings {
     /// 0.0020 m/s at 6.57 s.
     pub terminal_ramp_nodes: usize,
     /// Run the stabilizer (with its foot force control). Default `true`.
-    /// What it buys (measured 2026-12-12; `sqd robustness`, and the
-    /// `robustness` example with `STAB=0`): the ZMP is inside 97.6 % of the
-    /// cycles instead of 92.0 %; the backward pushes survive 0.24/0.26 m/s
-    /// (single/double support) instead of 0.19/0.22, the left push in single
-    /// support 0.19 instead of 0.16, the right one in double support 0.19
-    /// instead of 0.16; a CoM model error of −4.0 … +2.6 cm (x) instead of
-    /// −2.6 … +1.4 (the issue's +2 cm falls without it) and of −6.2 … +6.8
-    /// cm (y) instead of −5.4 … +6.4. It costs the forward pushes a little
-    /// (0.35/0.58 m/s instead of 0.36/0.60).
+    /// What it buys (measured 2026-12-13 on the pattern planned with
+    /// [`crate::spatial_pattern::WalkOptions::zmp_support_margin`]; `sqd
+    /// robustness`, the `robustness` and `walk_debug` examples with
+    /// `STAB=0`): the ZMP is inside 98.1 % of the cycles instead of 74.3 %
+    /// (without it the final stop rocks on the toes and heels); the forward
+    /// push in double support survives 0.55 m/s instead of 0.34, the
+    /// backward one in single support 0.26 instead of 0.16, the right one in
+    /// single support 0.08 instead of 0.04; a CoM model error of −3.0 …
+    /// +3.2 cm (x) instead of ±2.0 and of −6.2 … +6.6 cm (y) instead of
+    /// −5.6 … +6.4. It costs the backward and right pushes in double support
+    /// (0.27/0.20 m/s instead of 0.33/0.26) and the left one in single
+    /// support (0.18 instead of 0.25). On the eq 9 pattern (2026-12-12):
+    /// 97.6 % instead of 92.0 %, the backward pushes 0.24/0.26 instead of
+    /// 0.19/0.22, CoM −4.0 … +2.6 cm (x) instead of −2.6 … +1.4.
     pub stabilizer: bool,
     /// Stabilizer settings (`com_height`, `g`, `dt` are taken from the pattern
     /// and the simulator).
@@ -107,19 +112,20 @@ pub struct WalkSettings {
     /// the heel/toe double supports, part of the stabilizer
     /// (`sqd_core::foot_force_control`; off with `stabilizer = false`).
     /// Default `Some` of the defaults (D = 4e4 N·s/m, T_z = 0.05 s).
-    /// What it buys (measured 2026-12-12, `walk_debug` with `FFC=0` and the
-    /// `robustness` example with `FFC=0`): the ZMP is inside 97.6 % of the
-    /// cycles instead of 93.3 % (misses in the heel/toe double supports 53
-    /// of 237 cycles instead of 161 of 245, in single support 41 of 1582
-    /// instead of 99 of 1832; cycles with both feet unloaded 39 instead of
-    /// 49), and it raises the ZMP ratio of every variant of
-    /// `tests/walk.rs` but the soft servos (kp 1e4: 94.4 % instead of
-    /// 95.4 %). It costs push margin: backward in single support 0.24 m/s
-    /// instead of 0.60, forward in single/double support 0.35/0.58 instead
-    /// of 0.38/0.60, CoM model error +2.6 cm (x) instead of +2.8; it gains
-    /// backward (0.26 instead of 0.20) and right (0.19 instead of 0.15)
-    /// pushes in double support and −4.0 cm (x) instead of −2.4. The right
-    /// push in single support: 0.08 m/s (0.09 without).
+    /// What it buys (measured 2026-12-13 on the pattern planned with
+    /// [`crate::spatial_pattern::WalkOptions::zmp_support_margin`],
+    /// `walk_debug` and the `robustness` example with `FFC=0`): the ZMP is
+    /// inside 98.1 % of the cycles instead of 94.4 % (misses in the heel/toe
+    /// double supports 39 of 237 cycles instead of 152 of 250, in single
+    /// support 32 of 1596 instead of 69 of 1989); the backward and right
+    /// pushes in double support survive 0.27/0.20 m/s instead of 0.11/0.12
+    /// (both below the 0.15 without it), and a CoM model error of
+    /// −3.0 cm (x) instead of −1.6 (the issue's −2 cm falls without it). It
+    /// costs push margin in single support — backward 0.26 m/s instead of at
+    /// least 0.60, forward 0.34 instead of 0.38, right 0.08 instead of 0.11 —
+    /// and forward in double support (0.55 instead of at least 0.60). On the
+    /// eq 9 pattern (2026-12-12) it gave 97.6 % instead of 93.3 %, with the
+    /// same pattern of gains and costs.
     pub foot_force_control: Option<FootForceSettings>,
     /// Simulator settings (control cycle `dt` = `T`, physics step, servos).
     /// Default: T = 2 ms, physics 1 ms, servos kp 3e4 N·m/rad, kd 300

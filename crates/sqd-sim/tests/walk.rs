@@ -35,65 +35,72 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 /// angle 0.3 rad (`FootstepPlan::default`), CoM and ZMP compared with the
 /// pattern relative to the loaded soles, ZMP commands held 2 cm inside the
 /// support polygon, the CoM bias calibrated in the first 0.4 s, the terminal
-/// speed ramp over the last 100 nodes.
-/// Measured 2026-12-12 (`cargo run --release -p sqd-sim --example
-/// walk_debug`; with the rolling-edge support box, `GaitSettings::rolling_edge_angle`):
-/// no fall, CoM travel 1.4841 m, support knee ≤ 0.09°, heel strike and
-/// toe-off on the three full steps, sole slip 3.3 mm, CoM speed 0.0002 m/s
-/// 1 s after the end, Algorithm 1 at the last node at 6.31 s (the pattern's
-/// own t_N is 6.86 s), its speed error over the last 0.5 s at most 0.0020
-/// m/s, ZMP strictly inside the measured support polygon in 97.6 % of the
-/// cycles with a measured ZMP, min margin −8.6 mm (in a run of 13 missed
-/// cycles after a heel strike; most misses are within 0.5 mm of an edge). By phase (walk_debug's list): single support 41
-/// misses of 1582 cycles, heel/toe double support 53 of 237, flat double
-/// support 0 of 2045; 39 cycles airborne (both feet unloaded, not counted),
+/// speed ramp over the last 100 nodes, the planned ZMP kept 4 cm inside the
+/// planned support region (`WalkOptions::zmp_support_margin`).
+/// Measured 2026-12-13 (`cargo run --release -p sqd-sim --example
+/// walk_debug`): no fall, CoM travel 1.4923 m, support knee ≤ 0.08°, heel
+/// strike and toe-off on the three full steps, sole slip 2.9 mm, CoM speed
+/// 0.0002 m/s 1 s after the end, Algorithm 1 at the last node at 6.20 s (the
+/// pattern's own t_N is 6.85 s), its speed error over the last 0.5 s at most
+/// 0.0034 m/s, ZMP strictly inside the measured support polygon in 98.1 % of
+/// the cycles with a measured ZMP, min margin −2.1 mm (most misses are within
+/// 0.5 mm of an edge). By phase (walk_debug's list): single support 32
+/// misses of 1596 cycles, heel/toe double support 39 of 237, flat double
+/// support 1 of 1990; 29 cycles airborne (both feet unloaded, not counted),
 /// right after the heel strikes. Calibrated CoM bias (−0.01, −0.9) mm: the
-/// robot is its own model.
+/// robot is its own model. On the eq 9 pattern (`zmp_support_margin: None`,
+/// 2026-12-12): 1.4841 m, slip 3.3 mm, last node at 6.31 s, ZMP 97.6 % (41,
+/// 53 and 0 misses), min margin −8.6 mm, 39 cycles airborne.
 /// NOT met and not asserted: ZMP inside ≥ 99 %. The misses: (1) each heel
 /// strike is an impact (1.5–2.8 kN on the landing heel edge, then a few
 /// cycles with the robot thrown off both feet) and the soles rock on their
 /// edges for 10–40 ms after it; the trunk leans 0.3–0.6° forward late in
 /// single support, so the swing heel runs 2–3 mm low and lands early
-/// (`GaitSettings::swing_pitch_gain` 1 removes that: 98.8 %, at a cost in
-/// push margins); (2) in single support the stiff robot still rocks in
-/// pitch on its stance sole (the ZMP on the heel edge after the landing, on
-/// the toe edge before the next). Almost every miss is on an edge.
+/// (`GaitSettings::swing_pitch_gain` 1 removes that: 98.8 % on the eq 9
+/// pattern, at a cost in push margins); (2) in single support the stiff
+/// robot still rocks in pitch on its stance sole (the ZMP on the heel edge
+/// after the landing, on the toe edge before the next). Almost every miss is
+/// on an edge.
 ///
-/// Ablations (same run, one change; the closing note):
-/// - no foot force control (`foot_force_control: None`): ZMP 93.3 % (99
-///   misses in single support, 161 of 245 in heel/toe double support), 49
-///   airborne cycles, slip 4.3 mm, last node at 7.12 s;
-/// - stabilizer off (and with it the foot force control): no fall, 1.480 m,
-///   ZMP 92.0 % (177 misses in single support, 141 in heel/toe double
-///   support), slip 4.4 mm, last node at 6.58 s;
-/// - K_v = K_zmp = 0: falls at 5.03 s (the controller's fall flag at 5.09 s)
-///   after slipping 5.9 cm, ZMP 57.4 % until then (test below; with the
-///   whole-sole support box it stayed up at 85.4 %);
+/// Ablations (same run, one change; eq 9 pattern 2026-12-12 → with the
+/// planned-support margin 2026-12-13, ZMP inside):
+/// - no foot force control (`foot_force_control: None`): 93.3 → 94.4 %
+///   (single support 69 misses, heel/toe double support 152 of 250), slip
+///   3.8 mm, last node at 7.45 s;
+/// - stabilizer off (and with it the foot force control): no fall, 92.0 →
+///   74.3 %: single support 177 → 105 misses and heel/toe double support
+///   141 → 88, but the final stop rocks on the toes and heels (709 misses
+///   with both soles flat, the node speed 0.24 m/s off v* at the end);
+/// - K_v = K_zmp = 0: fell at 5.03 s after slipping 5.9 cm (57.4 %) → walks,
+///   90.3 %, slip 6.1 mm (test below);
 /// - world-frame CoM/ZMP (`sole_anchor: false`; the CoM bias calibration
-///   then stays off too): no fall, last node at 7.36 s (a foot that lands
-///   short reads as a constant ZMP error), ZMP 96.7 %;
-/// - no ZMP command bound (`zmp_command_margin: None`): no fall, but a
-///   closing crawl to 7.66 s, ZMP 95.3 %;
-/// - the whole soles in the support box (`rolling_edge_angle: None`): ZMP
-///   96.9 %, last node at 6.24 s;
-/// - stiff ankle roll (`ankle_roll_servo: None`): no fall, ZMP 94.6 %;
-/// - ankle roll kp 3000 / kd 30: no fall, ZMP 94.5 %, last node at 6.85 s
-///   (`WalkSettings::ankle_roll_servo`);
-/// - no CoM bias calibration: ZMP 97.4 %, last node 6.37 s; what it is for
-///   is the test further below;
-/// - the stabilizer's CoM shift (`com_share` 1): falls (5.1 s);
-/// - toe-off 0.2 rad: no fall, slip 6.2 mm, ZMP 87.4 %.
+///   then stays off too): 96.7 → 98.1 %, last node at 7.36 → 6.69 s (a foot
+///   that lands short reads as a constant ZMP error);
+/// - no ZMP command bound (`zmp_command_margin: None`): 95.3 → 98.8 %, the
+///   closing crawl to 7.66 s gone (6.10 s); with the eq 9 pattern the
+///   command bound is what kept the walk up under stronger disturbances
+///   (README);
+/// - the whole soles in the support box (`rolling_edge_angle: None`): 96.9 →
+///   98.5 %, last node at 7.52 s;
+/// - stiff ankle roll (`ankle_roll_servo: None`): 94.6 → 96.3 %;
+/// - no CoM bias calibration: 97.4 → 98.3 %; what it is for is the test
+///   further below;
+/// - the stabilizer's CoM shift (`com_share` 1): falls either way (5.1 s);
+/// - toe-off 0.2 rad: 87.4 → 96.6 %, slip 2.5 mm.
 ///
-/// Robustness of the default (all stay up, come to rest below 0.0003 m/s
-/// and slip ≤ 6.1 mm): 2 and 3 solver substeps (ZMP 96.6 %, 95.9 %), physics
-/// step 0.5 ms (97.5 %), friction 0.9 and 1.2 (97.2 %, 97.5 %), two and four
-/// steps (0.99 m, 97.5 %; 1.98 m, 96.7 %), the simulator's default servos
-/// kp 1e4 / kd 100 (knee 0.22°, 1.475 m, 94.4 %, slip 6.1 mm), K_zmp −0.9
-/// and −2 (96.5 %, 97.2 %), K_v −0.1 and −0.3 (97.4 %, 96.8 %). The last
-/// node comes at 6.21–6.59 s on the three-step plan.
+/// Robustness of the default (all stay up and come to rest below 0.001
+/// m/s): 2 and 3 solver substeps (ZMP 97.9 %, 97.1 %), physics step 0.5 ms
+/// (98.5 %), friction 0.9 and 1.2 (98.0 %, 98.2 %), two and four steps
+/// (0.993 m, 98.6 %; 1.991 m, 96.2 %), K_zmp −0.9 and −2 (96.8 %, 98.0 %), K_v
+/// −0.1 and −0.3 (98.3 %, 98.1 %), slip ≤ 4.7 mm; the simulator's default
+/// servos kp 1e4 / kd 100: knee 0.20°, 1.482 m, 93.4 %, slip 10.5 mm (6.1 mm
+/// and 94.4 % on the eq 9 pattern); servos kp 5000 / kd 100: 94.4 % (fell on
+/// the eq 9 pattern). The last node comes at 5.92–6.60 s on the three-step
+/// plan.
 ///
 /// Why the toe-off angle is 0.3: with 0.2 the ZMP is inside 87.4 % of the
-/// cycles against 97.6 % (93.0 % against 96.9 % with the whole-sole support
+/// cycles against 97.6 % on the eq 9 pattern (96.6 % against 98.1 % with the
+/// planned-support margin; 93.0 % against 96.9 % with the whole-sole support
 /// box). Without the foot force control 0.2 slipped 4.5 cm
 /// and did not come to rest; the mechanism, measured in an earlier
 /// configuration (world-frame feedback, no stabilizer, K_zmp −0.9, where
@@ -154,16 +161,17 @@ fn the_paper_walk() {
     );
     assert!(s.zmp_inside_ratio > 0.0 && s.zmp_inside_ratio <= 1.0);
     // Not the 99 % (doc above), but a guard on what the foot force
-    // control bought: measured 97.6 %, 93.3 % without it (next test).
+    // control and the planned-support margin bought: measured 98.1 %, 94.4 %
+    // without the control (next test), 97.6 % on the eq 9 pattern.
     assert!(s.zmp_inside_ratio > 0.95, "{}", s.zmp_inside_ratio);
 }
 
 /// Ablation: without the stabilizer's foot force control the two stretched
 /// legs share the load in the heel/toe double supports by chance, the rear
 /// toe mostly carrying the whole robot with the ZMP on its edge: ZMP inside
-/// 93.3 % of the cycles (161 misses in 245 heel/toe double-support cycles)
-/// against 97.6 % (53 in 237) with it (measured 2026-12-12). The bound 0.95
-/// lies between the two.
+/// 94.4 % of the cycles (152 misses in 250 heel/toe double-support cycles)
+/// against 98.1 % (39 in 237) with it (measured 2026-12-13; 93.3 % against
+/// 97.6 % on the eq 9 pattern). The bound 0.95 lies between the two.
 #[test]
 fn without_the_foot_force_control_the_zmp_is_inside_less_often() {
     let settings = WalkSettings {
