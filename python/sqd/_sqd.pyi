@@ -341,8 +341,10 @@ def optimize_pattern(
     p_init: npt.ArrayLike | None = None,
     max_iter: int = 200,
     tol: float = 1e-10,
+    zmp_bounds: tuple[npt.ArrayLike, npt.ArrayLike] | None = None,
+    zmp_bounds_weight: float = 1000.0,
 ) -> PatternSolution:
-    """Eq 9 by control-limited DDP."""
+    """Eq 9 by control-limited DDP (with an exterior penalty keeping p inside zmp_bounds, shapes (N,))."""
 
 @final
 class PreviewGains:

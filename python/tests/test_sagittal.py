@@ -30,23 +30,39 @@ def cost(p, p_cmd, v_cmd, *, com_height, dx=0.001, beta=1.0):
     return float(np.sum((v - v_cmd) ** 2) + beta * np.sum((p - p_cmd[:-1]) ** 2))
 
 
-def ipopt_pattern(p_cmd, v_cmd, *, com_height, dx, beta=1.0, eps=EPS, p0, v0):
+def ipopt_pattern(p_cmd, v_cmd, *, com_height, dx, beta=1.0, eps=EPS, p0, v0, zmp_bounds=None, weight=0.0):
     """Eq 9 by casadi/IPOPT in multiple-shooting form: variables p (N) and
     v_1..v_N with eq 6 (multiplied by v_k) as equality constraints and the
-    bounds v_k >= eps, exact (bound_relax_factor = 0)."""
+    bounds v_k >= eps, exact (bound_relax_factor = 0). With ``zmp_bounds``
+    (lo, hi), the exterior penalty ``weight * sum d_k^2`` (d_k the distance of
+    p_k outside [lo_k, hi_k]) as a smooth NLP: slacks s_k >= 0 with
+    lo_k - s_k <= p_k <= hi_k + s_k and ``weight * sum s_k^2`` (at the optimum
+    s_k = d_k)."""
     ca = pytest.importorskip("casadi")
     n = len(p_cmd) - 1
     p = ca.MX.sym("p", n)
     v_free = ca.MX.sym("v", n)
+    s = ca.MX.sym("s", n)
     v = ca.vertcat(eps, v_free)
     x = dx * np.arange(n)
     w2 = G / com_height
     g = v[1:] * v[:-1] - v[:-1] ** 2 - w2 * (x - p) * dx
     j = ca.sumsqr(v - v_cmd) + beta * ca.sumsqr(p - p_cmd[:-1])
+    xs, lbx, x0 = ca.vertcat(p, v_free), np.concatenate([np.full(n, -np.inf), np.full(n, eps)]), [p0, v0[1:]]
+    lbg, ubg = np.zeros(n), np.zeros(n)
+    if zmp_bounds is not None:
+        j = j + weight * ca.sumsqr(s)
+        xs, lbx = ca.vertcat(xs, s), np.concatenate([lbx, np.zeros(n)])
+        # p + s - lo >= 0 and p - s - hi <= 0.
+        lo, hi = zmp_bounds
+        g = ca.vertcat(g, p + s - lo, p - s - hi)
+        lbg = np.concatenate([lbg, np.zeros(n), np.full(n, -np.inf)])
+        ubg = np.concatenate([ubg, np.full(n, np.inf), np.zeros(n)])
+        x0.append(np.maximum(0.0, np.maximum(lo - p0, p0 - hi)))
     solver = ca.nlpsol(
         "s",
         "ipopt",
-        {"x": ca.vertcat(p, v_free), "f": j, "g": g},
+        {"x": xs, "f": j, "g": g},
         {
             "ipopt.print_level": 0,
             "print_time": 0,
@@ -56,8 +72,7 @@ def ipopt_pattern(p_cmd, v_cmd, *, com_height, dx, beta=1.0, eps=EPS, p0, v0):
             "ipopt.max_iter": 3000,
         },
     )
-    lbx = np.concatenate([np.full(n, -np.inf), np.full(n, eps)])
-    res = solver(x0=np.concatenate([p0, v0[1:]]), lbx=lbx, ubx=np.inf, lbg=0.0, ubg=0.0)
+    res = solver(x0=np.concatenate(x0), lbx=lbx, ubx=np.inf, lbg=lbg, ubg=ubg)
     assert solver.stats()["success"], solver.stats()["return_status"]
     return float(res["f"]), np.asarray(res["x"]).ravel()[:n]
 
@@ -136,6 +151,51 @@ def test_ddp_optimum_matches_ipopt_on_another_plan():
     j_ipopt, _ = ipopt_pattern(p_cmd, v_cmd, p0=np.asarray(p0), v0=np.asarray(v0), **kw)
     assert sol.cost == pytest.approx(j_ipopt, rel=1e-8)
     assert sol.cost == pytest.approx(cost(sol.p, p_cmd, v_cmd, com_height=0.6, dx=0.005, beta=2.0), rel=1e-10)
+
+
+def test_ddp_with_zmp_bounds_matches_ipopt():
+    """Fig. 4's commands on a 1 cm grid with the ZMP held within 2 cm of the
+    staircase command, which eq 9 alone leaves by up to several cm."""
+    dx = 0.01
+    _, p_cmd, v_cmd = sqd.sagittal_commands(dx=dx)
+    lo, hi = p_cmd[:-1] - 0.02, p_cmd[:-1] + 0.02
+    free = sqd.optimize_pattern(p_cmd, v_cmd, com_height=0.8, dx=dx)
+    assert np.max(np.maximum(lo - free.p, free.p - hi)) > 0.03
+    excursion = []
+    for weight in (100.0, 1000.0):
+        sol = sqd.optimize_pattern(p_cmd, v_cmd, com_height=0.8, dx=dx, zmp_bounds=(lo, hi), zmp_bounds_weight=weight)
+        assert sol.converged
+        v0, p0 = sqd.local_optimization(p_cmd, v_cmd, com_height=0.8, dx=dx)
+        j_ipopt, p_ipopt = ipopt_pattern(
+            p_cmd, v_cmd, com_height=0.8, dx=dx, p0=np.asarray(p0), v0=np.asarray(v0), zmp_bounds=(lo, hi), weight=weight
+        )
+        # As for eq 9 alone: both converge tightly, so the costs agree to 1e-8.
+        assert sol.cost == pytest.approx(j_ipopt, rel=1e-8)
+        np.testing.assert_allclose(sol.p, p_ipopt, atol=1e-5)
+        # The reported cost is J_G plus the penalty, recomputed here.
+        d = np.maximum(0.0, np.maximum(lo - sol.p, sol.p - hi))
+        j = cost(sol.p, p_cmd, v_cmd, com_height=0.8, dx=dx) + weight * np.sum(d**2)
+        assert sol.cost == pytest.approx(j, rel=1e-10)
+        excursion.append(d.max())
+    # An exterior penalty: the excursion falls as 1/weight (6.9 mm at 100).
+    assert 8 < excursion[0] / excursion[1] < 12, excursion
+
+
+def test_zmp_bounds_errors_name_the_keyword():
+    _, p_cmd, v_cmd = sqd.sagittal_commands(dx=0.01)
+    n = len(p_cmd) - 1
+    lo, hi = np.zeros(n), np.ones(n)
+    call = lambda **kw: sqd.optimize_pattern(p_cmd, v_cmd, com_height=0.8, dx=0.01, **kw)  # noqa: E731
+    with pytest.raises(sqd.InvalidInputError, match=r"zmp_bounds\[0\]"):
+        call(zmp_bounds=(lo[:-1], hi))
+    with pytest.raises(sqd.InvalidInputError, match=r"zmp_bounds\[1\].*finite"):
+        call(zmp_bounds=(lo, np.where(np.arange(n) == 3, np.nan, hi)))
+    with pytest.raises(sqd.InvalidInputError, match="lo <= hi"):
+        call(zmp_bounds=(hi, lo))
+    with pytest.raises(sqd.InvalidInputError, match="zmp_bounds_weight"):
+        call(zmp_bounds=(lo, hi), zmp_bounds_weight=0.0)
+    with pytest.raises(sqd.InvalidInputError, match="zmp_bounds_weight"):
+        call(zmp_bounds=(lo, hi), zmp_bounds_weight=float("inf"))
 
 
 def test_p_init_restarts_and_infeasible_starts_are_errors():

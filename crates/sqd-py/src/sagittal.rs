@@ -4,11 +4,11 @@
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use sqd_core::commands::StepPlan;
-use sqd_core::ddp::{DdpSettings, DdpStatus};
+use sqd_core::ddp::{DdpSettings, DdpStatus, ZmpSupport};
 use sqd_sim::offline::{self, OfflineError, PatternOptimizer};
 use sqd_sim::spatial_pattern::MAX_PLAN_NODES;
 
-use crate::convert::{self, readonly1 as output, sqd_model, vector, Int};
+use crate::convert::{self, readonly1 as output, sqd_model, vector, vector_of_len, Int};
 use crate::errors;
 use crate::robot::MAX_STEPS;
 
@@ -198,10 +198,16 @@ pub(crate) fn status_from_name(name: &str) -> Option<DdpStatus> {
 ///         ``v >= eps``; ``None`` starts from the local optimisation.
 ///     max_iter: largest number of DDP iterations, an int in [0, 2**63 - 1].
 ///     tol: convergence tolerance on the predicted relative cost reduction, > 0.
+///     zmp_bounds: ``(lo, hi)``, each of shape ``(N,)`` (m, ``lo <= hi``), or
+///         ``None``: adds ``zmp_bounds_weight * sum_k d_k^2`` to J_G, ``d_k`` the
+///         distance of ``p_k`` outside ``[lo_k, hi_k]`` (an exterior penalty, an
+///         extension of eq 9: ``sqd.plan_walk`` keeps the ZMP inside the planned
+///         support region with it).
+///     zmp_bounds_weight: weight of that penalty (per m^2), finite and > 0.
 ///
 /// Returns:
 ///     PatternSolution: ``v`` (N + 1,) m/s, ``p`` (N,) m, ``t`` (N + 1,) s node
-///     times, ``cost`` (J_G), ``iterations``, ``status`` (``"converged"``,
+///     times, ``cost`` (J_G, with the penalty when ``zmp_bounds`` is given), ``iterations``, ``status`` (``"converged"``,
 ///     ``"max_iterations"``, ``"line_search_failed"`` or ``"non_finite"``),
 ///     ``converged``, ``residual`` (first-order optimality residual: the
 ///     infinity norm of the Lagrangian's gradient in ``p``, cost/m; it carries
@@ -214,8 +220,9 @@ pub(crate) fn status_from_name(name: &str) -> Option<DdpStatus> {
 ///         rollout violates ``v >= eps`` or overflows.
 #[pyfunction]
 #[pyo3(signature = (p_cmd, v_cmd, *, com_height, dx=0.001, beta=1.0, eps=0.005, g=9.81,
-                    p_init=None, max_iter=Int::new(200), tol=1e-10),
-       text_signature = "(p_cmd, v_cmd, *, com_height, dx=0.001, beta=1.0, eps=0.005, g=9.81, p_init=None, max_iter=200, tol=1e-10)")]
+                    p_init=None, max_iter=Int::new(200), tol=1e-10, zmp_bounds=None,
+                    zmp_bounds_weight=1000.0),
+       text_signature = "(p_cmd, v_cmd, *, com_height, dx=0.001, beta=1.0, eps=0.005, g=9.81, p_init=None, max_iter=200, tol=1e-10, zmp_bounds=None, zmp_bounds_weight=1000.0)")]
 #[allow(clippy::too_many_arguments)]
 fn optimize_pattern<'py>(
     py: Python<'py>,
@@ -229,11 +236,17 @@ fn optimize_pattern<'py>(
     p_init: Option<&Bound<'py, PyAny>>,
     max_iter: Int,
     tol: f64,
+    zmp_bounds: Option<(Bound<'py, PyAny>, Bound<'py, PyAny>)>,
+    zmp_bounds_weight: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
     let sqd = sqd_model(py, dx, com_height, beta, eps, g)?;
-    convert::finite(py, &[("tol", tol)])?;
+    convert::finite(
+        py,
+        &[("tol", tol), ("zmp_bounds_weight", zmp_bounds_weight)],
+    )?;
     let (p_cmd, v_cmd) = (vector(p_cmd, "p_cmd")?, vector(v_cmd, "v_cmd")?);
     let p_init = p_init.map(|p| vector(p, "p_init")).transpose()?;
+
     let settings = DdpSettings {
         max_iter: max_iter.count(py, "max_iter", 0, usize::MAX)?,
         tol,
@@ -250,10 +263,18 @@ fn optimize_pattern<'py>(
         ));
     }
     let n = v_cmd.len() - 1;
+    let bounds = zmp_bounds
+        .map(|(lo, hi)| zmp_bounds_of(py, &lo, &hi, zmp_bounds_weight, n))
+        .transpose()?;
     let solution = py
         .detach(move || {
             let mut optimizer = PatternOptimizer::new(n)?;
-            optimizer.optimize(&sqd, &p_cmd, &v_cmd, p_init.as_deref(), &settings)
+            let support = bounds.as_ref().map(|(lo, hi)| ZmpSupport {
+                lo,
+                hi,
+                weight: zmp_bounds_weight,
+            });
+            optimizer.optimize_within(&sqd, &p_cmd, &v_cmd, support, p_init.as_deref(), &settings)
         })
         .map_err(|e| offline_error(py, e))?;
     let r = solution.result;
@@ -270,6 +291,46 @@ fn optimize_pattern<'py>(
     py.import("sqd._pattern")?
         .getattr("PatternSolution")?
         .call((), Some(&kwargs))
+}
+
+/// The `zmp_bounds` of [`optimize_pattern`] as `(lo, hi)`, checked with the
+/// keywords' names: shapes `(n,)`, finite, `lo <= hi`, and a finite weight
+/// `> 0`.
+fn zmp_bounds_of(
+    py: Python<'_>,
+    lo: &Bound<'_, PyAny>,
+    hi: &Bound<'_, PyAny>,
+    weight: f64,
+    n: usize,
+) -> PyResult<(Vec<f64>, Vec<f64>)> {
+    let (lo, hi) = (
+        vector_of_len(lo, "zmp_bounds[0]", n)?,
+        vector_of_len(hi, "zmp_bounds[1]", n)?,
+    );
+    for (name, values) in [("zmp_bounds[0]", &lo), ("zmp_bounds[1]", &hi)] {
+        if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+            return Err(errors::invalid_input(
+                py,
+                format!("`{name}` must be finite, got {} at index {k}", values[k]),
+            ));
+        }
+    }
+    if let Some(k) = (0..n).find(|&k| lo[k] > hi[k]) {
+        return Err(errors::invalid_input(
+            py,
+            format!(
+                "`zmp_bounds` must have lo <= hi, got lo = {} > hi = {} at index {k}",
+                lo[k], hi[k]
+            ),
+        ));
+    }
+    if weight <= 0.0 {
+        return Err(errors::invalid_input(
+            py,
+            format!("`zmp_bounds_weight` must be > 0, got {weight}"),
+        ));
+    }
+    Ok((lo, hi))
 }
 
 /// Adds the functions of this module to `sqd._sqd`.
