@@ -23,7 +23,7 @@ class PatternSolution:
         v: speeds ``v*_0..v*_N`` (m/s), shape ``(N + 1,)``, all ``>= eps``.
         p: ZMP ``p*_0..p*_{N-1}`` (m), shape ``(N,)``.
         t: node times ``t_0..t_N`` of eq 4 (s), shape ``(N + 1,)``.
-        cost: ``J_G`` of eq 9 at the result.
+        cost: ``J_G`` of eq 9 at the result (plus the ``zmp_bounds`` penalty when given).
         iterations: number of DDP iterations done.
         status: ``"converged"``, ``"max_iterations"``, ``"line_search_failed"``
             or ``"non_finite"``.

@@ -10,6 +10,7 @@ gains and servos) and writes ``DIR/robustness.json`` (every measurement) and
 from __future__ import annotations
 
 import datetime
+import inspect
 import json
 import os
 import platform
@@ -89,7 +90,9 @@ def write_robustness(out: Path, *, step_length: float, n_steps: int, progress: b
     report = result["report"]
     date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     machine = f"{_cpu_model()}, {os.cpu_count()} logical cores, {platform.system()} {platform.release()}"
+    margin = inspect.signature(sqd.plan_walk).parameters["zmp_support_margin"].default
     report["walk"] = {"robot": "built-in", "n_steps": n_steps, "step_length_m": step_length,
+                      "plan": f"sqd.plan_walk defaults (zmp_support_margin {margin} m)",
                       "settings": "sqd-sim WalkSettings::default()"}
     report["run"] = {"date": date, "machine": machine, "cpu_s": cpu, "wall_s": wall, "sqd_version": sqd.__version__}
     (out / "robustness.json").write_text(json.dumps(report, indent=2) + "\n")
@@ -99,6 +102,7 @@ def write_robustness(out: Path, *, step_length: float, n_steps: int, progress: b
         f"Measured {date} on {machine} (sqd {sqd.__version__}), by `sqd robustness --out docs`: "
         f"{report['walks']} walks, {cpu:.0f} s CPU, {wall:.0f} s wall. "
         f"Walk: the built-in robot, {n_steps} steps of {step_length} m{default_note}, "
+        f"planned by `sqd.plan_walk`'s defaults (the ZMP kept {margin} m inside the planned support region), "
         "the walk's default settings (`WalkSettings::default()`). Every number is in `robustness.json`.\n\n"
         f"{METHOD}\n## Results\n\n{result['markdown']}"
     )

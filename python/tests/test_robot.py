@@ -134,6 +134,13 @@ def test_the_planned_zmp_stays_between_the_rolling_edges(robot: sqd.Robot, plan:
     assert plan.converged and eq9.converged
     with pytest.raises(sqd.InvalidInputError, match="zmp_support_margin"):
         sqd.plan_walk(robot, zmp_support_margin=-0.01)
+    with pytest.raises(sqd.InvalidInputError, match="zmp_support_margin"):
+        sqd.plan_walk(robot, zmp_support_margin=0.2)
+    # The signature's default is the margin applied.
+    import inspect
+
+    assert inspect.signature(sqd.plan_walk).parameters["zmp_support_margin"].default == 0.04
+    np.testing.assert_array_equal(sqd.plan_walk(robot, zmp_support_margin=0.04).px, plan.px)
 
 
 def test_invalid_inputs(robot: sqd.Robot) -> None:

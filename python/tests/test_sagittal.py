@@ -161,24 +161,40 @@ def test_ddp_with_zmp_bounds_matches_ipopt():
     lo, hi = p_cmd[:-1] - 0.02, p_cmd[:-1] + 0.02
     free = sqd.optimize_pattern(p_cmd, v_cmd, com_height=0.8, dx=dx)
     assert np.max(np.maximum(lo - free.p, free.p - hi)) > 0.03
-    excursion = []
+    solutions = {}
     for weight in (100.0, 1000.0):
         sol = sqd.optimize_pattern(p_cmd, v_cmd, com_height=0.8, dx=dx, zmp_bounds=(lo, hi), zmp_bounds_weight=weight)
         assert sol.converged
-        v0, p0 = sqd.local_optimization(p_cmd, v_cmd, com_height=0.8, dx=dx)
+        # The reported cost is J_G plus the penalty, recomputed here.
+        d = np.maximum(0.0, np.maximum(lo - sol.p, sol.p - hi))
+        j = cost(sol.p, p_cmd, v_cmd, com_height=0.8, dx=dx) + weight * np.sum(d**2)
+        assert sol.cost == pytest.approx(j, rel=1e-10)
+        solutions[weight] = (sol, d.max())
+    # An exterior penalty: the excursion falls as 1/weight (6.9 mm at 100).
+    assert 8 < solutions[100.0][1] / solutions[1000.0][1] < 12, solutions
+    # The same optimum by IPOPT (skipped without casadi, a test dependency).
+    v0, p0 = sqd.local_optimization(p_cmd, v_cmd, com_height=0.8, dx=dx)
+    for weight, (sol, _) in solutions.items():
         j_ipopt, p_ipopt = ipopt_pattern(
             p_cmd, v_cmd, com_height=0.8, dx=dx, p0=np.asarray(p0), v0=np.asarray(v0), zmp_bounds=(lo, hi), weight=weight
         )
         # As for eq 9 alone: both converge tightly, so the costs agree to 1e-8.
         assert sol.cost == pytest.approx(j_ipopt, rel=1e-8)
         np.testing.assert_allclose(sol.p, p_ipopt, atol=1e-5)
-        # The reported cost is J_G plus the penalty, recomputed here.
-        d = np.maximum(0.0, np.maximum(lo - sol.p, sol.p - hi))
-        j = cost(sol.p, p_cmd, v_cmd, com_height=0.8, dx=dx) + weight * np.sum(d**2)
-        assert sol.cost == pytest.approx(j, rel=1e-10)
-        excursion.append(d.max())
-    # An exterior penalty: the excursion falls as 1/weight (6.9 mm at 100).
-    assert 8 < excursion[0] / excursion[1] < 12, excursion
+
+
+def test_zmp_bounds_forms_and_documented_default_weight():
+    import inspect
+
+    _, p_cmd, v_cmd = sqd.sagittal_commands(dx=0.01)
+    lo, hi = p_cmd[:-1] - 0.02, p_cmd[:-1] + 0.02
+    call = lambda **kw: sqd.optimize_pattern(p_cmd, v_cmd, com_height=0.8, dx=0.01, **kw)  # noqa: E731
+    ref = call(zmp_bounds=(lo, hi))
+    # A list or a (2, N) array is the same pair; the signature's default
+    # weight is the one applied.
+    for same in (call(zmp_bounds=[lo, hi]), call(zmp_bounds=np.stack([lo, hi])), call(zmp_bounds=(lo, hi), zmp_bounds_weight=1000.0)):
+        np.testing.assert_array_equal(same.p, ref.p)
+    assert inspect.signature(sqd.optimize_pattern).parameters["zmp_bounds_weight"].default == 1000.0
 
 
 def test_zmp_bounds_errors_name_the_keyword():
@@ -196,6 +212,12 @@ def test_zmp_bounds_errors_name_the_keyword():
         call(zmp_bounds=(lo, hi), zmp_bounds_weight=0.0)
     with pytest.raises(sqd.InvalidInputError, match="zmp_bounds_weight"):
         call(zmp_bounds=(lo, hi), zmp_bounds_weight=float("inf"))
+    with pytest.raises(sqd.InvalidInputError, match="zmp_bounds_weight"):
+        call(zmp_bounds=(lo, hi), zmp_bounds_weight=2e12)
+    with pytest.raises(sqd.InvalidInputError, match="pair"):
+        call(zmp_bounds=(lo, hi, hi))
+    with pytest.raises(sqd.InvalidInputError, match="pair"):
+        call(zmp_bounds=3.0)
 
 
 def test_p_init_restarts_and_infeasible_starts_are_errors():

@@ -182,8 +182,14 @@ pub struct GaitSettings {
     /// frame; 0 in the upright frame the pattern assumes, the reading
     /// unused. Default 0.
     ///
-    /// Why off (measured on the built-in robot, 2026-12-12, `walk_debug`
-    /// with `SWING_PITCH` and the `robustness` example): the trunk leans
+    /// Why off (measured on the built-in robot, 2026-12-12, on the pattern of
+    /// eq 9 alone, `walk_debug` with `SWING_PITCH` and the `robustness`
+    /// example; with the planned-support margin of `sqd_sim`'s `plan_walk`,
+    /// 2026-12-13: `g = 0.5` gives 98.5 % and a mean of 97.0 % over 14 walk
+    /// variants against 98.1 and 96.6 % at 0, with 7 of 8 push cases but
+    /// the backward and left pushes in double support 0.19 and 0.25 m/s
+    /// instead of 0.27 and 0.34; `g = 1` 98.9 %, 5 of 8, and a CoM 2 cm
+    /// behind the model falls): the trunk leans
     /// 0.3–0.6° forward late in each single support, which puts the swing
     /// heel 2–3 mm below the pattern, so it lands up to 14 nodes early at up
     /// to 3.7 kN and 1.7 cm short of its footprint. `g = 1` removes that:

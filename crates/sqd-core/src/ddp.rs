@@ -184,7 +184,8 @@ pub enum DdpStatus {
 pub struct DdpResult {
     /// How the run ended.
     pub status: DdpStatus,
-    /// `J_G` of eq 9 at the result.
+    /// `J_G` of eq 9 at the result (plus the support term of
+    /// [`optimize_pattern_within`], when given).
     pub cost: f64,
     /// Number of iterations done (backward passes followed by a line search).
     pub iterations: usize,
@@ -287,16 +288,22 @@ impl<'a> DdpWorkspace<'a> {
 
 /// The support-region term of [`optimize_pattern_within`]: bounds
 /// `lo_k <= hi_k` (m) on the ZMP `p_k`, `k = 0..N-1` (length `N` each), and
-/// the weight `w` (per m², `> 0`) of the squared excursion (module docs).
+/// the weight `w` (per m², in `(0, 1e12]`, the range of β) of the squared
+/// excursion (module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ZmpSupport<'a> {
     /// Lower bounds `lo_k` (m), length `N`.
     pub lo: &'a [f64],
     /// Upper bounds `hi_k` (m), length `N`, `>= lo_k`.
     pub hi: &'a [f64],
-    /// Weight `w` of the squared excursion (per m², finite, `> 0`).
+    /// Weight `w` of the squared excursion (per m², in `(0, 1e12]`).
     pub weight: f64,
 }
+
+/// Largest [`ZmpSupport::weight`]: the upper bound of β
+/// ([`crate::sqd::BETA_RANGE`]), so that no plausible excursion overflows the
+/// cost (which would be reported as an infeasible start).
+pub const MAX_SUPPORT_WEIGHT: f64 = *crate::sqd::BETA_RANGE.end();
 
 impl ZmpSupport<'_> {
     fn validate(&self, n: usize) -> Result<(), Error> {
@@ -305,6 +312,15 @@ impl ZmpSupport<'_> {
         Error::check_all_finite("support.lo", self.lo)?;
         Error::check_all_finite("support.hi", self.hi)?;
         Error::check_positive("support.weight", self.weight)?;
+        if self.weight > MAX_SUPPORT_WEIGHT {
+            return Err(Error::OutOfRange {
+                name: "support.weight",
+                value: self.weight,
+                min: 0.0,
+                max: MAX_SUPPORT_WEIGHT,
+                bounds: Bounds::OpenClosed,
+            });
+        }
         for (&lo, &hi) in self.lo.iter().zip(self.hi) {
             Error::check_at_least("support.hi", hi, lo)?;
         }

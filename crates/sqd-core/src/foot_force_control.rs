@@ -60,7 +60,8 @@
 //! shortest, which leaves the least of `z` to the next single support. `D` sits in the middle of its plateau,
 //! not at its edge. These sweeps counted a rolling sole whole in the support
 //! box; with [`crate::controller::GaitSettings::rolling_edge_angle`] (the
-//! default since) the walk gives 97.6 % (93.3 % without the control), and
+//! default since) the walk gives 97.6 % (93.3 % without the control; 98.1 and
+//! 94.4 % with the planned-support margin of `sqd_sim`'s `plan_walk`), and
 //! the plateau is where it was: `D` = 2·10⁴ 90.3 %, 3·10⁴ 97.2 %, 5·10⁴
 //! 96.2 %, 10⁵ 94.4 %; `T_z` = 0.02 s 95.4 %, 0.1 s 97.6 %, 0.2 s 97.4 %.
 //!

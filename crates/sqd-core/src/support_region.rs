@@ -11,10 +11,10 @@
 //!
 //! Why it matters: with the paper's staircase command and β = 1, the DDP
 //! ZMP `p*` of the built-in robot's walk is at the rear foot's centre and then
-//! at the front foot's centre in each heel/toe double support, up to 18.5 cm
-//! outside the rolling edges that carry the robot there, and 2–4 mm beyond
-//! the heel or toe in two single supports: a pattern whose own ZMP leaves its
-//! support polygon cannot be tracked inside it.
+//! at the front foot's centre in each heel/toe double support, up to 16.5 cm
+//! outside the rolling edges that carry the robot there, and up to 4.1 mm
+//! beyond the heel or toe in 77 single-support nodes: a pattern whose own ZMP
+//! leaves its support polygon cannot be tracked inside it.
 
 use crate::walking_pattern::{Contact, PatternNode, SoleGeometry};
 use crate::Error;
@@ -71,11 +71,13 @@ pub fn node_support_x(
 /// Fills `lo[k]`, `hi[k]` (m) with the support region of `nodes[k]` shrunk by
 /// `margin` (m, `>= 0`) at both ends, for `k = 0..lo.len()`; where the region
 /// is narrower than `2 · margin` (a rolling edge alone, or a short one) both
-/// are its midpoint. Allocation-free.
+/// are its midpoint, so such a node keeps less than `margin` (an edge alone
+/// none). Allocation-free.
 ///
 /// Errors: `lo` and `hi` of different lengths or longer than `nodes`, a
-/// negative or non-finite `margin`, invalid sole geometry, or a non-finite
-/// rolling-edge angle.
+/// negative or non-finite `margin`, invalid sole geometry, or a rolling-edge
+/// angle outside `[0, 1]` rad (the range of
+/// [`crate::controller::GaitSettings::rolling_edge_angle`]).
 pub fn shrunk_support_x(
     nodes: &[PatternNode],
     sole: &SoleGeometry,
@@ -92,7 +94,7 @@ pub fn shrunk_support_x(
     Error::check_positive("sole.toe", sole.toe)?;
     Error::check_positive("sole.heel", sole.heel)?;
     if let Some(a) = rolling_edge_angle {
-        Error::check_finite("rolling_edge_angle", a)?;
+        Error::check_range("rolling_edge_angle", a, &(0.0..=1.0))?;
     }
     for ((node, l), h) in nodes.iter().zip(lo.iter_mut()).zip(hi.iter_mut()) {
         let (a, b) = node_support_x(node, sole, rolling_edge_angle);

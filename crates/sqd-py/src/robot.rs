@@ -235,7 +235,8 @@ impl PyPattern {
     fn iterations(&self) -> Option<usize> {
         self.inner.ddp.map(|d| d.iterations)
     }
-    /// Global cost J_G of eq 9 at the solution (None for a loaded pattern).
+    /// Global cost J_G of eq 9 at the solution, plus the support term when it
+    /// was planned with ``zmp_support_margin`` (None for a loaded pattern).
     #[getter]
     fn cost(&self) -> Option<f64> {
         self.inner.ddp.map(|d| d.cost)
@@ -414,7 +415,8 @@ impl PyPattern {
 ///     beta: ZMP weight. g: gravity, m/s². com_height: z of eq 3, m
 ///         (default: the pattern's average CoM height).
 ///     max_iter, tol: DDP iteration limit and convergence tolerance (eq 9).
-///     zmp_support_margin: keep the DDP's ZMP p* this far (m, >= 0) inside the
+///     zmp_support_margin: keep the DDP's ZMP p* this far (m, in [0, half the
+///         sole length)) inside the
 ///         support region the kinematic pattern plans along x (a sole rolled on
 ///         its heel or toe by more than 0.01 rad counts only at that edge), by
 ///         a penalty of weight 1000 per m² added to eq 9 (an extension of the
@@ -423,7 +425,8 @@ impl PyPattern {
 ///         the robot); None solves eq 9 as printed.
 ///
 /// Returns:
-///     SpatialPattern with x, v (DDP of eq 9), t, px, py (N+1,), q (N+1, n_joints),
+///     SpatialPattern with x, v (DDP of eq 9, with the support term unless
+///     zmp_support_margin is None), t, px, py (N+1,), q (N+1, n_joints),
 ///     base_position (N+1, 3), base_orientation (N+1, 4), com (N+1, 3),
 ///     com_height, footsteps, and the DDP outcome (converged, iterations, cost).
 ///
@@ -434,7 +437,7 @@ impl PyPattern {
 #[pyo3(signature = (robot, *, n_steps=Int::new(3), step_length=0.5, step_width=0.19, swing_height=0.05,
     heel_strike_angle=0.2, toe_off_angle=0.3, double_support=0.08, dx=0.001, v_max=0.5,
     eps=0.005, beta=1.0, g=9.81, com_height=None, max_iter=Int::new(200), tol=1e-10,
-    zmp_support_margin=Some(0.04)),
+    zmp_support_margin=WalkOptions::default().zmp_support_margin),
     text_signature = "(robot, *, n_steps=3, step_length=0.5, step_width=0.19, swing_height=0.05, heel_strike_angle=0.2, toe_off_angle=0.3, double_support=0.08, dx=0.001, v_max=0.5, eps=0.005, beta=1.0, g=9.81, com_height=None, max_iter=200, tol=1e-10, zmp_support_margin=0.04)")]
 #[allow(clippy::too_many_arguments)]
 fn plan_walk(

@@ -4,9 +4,9 @@
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use sqd_core::commands::StepPlan;
-use sqd_core::ddp::{DdpSettings, DdpStatus, ZmpSupport};
+use sqd_core::ddp::{DdpSettings, DdpStatus, ZmpSupport, MAX_SUPPORT_WEIGHT};
 use sqd_sim::offline::{self, OfflineError, PatternOptimizer};
-use sqd_sim::spatial_pattern::MAX_PLAN_NODES;
+use sqd_sim::spatial_pattern::{MAX_PLAN_NODES, ZMP_SUPPORT_WEIGHT};
 
 use crate::convert::{self, readonly1 as output, sqd_model, vector, vector_of_len, Int};
 use crate::errors;
@@ -198,12 +198,13 @@ pub(crate) fn status_from_name(name: &str) -> Option<DdpStatus> {
 ///         ``v >= eps``; ``None`` starts from the local optimisation.
 ///     max_iter: largest number of DDP iterations, an int in [0, 2**63 - 1].
 ///     tol: convergence tolerance on the predicted relative cost reduction, > 0.
-///     zmp_bounds: ``(lo, hi)``, each of shape ``(N,)`` (m, ``lo <= hi``), or
-///         ``None``: adds ``zmp_bounds_weight * sum_k d_k^2`` to J_G, ``d_k`` the
+///     zmp_bounds: ``(lo, hi)``, each of shape ``(N,)`` (m, ``lo <= hi``; a
+///         ``(2, N)`` array too), or ``None``: adds ``zmp_bounds_weight * sum_k d_k^2`` to J_G, ``d_k`` the
 ///         distance of ``p_k`` outside ``[lo_k, hi_k]`` (an exterior penalty, an
 ///         extension of eq 9: ``sqd.plan_walk`` keeps the ZMP inside the planned
 ///         support region with it).
-///     zmp_bounds_weight: weight of that penalty (per m^2), finite and > 0.
+///     zmp_bounds_weight: weight of that penalty (per m^2), in (0, 1e12]; the
+///         default is the one ``sqd.plan_walk`` uses.
 ///
 /// Returns:
 ///     PatternSolution: ``v`` (N + 1,) m/s, ``p`` (N,) m, ``t`` (N + 1,) s node
@@ -221,7 +222,7 @@ pub(crate) fn status_from_name(name: &str) -> Option<DdpStatus> {
 #[pyfunction]
 #[pyo3(signature = (p_cmd, v_cmd, *, com_height, dx=0.001, beta=1.0, eps=0.005, g=9.81,
                     p_init=None, max_iter=Int::new(200), tol=1e-10, zmp_bounds=None,
-                    zmp_bounds_weight=1000.0),
+                    zmp_bounds_weight=ZMP_SUPPORT_WEIGHT),
        text_signature = "(p_cmd, v_cmd, *, com_height, dx=0.001, beta=1.0, eps=0.005, g=9.81, p_init=None, max_iter=200, tol=1e-10, zmp_bounds=None, zmp_bounds_weight=1000.0)")]
 #[allow(clippy::too_many_arguments)]
 fn optimize_pattern<'py>(
@@ -236,7 +237,7 @@ fn optimize_pattern<'py>(
     p_init: Option<&Bound<'py, PyAny>>,
     max_iter: Int,
     tol: f64,
-    zmp_bounds: Option<(Bound<'py, PyAny>, Bound<'py, PyAny>)>,
+    zmp_bounds: Option<Bound<'py, PyAny>>,
     zmp_bounds_weight: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
     let sqd = sqd_model(py, dx, com_height, beta, eps, g)?;
@@ -264,7 +265,7 @@ fn optimize_pattern<'py>(
     }
     let n = v_cmd.len() - 1;
     let bounds = zmp_bounds
-        .map(|(lo, hi)| zmp_bounds_of(py, &lo, &hi, zmp_bounds_weight, n))
+        .map(|b| zmp_bounds_of(py, &b, zmp_bounds_weight, n))
         .transpose()?;
     let solution = py
         .detach(move || {
@@ -293,25 +294,39 @@ fn optimize_pattern<'py>(
         .call((), Some(&kwargs))
 }
 
-/// The `zmp_bounds` of [`optimize_pattern`] as `(lo, hi)`, checked with the
-/// keywords' names: shapes `(n,)`, finite, `lo <= hi`, and a finite weight
-/// `> 0`.
+/// The `zmp_bounds` of [`optimize_pattern`] (any sequence of two arrays, or
+/// a `(2, n)` array) as `(lo, hi)`, checked with the keywords' names: shapes
+/// `(n,)`, finite, `lo <= hi`, and the weight in `(0, 1e12]`.
 fn zmp_bounds_of(
     py: Python<'_>,
-    lo: &Bound<'_, PyAny>,
-    hi: &Bound<'_, PyAny>,
+    bounds: &Bound<'_, PyAny>,
     weight: f64,
     n: usize,
 ) -> PyResult<(Vec<f64>, Vec<f64>)> {
-    let (lo, hi) = (
-        vector_of_len(lo, "zmp_bounds[0]", n)?,
-        vector_of_len(hi, "zmp_bounds[1]", n)?,
-    );
+    let pair = |i: usize, name: &str| -> PyResult<Vec<f64>> {
+        let item = bounds.get_item(i).map_err(|_| {
+            errors::invalid_input(
+                py,
+                "`zmp_bounds` must be a pair (lo, hi) of arrays".to_string(),
+            )
+        })?;
+        vector_of_len(&item, name, n)
+    };
+    if bounds.len().ok() != Some(2) {
+        return Err(errors::invalid_input(
+            py,
+            "`zmp_bounds` must be a pair (lo, hi) of arrays".to_string(),
+        ));
+    }
+    let (lo, hi) = (pair(0, "zmp_bounds[0]")?, pair(1, "zmp_bounds[1]")?);
     for (name, values) in [("zmp_bounds[0]", &lo), ("zmp_bounds[1]", &hi)] {
         if let Some(k) = values.iter().position(|v| !v.is_finite()) {
             return Err(errors::invalid_input(
                 py,
-                format!("`{name}` must be finite, got {} at index {k}", values[k]),
+                format!(
+                    "`{name}` must be finite, got {} at index {k}",
+                    errors::short_float(values[k])
+                ),
             ));
         }
     }
@@ -320,17 +335,29 @@ fn zmp_bounds_of(
             py,
             format!(
                 "`zmp_bounds` must have lo <= hi, got lo = {} > hi = {} at index {k}",
-                lo[k], hi[k]
+                errors::short_float(lo[k]),
+                errors::short_float(hi[k])
             ),
         ));
     }
-    if weight <= 0.0 {
-        return Err(errors::invalid_input(
-            py,
-            format!("`zmp_bounds_weight` must be > 0, got {weight}"),
-        ));
-    }
+    check_weight(py, weight)?;
     Ok((lo, hi))
+}
+
+/// `zmp_bounds_weight` in `(0, MAX_SUPPORT_WEIGHT]`.
+fn check_weight(py: Python<'_>, weight: f64) -> PyResult<()> {
+    if weight > 0.0 && weight <= MAX_SUPPORT_WEIGHT {
+        Ok(())
+    } else {
+        Err(errors::invalid_input(
+            py,
+            format!(
+                "`zmp_bounds_weight` = {} is outside (0, {}]",
+                errors::short_float(weight),
+                errors::short_float(MAX_SUPPORT_WEIGHT)
+            ),
+        ))
+    }
 }
 
 /// Adds the functions of this module to `sqd._sqd`.

@@ -141,13 +141,18 @@ pub struct WalkOptions {
     /// up to 4.1 mm past the heel or toe in 77 single-support nodes. With
     /// 0.04 m the walk's ZMP is strictly inside the support polygon in 98.1 %
     /// of cycles instead of 97.6 % (single support 32 misses instead of 41,
-    /// heel/toe double support 39 instead of 53); over eight other
-    /// variants of the walk (2 and 4 steps, 0.4 and 0.45 m steps, 2 solver
-    /// substeps, K_v = −0.05, K_zmp = −1, servos of 5000 N·m/rad) it is
-    /// better in six by 0.5–1.3 points, worse in two by 0.1 and 0.5, and the
-    /// walk with 5000 N·m/rad servos, which falls without it, walks (so does
-    /// 4000; 3000 falls either way). Margins of 0.02–0.05 m give
-    /// 97.9–98.3 %; from 0.06 m the final stop starts to rock on the toes.
+    /// heel/toe double support 39 instead of 53), and in 22 of 26 ablations
+    /// and variants of the walk the ratio rises (by up to 9 points; without
+    /// the feedback of eqs 11–12, and with 5000 N·m/rad servos, the walk no
+    /// longer falls); it falls with the stabilizer off (92.0 → 74.3 %: the
+    /// final stop rocks), with four steps (96.7 → 96.2 %), with the
+    /// simulator's default kp 1e4 servos (94.4 → 93.4 %, slip 10.5 mm) and
+    /// with 0.45 m steps (93.2 → 93.1 %) — the table in the README. Margins
+    /// of 0.03 and 0.05 m give a mean of 96.2 and 96.0 % over 14 of these
+    /// walks against 96.6 % at 0.04 (93.0 % for eq 9 alone). Range `[0,
+    /// (toe + heel) / 2)`; where a region is narrower than twice the margin
+    /// (a rolling edge alone) its midpoint is both bounds
+    /// ([`shrunk_support_x`]).
     pub zmp_support_margin: Option<f64>,
 }
 
@@ -226,7 +231,9 @@ pub const MAX_PLAN_NODES: usize = 1_000_000;
 /// Plans the walk on `model`: the kinematic pattern (q*, base pose, CoM, p*_y)
 /// of [`sqd_core::walking_pattern::generate`], its average CoM height (eq 3's
 /// z, unless given), the sagittal commands of [`sqd_core::commands`] on the same
-/// footprints, and v*, p*_x from the DDP of eq 9 ([`sqd_core::ddp`]).
+/// footprints, and v*, p*_x from the DDP of eq 9 ([`sqd_core::ddp`]), with the
+/// planned ZMP kept inside the planned support region when
+/// [`WalkOptions::zmp_support_margin`] is set (the default).
 ///
 /// # Errors
 /// [`PlanError::Core`] for an invalid plan, among them one of more than
@@ -254,20 +261,22 @@ pub fn plan_walk(model: &RobotModel, options: &WalkOptions) -> Result<SpatialPat
             bounds: sqd_core::Bounds::Closed,
         }));
     }
+    let sole = model.sole().ok_or_else(|| PlanError::NoSoleBox {
+        foot: model.foot_links()[0].clone(),
+    })?;
     if let Some(m) = options.zmp_support_margin {
-        if !(m.is_finite() && m >= 0.0) {
+        // At half the sole length a flat sole's region is a point.
+        let half = 0.5 * (sole.toe + sole.heel);
+        if !(m.is_finite() && (0.0..half).contains(&m)) {
             return Err(PlanError::Core(sqd_core::Error::OutOfRange {
                 name: "zmp_support_margin",
                 value: m,
                 min: 0.0,
-                max: f64::INFINITY,
-                bounds: sqd_core::Bounds::Closed,
+                max: half,
+                bounds: sqd_core::Bounds::ClosedOpen,
             }));
         }
     }
-    let sole = model.sole().ok_or_else(|| PlanError::NoSoleBox {
-        foot: model.foot_links()[0].clone(),
-    })?;
     let masses = MassModel::new(model.point_masses())?;
     let biped = Biped {
         legs: *model.legs(),

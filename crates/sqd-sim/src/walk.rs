@@ -81,13 +81,14 @@ pub struct WalkSettings {
     /// over the last `n` nodes the ZMP weight of eq 8 falls to zero, so
     /// Algorithm 1's speed error vanishes at the last node
     /// (`sqd_core::terminal_ramp`; an extension of the paper). Default 100
-    /// (10 cm). Measured on the default walk (2026-12-12, `walk_debug` with
-    /// `RAMP`; `final_speed_error_mps`, over the pattern's last 0.5 s): 0
+    /// (10 cm). Measured on the default walk (2026-12-12, on the eq 9 pattern,
+    /// `walk_debug` with `RAMP`; `final_speed_error_mps`, over the pattern's last 0.5 s): 0
     /// (Algorithm 1 as printed) reaches the last node at 5.59 s with a speed
     /// error of 0.17 m/s, and the final pose stops the robot with the ZMP on
     /// its toe edges (95 misses with both feet flat); 50 nodes: 0.13 m/s at
     /// 5.96 s; 100: 0.0020 m/s at 6.31 s (the pattern's t_N is 6.86 s); 200:
-    /// 0.0020 m/s at 6.57 s.
+    /// 0.0020 m/s at 6.57 s. With the planned-support margin (2026-12-13):
+    /// 100 nodes, 0.0034 m/s at 6.20 s; 0: 0.21 m/s at 5.59 s, ZMP 93.4 %.
     pub terminal_ramp_nodes: usize,
     /// Run the stabilizer (with its foot force control). Default `true`.
     /// What it buys (measured 2026-12-13 on the pattern planned with

@@ -191,7 +191,8 @@ fn the_planned_zmp_stays_inside_the_planned_support_region() {
 #[test]
 fn a_bad_support_margin_is_an_error_naming_it() {
     let model = RobotModel::builtin().unwrap();
-    for m in [-0.01, f64::NAN, f64::INFINITY] {
+    // Negative, non-finite, and half the sole length (0.125 m: a flat sole's region a point).
+    for m in [-0.01, f64::NAN, f64::INFINITY, 0.125, 0.2] {
         let o = WalkOptions {
             zmp_support_margin: Some(m),
             ..WalkOptions::default()

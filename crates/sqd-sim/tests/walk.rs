@@ -207,8 +207,8 @@ fn without_the_terminal_ramp_the_speed_error_stays_at_the_end() {
 /// `WalkOptions::zmp_support_margin`): it walks, with the measured ZMP
 /// strictly inside the support polygon in 90.3 % of the cycles (98.1 % with
 /// the feedback, `the_paper_walk`) and the soles slipping 6.1 mm (2.9 mm).
-/// On the pattern of eq 9 alone it fell at 5.03 s with 57.4 %. Either
-/// failure passes: the bound 0.95 lies between the ratios.
+/// On the pattern of eq 9 alone it fell at 5.03 s with 57.4 %. A fall or a
+/// ratio below 0.95 passes: the bound lies between 90.3 % and 98.1 %.
 #[test]
 fn without_the_feedback_of_eqs_11_12_the_zmp_leaves_the_support_polygon() {
     let settings = WalkSettings {
