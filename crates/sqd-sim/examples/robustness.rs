@@ -6,7 +6,7 @@
 //! Usage: `STEP=0.5 cargo run --release -p sqd-sim --example robustness`
 //! (`STEP`: step length, m; default the planner's; `STAB=0`: the walk without
 //! the stabilizer, `FFC=0`: without its foot force control — the ablations;
-//! `SWING_PITCH`: the swing pitch gain, 0–1).
+//! `SWING_PITCH`: the swing pitch gain, 0–1; `RAMP`: the terminal ramp, nodes).
 use sqd_sim::robot_model::RobotModel;
 use sqd_sim::robustness::{robustness, RobustnessOptions};
 use sqd_sim::sim::RobotDescription;
@@ -29,6 +29,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .ok()
             .and_then(|v| v.parse().ok())
             .unwrap_or(defaults.swing_pitch_gain),
+        terminal_ramp_nodes: std::env::var("RAMP")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(defaults.terminal_ramp_nodes),
         ..defaults
     };
     let t0 = std::time::Instant::now();

@@ -88,7 +88,13 @@ pub struct WalkSettings {
     /// its toe edges (95 misses with both feet flat); 50 nodes: 0.13 m/s at
     /// 5.96 s; 100: 0.0020 m/s at 6.31 s (the pattern's t_N is 6.86 s); 200:
     /// 0.0020 m/s at 6.57 s. With the planned-support margin (2026-12-13):
-    /// 100 nodes, 0.0034 m/s at 6.20 s; 0: 0.21 m/s at 5.59 s, ZMP 93.4 %.
+    /// 100 nodes, 0.0034 m/s at 6.20 s; 0: 0.21 m/s at 5.59 s, ZMP 93.4 %;
+    /// 200: 0.0020 m/s at 6.52 s, ZMP 97.9 % instead of 98.1 %, a mean of
+    /// 97.4 % over 14 walk variants instead of 96.6 % (the final stop of the
+    /// 0.4 m steps, 0.45 m steps and kp 1e4 servos no longer rocks), but the
+    /// forward push in single support survives 0.20 m/s instead of 0.34 and
+    /// the backward ones 0.23/0.23 instead of 0.26/0.27 (the `robustness`
+    /// example with `RAMP`), so the default stays 100.
     pub terminal_ramp_nodes: usize,
     /// Run the stabilizer (with its foot force control). Default `true`.
     /// What it buys (measured 2026-12-13 on the pattern planned with
