@@ -214,6 +214,11 @@ def test_zmp_bounds_errors_name_the_keyword():
         call(zmp_bounds=(lo, hi), zmp_bounds_weight=float("inf"))
     with pytest.raises(sqd.InvalidInputError, match="zmp_bounds_weight"):
         call(zmp_bounds=(lo, hi), zmp_bounds_weight=2e12)
+    # The weight is checked without bounds too.
+    with pytest.raises(sqd.InvalidInputError, match="zmp_bounds_weight"):
+        call(zmp_bounds_weight=0.0)
+    with pytest.raises(sqd.InvalidInputError, match="zmp_bounds_weight"):
+        call(zmp_bounds_weight=float("nan"))
     with pytest.raises(sqd.InvalidInputError, match="pair"):
         call(zmp_bounds=(lo, hi, hi))
     with pytest.raises(sqd.InvalidInputError, match="pair"):

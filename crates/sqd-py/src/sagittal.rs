@@ -245,9 +245,9 @@ fn optimize_pattern<'py>(
         py,
         &[("tol", tol), ("zmp_bounds_weight", zmp_bounds_weight)],
     )?;
+    check_weight(py, zmp_bounds_weight)?;
     let (p_cmd, v_cmd) = (vector(p_cmd, "p_cmd")?, vector(v_cmd, "v_cmd")?);
     let p_init = p_init.map(|p| vector(p, "p_init")).transpose()?;
-
     let settings = DdpSettings {
         max_iter: max_iter.count(py, "max_iter", 0, usize::MAX)?,
         tol,
@@ -264,9 +264,7 @@ fn optimize_pattern<'py>(
         ));
     }
     let n = v_cmd.len() - 1;
-    let bounds = zmp_bounds
-        .map(|b| zmp_bounds_of(py, &b, zmp_bounds_weight, n))
-        .transpose()?;
+    let bounds = zmp_bounds.map(|b| zmp_bounds_of(py, &b, n)).transpose()?;
     let solution = py
         .detach(move || {
             let mut optimizer = PatternOptimizer::new(n)?;
@@ -296,11 +294,11 @@ fn optimize_pattern<'py>(
 
 /// The `zmp_bounds` of [`optimize_pattern`] (any sequence of two arrays, or
 /// a `(2, n)` array) as `(lo, hi)`, checked with the keywords' names: shapes
-/// `(n,)`, finite, `lo <= hi`, and the weight in `(0, 1e12]`.
+/// `(n,)`, finite, `lo <= hi`. (`ZmpSupport` checks the same in sqd-core, but
+/// its errors name the Rust fields, `support.lo` and `support.hi`.)
 fn zmp_bounds_of(
     py: Python<'_>,
     bounds: &Bound<'_, PyAny>,
-    weight: f64,
     n: usize,
 ) -> PyResult<(Vec<f64>, Vec<f64>)> {
     let pair = |i: usize, name: &str| -> PyResult<Vec<f64>> {
@@ -340,11 +338,11 @@ fn zmp_bounds_of(
             ),
         ));
     }
-    check_weight(py, weight)?;
     Ok((lo, hi))
 }
 
-/// `zmp_bounds_weight` in `(0, MAX_SUPPORT_WEIGHT]`.
+/// `zmp_bounds_weight` in `(0, MAX_SUPPORT_WEIGHT]`, checked whether or not
+/// bounds are given (so a bad default never waits for its first use).
 fn check_weight(py: Python<'_>, weight: f64) -> PyResult<()> {
     if weight > 0.0 && weight <= MAX_SUPPORT_WEIGHT {
         Ok(())
