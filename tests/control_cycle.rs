@@ -15,8 +15,9 @@ static GLOBAL: CountingAllocator = CountingAllocator;
 #[test]
 fn a_million_cycles_allocate_nothing_and_stay_bounded() {
     let mut fx = Fixture::paper_walk();
-    // The swing legs solved in the pitched pelvis frame (the ideal sensors
-    // lean 0.3°): the longest path of the merge.
+    // The swing legs solved in the pitched pelvis frame, their soles
+    // levelled against the roll (the ideal sensors lean 0.3° and roll 0.3°):
+    // the longest path of the merge.
     fx.settings.swing_pitch_gain = 1.0;
     let cap = fx.settings.tracker.max_iterations;
     // The module docs' bound on the IK work of a cycle.
@@ -94,7 +95,7 @@ fn a_million_cycles_allocate_nothing_and_stay_bounded() {
 }
 
 /// Number of kinds of wild reading of [`apply_wild`].
-const WILD_KINDS: usize = 10;
+const WILD_KINDS: usize = 12;
 
 /// Applies wild reading `kind` (`0..WILD_KINDS`) to `input`.
 fn apply_wild(kind: usize, input: &mut GaitInput) {
@@ -113,7 +114,10 @@ fn apply_wild(kind: usize, input: &mut GaitInput) {
         }
         8 => input.base_pitch = Some(f64::NAN),
         // Beyond ±π/2, where the Euler pitch is undefined.
-        _ => input.base_pitch = Some(3.0),
+        9 => input.base_pitch = Some(3.0),
+        10 => input.base_roll = Some(f64::INFINITY),
+        // Upside down.
+        _ => input.base_roll = Some(-3.0),
     }
 }
 
@@ -145,8 +149,9 @@ fn hold(
 #[test]
 fn sustained_wild_readings_stay_bounded() {
     let mut fx = Fixture::paper_walk();
-    // The swing legs solved in the pitched pelvis frame (the ideal sensors
-    // lean 0.3°): the longest path of the merge.
+    // The swing legs solved in the pitched pelvis frame, their soles
+    // levelled against the roll (the ideal sensors lean 0.3° and roll 0.3°):
+    // the longest path of the merge.
     fx.settings.swing_pitch_gain = 1.0;
     let cap = fx.settings.tracker.max_iterations;
     let ik_cap = 6 * fx.settings.ik.max_iterations;

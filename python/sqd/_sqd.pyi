@@ -540,6 +540,7 @@ def simulate(
     zmp_command_margin: float | None = 0.02,
     rolling_edge_angle: float | None = 0.01,
     swing_pitch_gain: float = 0.0,
+    swing_roll_gain: float = 1.0,
     com_bias_calibration: float | None = 0.4,
     ankle_roll_servo: tuple[float, float] | None = (6000.0, 60.0),
     settle_time: float = 1.5,

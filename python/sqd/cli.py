@@ -105,6 +105,8 @@ def walk(args: argparse.Namespace) -> int:
         foot_force_control=not args.no_foot_force_control,
         sole_anchor=not args.world_frame,
         swing_pitch_gain=args.swing_pitch_gain,
+        # None: simulate's default.
+        **({"swing_roll_gain": args.swing_roll_gain} if args.swing_roll_gain is not None else {}),
         # None: every loaded sole counts whole; otherwise simulate's default.
         **({"rolling_edge_angle": None} if args.whole_rolling_soles else {}),
     )
@@ -159,6 +161,9 @@ def _parser() -> tuple[argparse.ArgumentParser, dict[str, Callable[[argparse.Nam
     w.add_argument("--swing-pitch-gain", type=float, default=0.0, metavar="G",
                    help="solve the swing legs in the pelvis frame pitched by G (0-1) times the measured trunk "
                         "pitch (1: swing soles placed in the world frame; a higher ZMP ratio, lower push margins)")
+    w.add_argument("--swing-roll-gain", type=float, default=None, metavar="G",
+                   help="turn the swing soles back to level by G (0-1) times the measured trunk roll "
+                        "(default 1; 0 is the ablation: a sideways push then lands the swing foot on its edge)")
     w.add_argument("--whole-rolling-soles", action="store_true",
                    help="let a sole rolling on its heel or toe bound the ZMP commands with its whole length, "
                         "not only its rolling edge (an ablation)")

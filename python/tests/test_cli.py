@@ -110,7 +110,8 @@ def test_the_ablation_flags_reach_simulate(tmp_path, monkeypatch):
     monkeypatch.setattr(sqd, "plan_walk", spy_plan_walk)
     with pytest.raises(Stop):
         main(["walk", "--out", str(tmp_path / "a"), "--quiet", "--no-stabilizer", "--no-foot-force-control",
-              "--world-frame", "--whole-rolling-soles", "--swing-pitch-gain", "0.5", "--kv", "0", "--kzmp", "0",
+              "--world-frame", "--whole-rolling-soles", "--swing-pitch-gain", "0.5", "--swing-roll-gain", "0",
+              "--kv", "0", "--kzmp", "0",
               "--terminal-ramp-nodes", "0", "--eq9-zmp"])
     with pytest.raises(Stop):
         main(["walk", "--out", str(tmp_path / "b"), "--quiet"])
@@ -119,7 +120,8 @@ def test_the_ablation_flags_reach_simulate(tmp_path, monkeypatch):
     assert planned[0]["zmp_support_margin"] is None and "zmp_support_margin" not in planned[1]
     assert ablated["stabilizer"] is False and ablated["foot_force_control"] is False
     assert ablated["sole_anchor"] is False and ablated["rolling_edge_angle"] is None
-    assert ablated["swing_pitch_gain"] == 0.5
+    assert ablated["swing_pitch_gain"] == 0.5 and ablated["swing_roll_gain"] == 0.0
     assert (ablated["kv"], ablated["kzmp"], ablated["terminal_ramp_nodes"]) == (0.0, 0.0, 0)
     assert default["stabilizer"] and default["foot_force_control"] and default["sole_anchor"]
     assert "rolling_edge_angle" not in default and default["swing_pitch_gain"] == 0.0
+    assert "swing_roll_gain" not in default

@@ -70,6 +70,8 @@ def test_bad_margin_and_ankle_servo_are_rejected_naming_them():
             sqd.simulate(robot, plan, progress=False, max_time=0.1, rolling_edge_angle=bad)
         with pytest.raises(sqd.InvalidInputError, match="swing_pitch_gain"):
             sqd.simulate(robot, plan, progress=False, max_time=0.1, swing_pitch_gain=bad)
+        with pytest.raises(sqd.InvalidInputError, match="swing_roll_gain"):
+            sqd.simulate(robot, plan, progress=False, max_time=0.1, swing_roll_gain=bad)
 
 
 def test_the_run_reports_its_settings():
@@ -77,9 +79,10 @@ def test_the_run_reports_its_settings():
     plan = sqd.plan_walk(robot)
     s = sqd.simulate(robot, plan, progress=False, max_time=0.1, zmp_command_margin=None,
                      ankle_roll_servo=None, sole_anchor=False, com_bias_calibration=None,
-                     rolling_edge_angle=None, swing_pitch_gain=0.5)["summary"]
+                     rolling_edge_angle=None, swing_pitch_gain=0.5, swing_roll_gain=0.25)["summary"]
     assert s["zmp_command_margin"] is None and s["ankle_roll_servo"] is None
     assert s["rolling_edge_angle"] is None and s["swing_pitch_gain"] == 0.5
+    assert s["swing_roll_gain"] == 0.25
     assert s["sole_anchor"] is False and s["kzmp"] == -1.5
     assert s["com_bias_calibration"] is None and s["com_bias_m"] == [0.0, 0.0]
     # Not finished in 0.1 s: no speed "1 s after the last node" to report.
@@ -101,7 +104,7 @@ def test_without_the_stabilizer_its_settings_are_refused_and_the_force_control_i
     meta = sqd.load_log(tmp_path / "w.mcap").metadata["sqd_walk"]
     assert meta["foot_force_control"] == "None" and meta["stabilizer"] == "false"
     # Every controller setting is in the log (the simulator's are in sqd.sim).
-    for key in ("sole_anchor", "zmp_command_margin", "rolling_edge_angle", "swing_pitch_gain",
+    for key in ("sole_anchor", "zmp_command_margin", "rolling_edge_angle", "swing_pitch_gain", "swing_roll_gain",
                 "com_bias_calibration", "ankle_roll_servo",
                 "input_noise", "settle_time", "max_time", "dx", "kv", "kzmp"):
         assert key in meta, key

@@ -133,6 +133,8 @@ pub fn ideal_sensors(out: &GaitOutput<'_>, input: &mut GaitInput) {
     }
     input.foot_force = [300.0, 300.0];
     // A trunk leaning 0.3° forward, as the built-in robot's does in single
-    // support (used with GaitSettings::swing_pitch_gain > 0).
+    // support (used with GaitSettings::swing_pitch_gain > 0), and rolled
+    // 0.3° (used with GaitSettings::swing_roll_gain > 0, the default).
     input.base_pitch = Some(0.005);
+    input.base_roll = Some(0.005);
 }

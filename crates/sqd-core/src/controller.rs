@@ -54,8 +54,20 @@
 //!   against push margins is on the setting). Only the swing leg: a loaded
 //!   leg's sole is held by the ground, and rotating its target would feed
 //!   the trunk pitch back through the ankle (measured: it rocks the robot).
-//!   Only the pitch: the same compensation of the roll made the walk worse
-//!   in 3 of 6 variants (measured 2026-12-12).
+//!   The roll is compensated differently: a swing sole's *orientation* is
+//!   counter-rotated by `g_r φ`, the measured trunk roll `φ`
+//!   ([`GaitInput::base_roll`]) times [`GaitSettings::swing_roll_gain`]
+//!   (default 1), so it stays level in the world, while its position stays
+//!   in the upright pelvis frame. A push sideways rolls the trunk on the
+//!   stance foot's edge by up to 2.4° (the built-in robot, 0.09 m/s to the
+//!   right in single support), which tilts the swing sole with it: it lands
+//!   early on its outer edge, whose centre of pressure throws the CoM back
+//!   over the old stance foot, and the robot falls to that side. A level
+//!   sole lands flat. Rotating the whole target about the pelvis as for the
+//!   pitch also moves the foot sideways by `≈ z·φ` (3 cm for 2°): it then
+//!   lands on a corner and the robot yaws (measured: that made the walk
+//!   worse in 3 of 6 variants, 2026-12-12; the figures of the sole
+//!   levelling are on the setting).
 //!
 //! Both solves are warm-started from the previous cycle and capped at
 //! [`IkSettings::max_iterations`] Newton iterations.
@@ -210,6 +222,30 @@ pub struct GaitSettings {
     /// compensating only within 1–5 cm of the ground lost the ZMP gain
     /// before it kept the margins.
     pub swing_pitch_gain: f64,
+    /// Fraction `g_r` (in `[0, 1]`) of the measured trunk roll
+    /// [`GaitInput::base_roll`] by which the swing soles' target orientation
+    /// is counter-rotated in the merge (module docs), so that with 1 they
+    /// stay level in the world although the trunk rolls; their positions are
+    /// unchanged. 0 leaves the reading unused. Default 1.
+    ///
+    /// Why on (measured on the built-in robot, 2026-12-13, `walk_debug` and
+    /// the `robustness` example with `SWING_ROLL`): a push of 0.09 m/s to the
+    /// right in single support fell with 0 and is survived up to 0.24 m/s
+    /// with 1 (0.15 m/s survived whether it comes 50 ms earlier or up to
+    /// 100 ms later), so all 8 push cases pass 0.15 m/s instead of 7;
+    /// the other push margins move by −0.17 (forward in double support,
+    /// 0.55 → 0.38) to +0.02 m/s, the model-error margins by at most 0.4 cm.
+    /// The default walk keeps the ZMP strictly inside the support polygon in
+    /// 98.25 % of the cycles instead of 98.12 %; over 14 walk variants
+    /// (steps, servos, substeps, gains, friction, physics step) the mean is
+    /// 96.9 % instead of 96.6 %: ten better, one equal (0.5 ms physics),
+    /// three worse (0.4 m steps −1.1 points, servos kp 1e4 −1.8, two steps
+    /// −0.15); without the stabilizer 83.2 % instead of 74.3 %, with
+    /// `K_v = K_zmp = 0` 89.8 % instead of 90.3 %. `g_r = 0.5` does not save the
+    /// right push (0.08 m/s) and averages 96.4 %. Levelling the swing soles'
+    /// pitch the same way (orientation only, half the trunk pitch) averages
+    /// 97.2 % but leaves the backward push in double support at 0.13 m/s.
+    pub swing_roll_gain: f64,
     /// A loaded leg whose interpolated pattern knee is within this of
     /// stretched (rad) is solved stretched (module docs), `>= 0`. Default 0.05
     /// (3°): between two nodes of a double support the pattern's stretched
@@ -266,6 +302,7 @@ impl GaitSettings {
             zmp_command_margin: Some(0.02),
             rolling_edge_angle: Some(DEFAULT_ROLLING_EDGE_ANGLE),
             swing_pitch_gain: 0.0,
+            swing_roll_gain: 1.0,
             stretched_knee_band: 0.05,
             fall_com_error: 0.15,
             com_bias_calibration: Some(0.4),
@@ -361,6 +398,15 @@ pub struct GaitInput {
     /// [`plausible`] or beyond ±π/2 is reported as
     /// [`GaitFlags::sensor_invalid`] and not used.
     pub base_pitch: Option<f64>,
+    /// Measured roll of the root link (rad; the Euler roll of the z-y-x
+    /// convention, positive lifting the left (+y) side, from the IMU). The
+    /// swing soles' target orientations are counter-rotated by
+    /// [`GaitSettings::swing_roll_gain`] times it, so that they stay level
+    /// in the world although the trunk rolls (module docs, the merge); `None`
+    /// (or a gain of 0) leaves them as the pattern has them in the upright
+    /// pelvis frame. A reading that is not [`plausible`] or beyond ±π/2 is
+    /// reported as [`GaitFlags::sensor_invalid`] and not used.
+    pub base_roll: Option<f64>,
 }
 
 /// Degraded modes of one cycle. All `false` in a nominal cycle.
@@ -472,10 +518,20 @@ struct MergeReport {
     iterations: usize,
 }
 
-/// A trunk pitch reading the merge may use: [`plausible`] and within ±π/2
-/// (beyond, the Euler pitch is not defined).
-fn pitch_reading_valid(pitch: f64) -> bool {
-    plausible(pitch) && pitch.abs() <= core::f64::consts::FRAC_PI_2
+/// The measured trunk tilt the merge compensates on the swing legs, each
+/// reading times its gain (rad; module docs).
+#[derive(Debug, Clone, Copy)]
+struct SwingTilt {
+    /// [`GaitSettings::swing_pitch_gain`] × [`GaitInput::base_pitch`].
+    pitch: f64,
+    /// [`GaitSettings::swing_roll_gain`] × [`GaitInput::base_roll`].
+    roll: f64,
+}
+
+/// A trunk pitch or roll reading the merge may use: [`plausible`] and within
+/// ±π/2 (beyond, the Euler pitch is not defined and the trunk is upside down).
+fn tilt_reading_valid(angle: f64) -> bool {
+    plausible(angle) && angle.abs() <= core::f64::consts::FRAC_PI_2
 }
 
 /// The per-cycle gait controller of the module docs.
@@ -577,6 +633,7 @@ impl<'a> GaitController<'a> {
             Error::check_range("rolling_edge_angle", a, &(0.0..=1.0))?;
         }
         Error::check_range("swing_pitch_gain", s.swing_pitch_gain, &(0.0..=1.0))?;
+        Error::check_range("swing_roll_gain", s.swing_roll_gain, &(0.0..=1.0))?;
         Error::check_at_least("stretched_knee_band", s.stretched_knee_band, 0.0)?;
         Error::check_positive("fall_com_error", s.fall_com_error)?;
         let com_bias_window = match s.com_bias_calibration {
@@ -775,7 +832,8 @@ impl<'a> GaitController<'a> {
                 && input
                     .sole_position
                     .is_none_or(|s| s.iter().flatten().all(|v| plausible(*v)))
-                && input.base_pitch.is_none_or(pitch_reading_valid)),
+                && input.base_pitch.is_none_or(tilt_reading_valid)
+                && input.base_roll.is_none_or(tilt_reading_valid)),
             ..GaitFlags::default()
         };
         if out.q.len() != self.robot.n_joints {
@@ -935,12 +993,14 @@ impl<'a> GaitController<'a> {
             0.0,
         );
         let ankle = [stab.ankle_left, stab.ankle_right];
-        let swing_pitch = self.settings.swing_pitch_gain
-            * input
-                .base_pitch
-                .filter(|p| pitch_reading_valid(*p))
-                .unwrap_or(0.0);
-        let (base, ik) = self.merge(&reference, shift, ankle, swing_pitch);
+        let tilt = |gain: f64, reading: Option<f64>| {
+            gain * reading.filter(|a| tilt_reading_valid(*a)).unwrap_or(0.0)
+        };
+        let swing_tilt = SwingTilt {
+            pitch: tilt(self.settings.swing_pitch_gain, input.base_pitch),
+            roll: tilt(self.settings.swing_roll_gain, input.base_roll),
+        };
+        let (base, ik) = self.merge(&reference, shift, ankle, swing_tilt);
         self.planned_soles = [0, 1].map(|i| [reference.feet[i].0.x, reference.feet[i].0.y]);
         // A swing sole a little off its target is harmless; a loaded one is not.
         flags.ik_degraded = (0..2).any(|i| {
@@ -996,7 +1056,7 @@ impl<'a> GaitController<'a> {
         r: &Reference,
         shift: Vector3<f64>,
         ankle: [[f64; 2]; 2],
-        swing_pitch: f64,
+        swing_tilt: SwingTilt,
     ) -> (Vector3<f64>, MergeReport) {
         let ik = self.settings.ik;
         let base_xy = Vector3::new(r.base.x + shift.x, r.base.y + shift.y, 0.0);
@@ -1059,12 +1119,20 @@ impl<'a> GaitController<'a> {
                 _ => {
                     let mut target = targets[i];
                     target.translation.vector.z -= z;
-                    if !loaded(i) && swing_pitch != 0.0 {
+                    if !loaded(i) && swing_tilt.pitch != 0.0 {
                         // Into the measured, pitched pelvis frame.
                         let pelvis =
-                            UnitQuaternion::from_axis_angle(&Vector3::y_axis(), swing_pitch);
+                            UnitQuaternion::from_axis_angle(&Vector3::y_axis(), swing_tilt.pitch);
                         target = Isometry3::from_parts(Translation3::identity(), pelvis.inverse())
                             * target;
+                    }
+                    if !loaded(i) && swing_tilt.roll != 0.0 {
+                        // Level in the world: the orientation in the rolled
+                        // pelvis frame (after the pitch, as in the z-y-x
+                        // Euler order), the position in the upright one.
+                        target.rotation =
+                            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), -swing_tilt.roll)
+                                * target.rotation;
                     }
                     let mut q = self.q_legs[i];
                     match self.robot.legs[i].inverse(&target, &mut q, &ik) {
@@ -1502,13 +1570,13 @@ mod tests {
     }
 
     /// Walks the pattern of `w` to its end under `settings` with the ideal
-    /// sensors of a stiff robot ([`ideal_sensors`]) and the trunk pitch
-    /// reading `base_pitch`, calling `each` after every cycle with its output
-    /// and the reference it stepped at. Returns the number of cycles.
+    /// sensors of a stiff robot ([`ideal_sensors`]) and the trunk readings
+    /// `(base_pitch, base_roll)`, calling `each` after every cycle with its
+    /// output and the reference it stepped at. Returns the number of cycles.
     fn walk_ideally(
         w: &Walk,
         settings: GaitSettings,
-        base_pitch: Option<f64>,
+        (base_pitch, base_roll): (Option<f64>, Option<f64>),
         mut each: impl FnMut(&GaitOutput<'_>, &Reference),
     ) -> usize {
         let stabilizer = settings.stabilizer_enabled;
@@ -1535,6 +1603,7 @@ mod tests {
             zmp: [w.p[0], w.nodes[0].zmp_y],
             foot_force: [300.0, 300.0],
             base_pitch,
+            base_roll,
             ..GaitInput::default()
         };
         for cycle in 1..=20000 {
@@ -1567,7 +1636,7 @@ mod tests {
         let pitch = 0.01;
         let legs = legs();
         let (mut max_pitched, mut max_upright, mut swing_cycles) = (0.0f64, 0.0f64, 0);
-        walk_ideally(&w, settings, Some(pitch), |out, r| {
+        walk_ideally(&w, settings, (Some(pitch), None), |out, r| {
             let b = Translation3::new(
                 out.base_position[0],
                 out.base_position[1],
@@ -1601,6 +1670,65 @@ mod tests {
         assert!(max_upright > 2e-3, "upright pelvis: {max_upright} m");
     }
 
+    /// With a measured trunk roll `φ` and `swing_roll_gain` 1, the swing
+    /// soles stay level: forward kinematics from the pelvis rolled by `φ`
+    /// gives every swing sole the orientation the merge plans for it (the
+    /// pattern's, turned by the stabilizer's ankle offsets), while their
+    /// positions from the upright pelvis stay on the pattern (the
+    /// compensation turns the sole only). With gain 0 the rolled sole is
+    /// tilted by `φ` (the test can fail: the two would swap).
+    #[test]
+    fn a_rolling_trunk_keeps_the_swing_sole_level() {
+        let w = walk();
+        let roll = 0.03;
+        let legs = legs();
+        for gain in [1.0, 0.0] {
+            let settings = GaitSettings {
+                swing_roll_gain: gain,
+                ..GaitSettings::new(w.com_height)
+            };
+            let (mut max_angle, mut max_position, mut swing_cycles) = (0.0f64, 0.0f64, 0);
+            walk_ideally(&w, settings, (None, Some(roll)), |out, r| {
+                let b = Translation3::new(
+                    out.base_position[0],
+                    out.base_position[1],
+                    out.base_position[2],
+                );
+                let rolled = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), roll);
+                for (leg, model) in legs.iter().enumerate() {
+                    let (position, pitch, contact) = r.feet[leg];
+                    if contact != Contact::Swing || out.ik_error[leg] > 1e-4 {
+                        continue;
+                    }
+                    let ql: [f64; 6] = core::array::from_fn(|j| out.q[6 * leg + j]);
+                    let sole = model.forward(&ql);
+                    let ankle = [out.stabilizer.ankle_left, out.stabilizer.ankle_right][leg];
+                    let planned =
+                        UnitQuaternion::from_axis_angle(&Vector3::y_axis(), pitch + ankle[0])
+                            * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), ankle[1]);
+                    max_angle = max_angle.max((rolled * sole.rotation).angle_to(&planned));
+                    let mut target = position;
+                    target.z += out.foot_height_offset[leg];
+                    let upright = Isometry3::from_parts(b, UnitQuaternion::identity()) * sole;
+                    max_position = max_position.max((upright.translation.vector - target).norm());
+                    swing_cycles += 1;
+                }
+            });
+            assert!(swing_cycles > 500, "{swing_cycles} swing cycles checked");
+            // The IK acceptance of a converged solve (1e-4 in position and
+            // orientation error together).
+            assert!(
+                max_position < 1e-4,
+                "gain {gain}: sole {max_position} m off"
+            );
+            let expected = if gain == 1.0 { 0.0 } else { roll };
+            assert!(
+                (max_angle - expected).abs() < 1e-3,
+                "gain {gain}: swing sole tilted by up to {max_angle} rad"
+            );
+        }
+    }
+
     /// A sole rolling on its heel or toe by more than `rolling_edge_angle`
     /// bounds the ZMP commands at that edge: in a heel/toe double support the
     /// support box spans exactly the rear toe edge to the front heel edge
@@ -1619,7 +1747,7 @@ mod tests {
                 ..GaitSettings::new(w.com_height)
             };
             let mut checked = 0;
-            walk_ideally(&w, settings, None, |out, r| {
+            walk_ideally(&w, settings, (None, None), |out, r| {
                 let toe = r.feet.iter().find(|f| f.2 == Contact::Toe);
                 let heel = r.feet.iter().find(|f| f.2 == Contact::Heel);
                 let (Some(rear), Some(front)) = (toe, heel) else {
@@ -1656,7 +1784,7 @@ mod tests {
         let (mut max_offset, mut max_ankle) = (0.0f64, 0.0f64);
         let mut saturated = 0usize;
         let mut cycles = 0;
-        let total = walk_ideally(&w, settings, None, |out, r| {
+        let total = walk_ideally(&w, settings, (None, None), |out, r| {
             cycles += 1;
             if out.flags.ik_degraded {
                 panic!(

@@ -132,6 +132,11 @@ fn stabilizer_settings(
 ///         (GaitSettings::swing_pitch_gain; 1 raises the ZMP ratio and lowers
 ///         the push margins, measured there); 0 solves them in the upright
 ///         pelvis frame the pattern assumes.
+///     swing_roll_gain: fraction (in [0, 1]) of the measured trunk roll by
+///         which the swing soles are turned back to level, their positions
+///         unchanged (GaitSettings::swing_roll_gain; 1, the default, keeps
+///         a sideways push from landing the swing foot on its edge); 0
+///         leaves the pattern's sole orientation in the upright pelvis frame.
 ///     com_bias_calibration: length (s) of the CoM bias calibration at the
 ///         start of the walk (sqd_core::com_bias): the CoM offset from the
 ///         model measured while the robot stands, then removed; None: off.
@@ -176,8 +181,8 @@ fn stabilizer_settings(
 #[pyfunction]
 #[pyo3(signature = (robot, plan, *, log=None, progress=true, kv=-0.03, kzmp=-1.5, terminal_ramp_nodes=Int::new(100),
                     stabilizer=true, foot_force_control=true, stabilizer_gains=None, sole_anchor=true, zmp_command_margin=Some(0.02),
-                    rolling_edge_angle=Some(0.01), swing_pitch_gain=0.0, com_bias_calibration=Some(0.4), ankle_roll_servo=Some((6000.0, 60.0)), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001),
-       text_signature = "(robot, plan, *, log=None, progress=True, kv=-0.03, kzmp=-1.5, terminal_ramp_nodes=100, stabilizer=True, foot_force_control=True, stabilizer_gains=None, sole_anchor=True, zmp_command_margin=0.02, rolling_edge_angle=0.01, swing_pitch_gain=0.0, com_bias_calibration=0.4, ankle_roll_servo=(6000.0, 60.0), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001)")]
+                    rolling_edge_angle=Some(0.01), swing_pitch_gain=0.0, swing_roll_gain=1.0, com_bias_calibration=Some(0.4), ankle_roll_servo=Some((6000.0, 60.0)), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001),
+       text_signature = "(robot, plan, *, log=None, progress=True, kv=-0.03, kzmp=-1.5, terminal_ramp_nodes=100, stabilizer=True, foot_force_control=True, stabilizer_gains=None, sole_anchor=True, zmp_command_margin=0.02, rolling_edge_angle=0.01, swing_pitch_gain=0.0, swing_roll_gain=1.0, com_bias_calibration=0.4, ankle_roll_servo=(6000.0, 60.0), settle_time=1.5, max_time=30.0, dt=0.002, physics_dt=0.001)")]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -195,6 +200,7 @@ pub fn simulate<'py>(
     zmp_command_margin: Option<f64>,
     rolling_edge_angle: Option<f64>,
     swing_pitch_gain: f64,
+    swing_roll_gain: f64,
     com_bias_calibration: Option<f64>,
     ankle_roll_servo: Option<(f64, f64)>,
     settle_time: f64,
@@ -236,6 +242,7 @@ pub fn simulate<'py>(
         zmp_command_margin,
         rolling_edge_angle,
         swing_pitch_gain,
+        swing_roll_gain,
         com_bias_calibration,
         ankle_roll_servo,
         settle_time,
@@ -311,6 +318,7 @@ pub fn simulate<'py>(
     summary.set_item("zmp_command_margin", zmp_command_margin)?;
     summary.set_item("rolling_edge_angle", rolling_edge_angle)?;
     summary.set_item("swing_pitch_gain", swing_pitch_gain)?;
+    summary.set_item("swing_roll_gain", swing_roll_gain)?;
     summary.set_item("com_bias_calibration", com_bias_calibration)?;
     summary.set_item("com_bias_m", s.com_bias_m)?;
     summary.set_item("ankle_roll_servo", ankle_roll_servo)?;

@@ -6,7 +6,8 @@
 //! Usage: `STEP=0.5 cargo run --release -p sqd-sim --example robustness`
 //! (`STEP`: step length, m; default the planner's; `STAB=0`: the walk without
 //! the stabilizer, `FFC=0`: without its foot force control — the ablations;
-//! `SWING_PITCH`: the swing pitch gain, 0–1; `RAMP`: the terminal ramp, nodes).
+//! `SWING_PITCH`, `SWING_ROLL`: the swing pitch and roll gains, 0–1; `RAMP`:
+//! the terminal ramp, nodes).
 use sqd_sim::robot_model::RobotModel;
 use sqd_sim::robustness::{robustness, RobustnessOptions};
 use sqd_sim::sim::RobotDescription;
@@ -21,18 +22,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let pattern = plan_walk(&model, &opts)?;
     let off = |name: &str| std::env::var(name).is_ok_and(|v| v == "0");
+    fn number<T: std::str::FromStr>(name: &str) -> Option<T> {
+        std::env::var(name).ok().and_then(|v| v.parse().ok())
+    }
     let defaults = WalkSettings::default();
     let settings = WalkSettings {
         stabilizer: !off("STAB"),
         foot_force_control: defaults.foot_force_control.filter(|_| !off("FFC")),
-        swing_pitch_gain: std::env::var("SWING_PITCH")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(defaults.swing_pitch_gain),
-        terminal_ramp_nodes: std::env::var("RAMP")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(defaults.terminal_ramp_nodes),
+        swing_pitch_gain: number("SWING_PITCH").unwrap_or(defaults.swing_pitch_gain),
+        swing_roll_gain: number("SWING_ROLL").unwrap_or(defaults.swing_roll_gain),
+        terminal_ramp_nodes: number("RAMP").unwrap_or(defaults.terminal_ramp_nodes),
         ..defaults
     };
     let t0 = std::time::Instant::now();

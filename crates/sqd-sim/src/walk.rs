@@ -159,6 +159,12 @@ pub struct WalkSettings {
     /// the swing legs are solved in the leaning pelvis frame. Default 0 (the
     /// trade-off of ZMP ratio against push margins is measured there).
     pub swing_pitch_gain: f64,
+    /// [`GaitSettings::swing_roll_gain`]: the fraction of the measured trunk
+    /// roll (the simulated IMU, [`GaitInput::base_roll`]) by which the swing
+    /// soles are turned back to level. Default 1 (a sideways push rolls the
+    /// trunk and, unlevelled, the swing sole lands on its edge; measured
+    /// there).
+    pub swing_roll_gain: f64,
     /// [`GaitSettings::com_bias_calibration`] (s). Default `Some(0.4)`.
     pub com_bias_calibration: Option<f64>,
     /// Servo gains `(kp N·m/rad, kd N·m·s/rad)` of the two ankle roll joints
@@ -220,6 +226,7 @@ impl Default for WalkSettings {
             zmp_command_margin: Some(0.02),
             rolling_edge_angle: Some(0.01),
             swing_pitch_gain: 0.0,
+            swing_roll_gain: 1.0,
             com_bias_calibration: Some(0.4),
             ankle_roll_servo: Some((6000.0, 60.0)),
         }
@@ -548,25 +555,31 @@ pub fn polygon_margin(poly: &[[f64; 2]], p: [f64; 2]) -> f64 {
     margin
 }
 
+/// The rotation of a quaternion `[x, y, z, w]` as the simulator reports it.
+fn rotation_of(q: &[f64; 4]) -> sqd_core::nalgebra::UnitQuaternion<f64> {
+    sqd_core::nalgebra::UnitQuaternion::from_quaternion(sqd_core::nalgebra::Quaternion::new(
+        q[3], q[0], q[1], q[2],
+    ))
+}
+
+/// Euler roll (z-y-x convention, about x; rad).
+fn roll_of(q: &[f64; 4]) -> f64 {
+    rotation_of(q).euler_angles().0
+}
+
+/// Euler pitch (z-y-x convention, about y; rad).
 fn pitch_of(q: &[f64; 4]) -> f64 {
-    let r = sqd_core::nalgebra::UnitQuaternion::from_quaternion(
-        sqd_core::nalgebra::Quaternion::new(q[3], q[0], q[1], q[2]),
-    );
-    r.euler_angles().1
+    rotation_of(q).euler_angles().1
 }
 
+/// Euler yaw (z-y-x convention, about z; rad).
 fn yaw_of(q: &[f64; 4]) -> f64 {
-    let r = sqd_core::nalgebra::UnitQuaternion::from_quaternion(
-        sqd_core::nalgebra::Quaternion::new(q[3], q[0], q[1], q[2]),
-    );
-    r.euler_angles().2
+    rotation_of(q).euler_angles().2
 }
 
+/// Angle between the body's z axis and the world's (rad).
 fn tilt_of(q: &[f64; 4]) -> f64 {
-    let r = sqd_core::nalgebra::UnitQuaternion::from_quaternion(
-        sqd_core::nalgebra::Quaternion::new(q[3], q[0], q[1], q[2]),
-    );
-    let z = r * Vector3::z();
+    let z = rotation_of(q) * Vector3::z();
     z.z.clamp(-1.0, 1.0).acos()
 }
 
@@ -666,6 +679,7 @@ pub fn walk<R: Progress>(
     gait.zmp_command_margin = settings.zmp_command_margin;
     gait.rolling_edge_angle = settings.rolling_edge_angle;
     gait.swing_pitch_gain = settings.swing_pitch_gain;
+    gait.swing_roll_gain = settings.swing_roll_gain;
     gait.com_bias_calibration = settings.com_bias_calibration;
     let sole = model
         .sole()
@@ -737,6 +751,7 @@ pub fn walk<R: Progress>(
                 format!("{:?}", settings.rolling_edge_angle),
             ),
             ("swing_pitch_gain", settings.swing_pitch_gain.to_string()),
+            ("swing_roll_gain", settings.swing_roll_gain.to_string()),
             (
                 "com_bias_calibration",
                 format!("{:?}", settings.com_bias_calibration),
@@ -804,6 +819,7 @@ pub fn walk<R: Progress>(
                 .then(|| soles.map(|(p, _)| [p[0], p[1]])),
             // The simulated IMU.
             base_pitch: Some(pitch_of(&s.base_orientation)),
+            base_roll: Some(roll_of(&s.base_orientation)),
         };
         for i in 0..2 {
             input.zmp[i] += rng.sample(noise.zmp_std);
