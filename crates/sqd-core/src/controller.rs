@@ -197,7 +197,9 @@ pub struct GaitSettings {
     /// Why off (measured on the built-in robot, 2026-12-12, on the pattern of
     /// eq 9 alone, `walk_debug` with `SWING_PITCH` and the `robustness`
     /// example; with the planned-support margin of `sqd_sim`'s `plan_walk`,
-    /// 2026-12-13: `g = 0.5` gives 98.5 % and a mean of 97.0 % over 14 walk
+    /// 2026-12-13, before the swing-sole levelling ([`Self::swing_roll_gain`]
+    /// 0; with it, `g = 1` gives 98.6 % against 98.25 %, its push margins
+    /// not re-measured): `g = 0.5` gives 98.5 % and a mean of 97.0 % over 14 walk
     /// variants against 98.1 and 96.6 % at 0, with 7 of 8 push cases but
     /// the backward and left pushes in double support 0.19 and 0.25 m/s
     /// instead of 0.27 and 0.34; `g = 1` 98.9 %, 5 of 8, and a CoM 2 cm

@@ -136,7 +136,9 @@ pub struct WalkOptions {
     /// as printed. Default `Some(0.04)`.
     ///
     /// Why (measured 2026-12-13 on the built-in robot, the `walk_debug`
-    /// example): eq 9 alone plans `p*` at the foot centres through each
+    /// example, before the swing-sole levelling of
+    /// `GaitSettings::swing_roll_gain`; with it 98.25 % against 97.6 % on
+    /// eq 9 alone): eq 9 alone plans `p*` at the foot centres through each
     /// heel/toe double support, up to 16.5 cm outside the rolling edges, and
     /// up to 4.1 mm past the heel or toe in 77 single-support nodes. With
     /// 0.04 m the walk's ZMP is strictly inside the support polygon in 98.1 %

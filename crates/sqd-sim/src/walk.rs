@@ -73,9 +73,11 @@ pub struct WalkSettings {
     /// Speed feedback gain `K_v` of eq 11. Default −0.03 (the paper's).
     pub kv: f64,
     /// ZMP feedback gain `K_zmp` of eq 12. Default −1.5 (the paper's).
-    /// Measured with the other defaults (`tests/walk.rs`): −0.9 … −2 stay
-    /// up (ZMP inside 96.5–97.2 %); without the feedback (K_zmp = K_v = 0)
-    /// the walk falls at 5.0 s, its soles slipping 5.9 cm.
+    /// Measured with the other defaults (`tests/walk.rs`, 2026-12-13): −0.9
+    /// and −2 stay up (ZMP inside 98.1 %, as with −1.5); without the
+    /// feedback (K_zmp = K_v = 0) the walk stays up but keeps the ZMP inside
+    /// only 89.8 % of the cycles, its soles slipping 5.7 mm (on the eq 9
+    /// pattern it fell at 5.0 s, the soles slipping 5.9 cm).
     pub kzmp: f64,
     /// [`TrackerSettings::terminal_ramp_nodes`](sqd_core::tracker::TrackerSettings::terminal_ramp_nodes):
     /// over the last `n` nodes the ZMP weight of eq 8 falls to zero, so
@@ -87,7 +89,8 @@ pub struct WalkSettings {
     /// error of 0.17 m/s, and the final pose stops the robot with the ZMP on
     /// its toe edges (95 misses with both feet flat); 50 nodes: 0.13 m/s at
     /// 5.96 s; 100: 0.0020 m/s at 6.31 s (the pattern's t_N is 6.86 s); 200:
-    /// 0.0020 m/s at 6.57 s. With the planned-support margin (2026-12-13):
+    /// 0.0020 m/s at 6.57 s. With the planned-support margin (2026-12-13,
+    /// before the swing-sole levelling):
     /// 100 nodes, 0.0034 m/s at 6.20 s; 0: 0.21 m/s at 5.59 s, ZMP 93.4 %;
     /// 200: 0.0020 m/s at 6.52 s, ZMP 97.9 % instead of 98.1 %, a mean of
     /// 97.4 % over 14 walk variants instead of 96.6 % (the final stop of the
@@ -97,20 +100,21 @@ pub struct WalkSettings {
     /// example with `RAMP`), so the default stays 100.
     pub terminal_ramp_nodes: usize,
     /// Run the stabilizer (with its foot force control). Default `true`.
-    /// What it buys (measured 2026-12-13 on the pattern planned with
+    /// What it buys (measured 2026-12-13 with the other defaults, the swing
+    /// soles levelled and the pattern planned with
     /// [`crate::spatial_pattern::WalkOptions::zmp_support_margin`]; `sqd
     /// robustness`, the `robustness` and `walk_debug` examples with
-    /// `STAB=0`): the ZMP is inside 98.1 % of the cycles instead of 74.3 %
-    /// (without it the final stop rocks on the toes and heels); the forward
-    /// push in double support survives 0.55 m/s instead of 0.34, the
-    /// backward one in single support 0.26 instead of 0.16, the right one in
-    /// single support 0.08 instead of 0.04; a CoM model error of −3.0 …
-    /// +3.2 cm (x) instead of ±2.0 and of −6.2 … +6.6 cm (y) instead of
-    /// −5.6 … +6.4. It costs the backward and right pushes in double support
-    /// (0.27/0.20 m/s instead of 0.33/0.26) and the left one in single
-    /// support (0.18 instead of 0.25). On the eq 9 pattern (2026-12-12):
-    /// 97.6 % instead of 92.0 %, the backward pushes 0.24/0.26 instead of
-    /// 0.19/0.22, CoM −4.0 … +2.6 cm (x) instead of −2.6 … +1.4.
+    /// `STAB=0`): the ZMP is inside 98.25 % of the cycles instead of 83.2 %
+    /// (without it the final stop rocks on the toes and heels: 388 misses
+    /// with both soles flat); the pushes survived (m/s, single/double
+    /// support, with/without) forward 0.34/0.38 against 0.31/0.26, backward
+    /// 0.25/0.27 against 0.17/0.34, left 0.20/0.30 against 0.24/0.19, right
+    /// 0.24/0.20 against 0.25/0.27 — every case passes the 0.15
+    /// either way, the stabilizer widens three and narrows four; a CoM model
+    /// error of −3.0 … +3.2 cm (x) instead of −2.0 … +1.6 and −6.2 … +7.0
+    /// cm (y) instead of −6.0 … +6.2. Before the swing-sole levelling
+    /// (`swing_roll_gain` 0): 98.1 % instead of 74.3 %; on the eq 9 pattern
+    /// (2026-12-12) 97.6 % instead of 92.0 %.
     pub stabilizer: bool,
     /// Stabilizer settings (`com_height`, `g`, `dt` are taken from the pattern
     /// and the simulator).
@@ -119,20 +123,22 @@ pub struct WalkSettings {
     /// the heel/toe double supports, part of the stabilizer
     /// (`sqd_core::foot_force_control`; off with `stabilizer = false`).
     /// Default `Some` of the defaults (D = 4e4 N·s/m, T_z = 0.05 s).
-    /// What it buys (measured 2026-12-13 on the pattern planned with
+    /// What it buys (measured 2026-12-13 with the other defaults, the swing
+    /// soles levelled and the pattern planned with
     /// [`crate::spatial_pattern::WalkOptions::zmp_support_margin`],
     /// `walk_debug` and the `robustness` example with `FFC=0`): the ZMP is
-    /// inside 98.1 % of the cycles instead of 94.4 % (misses in the heel/toe
-    /// double supports 39 of 237 cycles instead of 152 of 250, in single
-    /// support 32 of 1596 instead of 69 of 1989); the backward and right
-    /// pushes in double support survive 0.27/0.20 m/s instead of 0.11/0.12
-    /// (both below the 0.15 without it), and a CoM model error of
-    /// −3.0 cm (x) instead of −1.6 (the issue's −2 cm falls without it). It
-    /// costs push margin in single support — backward 0.26 m/s instead of at
-    /// least 0.60, forward 0.34 instead of 0.38, right 0.08 instead of 0.11 —
-    /// and forward in double support (0.55 instead of at least 0.60). On the
-    /// eq 9 pattern (2026-12-12) it gave 97.6 % instead of 93.3 %, with the
-    /// same pattern of gains and costs.
+    /// inside 98.25 % of the cycles instead of 93.9 % (misses in the heel/toe
+    /// double supports 35 of 236 cycles instead of 157 of 242, in single
+    /// support 31 of 1602 instead of 100 of 1876); the backward and right
+    /// pushes in double support survive 0.27/0.20 m/s instead of 0.13/0.11
+    /// (both below the 0.15 without it), the left and right ones in
+    /// single support 0.20/0.24 instead of 0.16/0.19, and a CoM model error
+    /// of −3.0 cm (x) instead of −0.8 (the issue's −2 cm falls without it).
+    /// It costs the forward pushes (0.34/0.38 m/s in single/double support
+    /// instead of 0.37 and at least 0.60) and the backward one in single
+    /// support (0.25 instead of at least 0.60). Before the swing-sole
+    /// levelling and on the eq 9 pattern it gave 98.1 against 94.4 % and
+    /// 97.6 against 93.3 %, with the same pattern of gains and costs.
     pub foot_force_control: Option<FootForceSettings>,
     /// Simulator settings (control cycle `dt` = `T`, physics step, servos).
     /// Default: T = 2 ms, physics 1 ms, servos kp 3e4 N·m/rad, kd 300

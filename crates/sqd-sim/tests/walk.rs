@@ -38,70 +38,68 @@ fn run(step_length: f64, settings: &WalkSettings) -> WalkSummary {
 /// speed ramp over the last 100 nodes, the planned ZMP kept 4 cm inside the
 /// planned support region (`WalkOptions::zmp_support_margin`).
 /// Measured 2026-12-13 (`cargo run --release -p sqd-sim --example
-/// walk_debug`): no fall, CoM travel 1.4923 m, support knee ≤ 0.08°, heel
+/// walk_debug`): no fall, CoM travel 1.4937 m, support knee ≤ 0.08°, heel
 /// strike and toe-off on the three full steps, sole slip 2.9 mm, CoM speed
-/// 0.0002 m/s 1 s after the end, Algorithm 1 at the last node at 6.20 s (the
+/// 0.0002 m/s 1 s after the end, Algorithm 1 at the last node at 6.22 s (the
 /// pattern's own t_N is 6.85 s), its speed error over the last 0.5 s at most
-/// 0.0034 m/s, ZMP strictly inside the measured support polygon in 98.1 % of
-/// the cycles with a measured ZMP, min margin −2.1 mm (most misses are within
-/// 0.5 mm of an edge). By phase (walk_debug's list): single support 32
-/// misses of 1596 cycles, heel/toe double support 39 of 237, flat double
-/// support 1 of 1990; 29 cycles airborne (both feet unloaded, not counted),
+/// 0.0030 m/s, ZMP strictly inside the measured support polygon in 98.25 % of
+/// the cycles with a measured ZMP, min margin −0.39 mm (every miss is within
+/// 0.4 mm of an edge). By phase (walk_debug's list): single support 31
+/// misses of 1602 cycles, heel/toe double support 35 of 236, flat double
+/// support 1 of 1993; 30 cycles airborne (both feet unloaded, not counted),
 /// right after the heel strikes. Calibrated CoM bias (−0.01, −0.9) mm: the
-/// robot is its own model. On the eq 9 pattern (`zmp_support_margin: None`,
-/// 2026-12-12): 1.4841 m, slip 3.3 mm, last node at 6.31 s, ZMP 97.6 % (41,
-/// 53 and 0 misses), min margin −8.6 mm, 39 cycles airborne.
-/// NOT met and not asserted: ZMP inside ≥ 99 %. The misses: (1) each heel
-/// strike is an impact (1.5–2.8 kN on the landing heel edge, then a few
-/// cycles with the robot thrown off both feet) and the soles rock on their
-/// edges for 10–40 ms after it; the trunk leans 0.3–0.6° forward late in
-/// single support, so the swing heel runs 2–3 mm low and lands early
-/// (`GaitSettings::swing_pitch_gain` 1 removes that: 98.8 % on the eq 9
-/// pattern, at a cost in push margins); (2) in single support the stiff
-/// robot still rocks in pitch on its stance sole (the ZMP on the heel edge
-/// after the landing, on the toe edge before the next). Almost every miss is
-/// on an edge.
+/// robot is its own model. Without the swing-sole levelling
+/// (`swing_roll_gain` 0): 1.4923 m, last node at 6.20 s, ZMP 98.1 % (32, 39
+/// and 1 misses), min margin −2.1 mm. On the eq 9 pattern
+/// (`zmp_support_margin: None`): 1.484 m, last node at 6.34 s, ZMP 97.6 %
+/// (40, 53 and 0 misses), 40 cycles airborne.
+/// NOT met and not asserted: ZMP inside ≥ 99 %. The misses: (1) 39 of the
+/// 67 come as the rear foot lifts off at the end of a heel/toe double
+/// support while the front sole is still on its heel edge (toe up by about
+/// as much as the trunk leans back, 0.4–0.5°) or on a corner, for 8–18
+/// cycles until it lands flat; (2) each heel strike is an impact (1.3–2.6
+/// kN on the landing heel edge, then a few cycles with the robot thrown off
+/// both feet) and the soles rock on their edges for a few ms after it.
+/// Almost every miss is on an edge.
 ///
-/// Ablations (same run, one change; eq 9 pattern 2026-12-12 → with the
-/// planned-support margin 2026-12-13, ZMP inside):
-/// - no foot force control (`foot_force_control: None`): 93.3 → 94.4 %
-///   (single support 69 misses, heel/toe double support 152 of 250), slip
-///   3.8 mm, last node at 7.45 s;
-/// - stabilizer off (and with it the foot force control): no fall, 92.0 →
-///   74.3 %: single support 177 → 105 misses and heel/toe double support
-///   141 → 88, but the final stop rocks on the toes and heels (709 misses
-///   with both soles flat, the node speed 0.24 m/s off v* at the end);
-/// - K_v = K_zmp = 0: fell at 5.03 s after slipping 5.9 cm (57.4 %) → walks,
-///   90.3 %, slip 6.1 mm (test below);
+/// Ablations (same run, one change, ZMP inside; 2026-12-13, with the
+/// planned-support margin and the swing soles levelled):
+/// - no foot force control (`foot_force_control: None`): 93.9 % (single
+///   support 100 misses, heel/toe double support 157 of 242), slip 3.7 mm,
+///   last node at 7.06 s;
+/// - stabilizer off (and with it the foot force control): no fall, 83.2 %:
+///   the final stop rocks on the toes and heels (388 misses with both soles
+///   flat), single support 129 misses, heel/toe double support 69;
+/// - K_v = K_zmp = 0: walks, 89.8 %, slip 5.7 mm, last node at 6.87 s (test
+///   below; on the eq 9 pattern it fell at 5.03 s after slipping 5.9 cm);
+/// - no swing-sole levelling (`swing_roll_gain` 0): 98.1 %;
 /// - world-frame CoM/ZMP (`sole_anchor: false`; the CoM bias calibration
-///   then stays off too): 96.7 → 98.1 %, last node at 7.36 → 6.69 s (a foot
-///   that lands short reads as a constant ZMP error);
-/// - no ZMP command bound (`zmp_command_margin: None`): 95.3 → 98.8 %, the
-///   closing crawl to 7.66 s gone (6.10 s); with the eq 9 pattern the
-///   command bound is what kept the walk up under stronger disturbances
-///   (README);
-/// - the whole soles in the support box (`rolling_edge_angle: None`): 96.9 →
-///   98.5 %, last node at 7.52 s;
-/// - stiff ankle roll (`ankle_roll_servo: None`): 94.6 → 96.3 %;
-/// - no CoM bias calibration: 97.4 → 98.3 %; what it is for is the test
-///   further below;
-/// - the stabilizer's CoM shift (`com_share` 1): falls either way (5.1 s);
-/// - toe-off 0.2 rad: 87.4 → 96.6 %, slip 2.5 mm.
+///   then stays off too): 98.2 %, last node at 6.88 s (a foot that lands
+///   short reads as a constant ZMP error), min margin −15 mm;
+/// - no ZMP command bound (`zmp_command_margin: None`): 98.6 %, last node
+///   at 6.01 s; on the eq 9 pattern the command bound is what kept the walk
+///   up under stronger disturbances (README);
+/// - the whole soles in the support box (`rolling_edge_angle: None`): 98.7
+///   %, but the last node at 7.85 s (a closing crawl);
+/// - stiff ankle roll (`ankle_roll_servo: None`): 97.4 %;
+/// - no CoM bias calibration: 98.3 %; what it is for is the test further
+///   below;
+/// - the stabilizer's CoM shift (`com_share` 1): falls (5.2 s);
+/// - toe-off 0.2 rad: 96.8 %, slip 2.7 mm, min margin −8.3 mm.
 ///
-/// Robustness of the default (all stay up and come to rest below 0.001
-/// m/s): 2 and 3 solver substeps (ZMP 97.9 %, 97.1 %), physics step 0.5 ms
-/// (98.5 %), friction 0.9 and 1.2 (98.0 %, 98.2 %), two and four steps
-/// (0.993 m, 98.6 %; 1.991 m, 96.2 %), K_zmp −0.9 and −2 (96.8 %, 98.0 %), K_v
-/// −0.1 and −0.3 (98.3 %, 98.1 %), slip ≤ 4.7 mm; the simulator's default
-/// servos kp 1e4 / kd 100: knee 0.20°, 1.482 m, 93.4 %, slip 10.5 mm (6.1 mm
-/// and 94.4 % on the eq 9 pattern); servos kp 5000 / kd 100: 94.4 % (fell on
-/// the eq 9 pattern). The last node comes at 5.92–6.60 s on the three-step
-/// plan.
+/// Robustness of the default (all stay up and come to rest): 2 and 3 solver
+/// substeps (ZMP 98.5 %, 97.6 %), physics step 0.5 ms (98.5 %), friction 0.9
+/// and 1.2 (98.4 %, 98.2 %), two and four steps (0.991 m, 98.4 %; 1.994 m,
+/// 98.2 %), K_zmp −0.9 and −2 (98.1 %, 98.1 %), K_v −0.1 and −0.3 (98.3 %,
+/// 98.4 %), slip ≤ 3.4 mm; the simulator's default servos kp 1e4 / kd 100:
+/// knee 0.20°, 1.483 m, 91.6 %, slip 9.3 mm; servos kp 5000 / kd 100:
+/// 94.9 %, slip 11.2 mm (fell on the eq 9 pattern). The last node comes at
+/// 5.92–6.57 s on the three-step plan.
 ///
 /// Why the toe-off angle is 0.3: with 0.2 the ZMP is inside 87.4 % of the
 /// cycles against 97.6 % on the eq 9 pattern (96.6 % against 98.1 % with the
-/// planned-support margin; 93.0 % against 96.9 % with the whole-sole support
-/// box). Without the foot force control 0.2 slipped 4.5 cm
+/// planned-support margin, 96.8 % against 98.25 % with the swing soles
+/// levelled too; 93.0 % against 96.9 % with the whole-sole support box). Without the foot force control 0.2 slipped 4.5 cm
 /// and did not come to rest; the mechanism, measured in an earlier
 /// configuration (world-frame feedback, no stabilizer, K_zmp −0.9, where
 /// 0.2 fell): the trailing sole was unloaded before the leading heel landed
