@@ -19,6 +19,7 @@ fn a_million_cycles_allocate_nothing_and_stay_bounded() {
     // levelled against the roll (the ideal sensors lean 0.3° and roll 0.3°):
     // the longest path of the merge.
     fx.settings.swing_pitch_gain = 1.0;
+    fx.settings.swing_roll_gain = 1.0;
     let cap = fx.settings.tracker.max_iterations;
     // The module docs' bound on the IK work of a cycle.
     let ik_cap = 6 * fx.settings.ik.max_iterations;
@@ -45,8 +46,8 @@ fn a_million_cycles_allocate_nothing_and_stay_bounded() {
         for cycle in 0..1_000_000u64 {
             // Every 7th cycle a wild reading, in turn NaN, ±inf, a huge ZMP,
             // zero speed, a fallen robot (CoM on the ground, 1 m off), bad
-            // forces, non-finite and implausible sole positions, a NaN and an
-            // impossible trunk pitch.
+            // forces, non-finite and implausible sole positions, non-finite
+            // and impossible trunk pitch and roll readings.
             lcg = lcg
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
@@ -153,6 +154,7 @@ fn sustained_wild_readings_stay_bounded() {
     // levelled against the roll (the ideal sensors lean 0.3° and roll 0.3°):
     // the longest path of the merge.
     fx.settings.swing_pitch_gain = 1.0;
+    fx.settings.swing_roll_gain = 1.0;
     let cap = fx.settings.tracker.max_iterations;
     let ik_cap = 6 * fx.settings.ik.max_iterations;
     let n_joints = fx.robot.n_joints;

@@ -1,8 +1,8 @@
 """sqd.push_walks / sqd.robustness and `sqd robustness` (issue 7), reduced for CI:
 a push that must make the robot fall is detected as a fall by the walk's criterion
-and by the controller, with finite targets; a mild push is survived; bad
-arguments raise. The full table is docs/robustness.md (`sqd robustness --out docs`).
-Runs three walks of the `sqd walk` default (a few seconds in release)."""
+and by the controller, with finite targets; a mild push and the issue's 0.15 m/s
+to the right in single support are survived; bad arguments raise. The full table is docs/robustness.md (`sqd robustness --out docs`).
+Runs four walks of the `sqd walk` default (a few seconds in release)."""
 
 import pytest
 
@@ -10,8 +10,13 @@ import sqd
 from sqd.cli import WALK_STEP_LENGTH
 
 #: Well under the smallest margin measured for a forward push in single support
-#: (0.38 m/s on the default 0.5 m walk, docs/robustness.md).
+#: (0.34 m/s on the default 0.5 m walk, docs/robustness.md).
 MILD_DV = 0.1
+
+#: The issue's target: a push to the right in single support of this much is
+#: survived since the swing soles are levelled against the trunk roll (0.24 m/s
+#: measured, docs/robustness.md; 0.08 m/s without the levelling).
+TARGET_DV = 0.15
 
 
 @pytest.fixture(scope="module")
@@ -19,7 +24,8 @@ def pushed():
     robot = sqd.Robot.default()
     plan = sqd.plan_walk(robot, n_steps=3, step_length=WALK_STEP_LENGTH)
     return sqd.push_walks(robot, plan, pushes=[("left", "single_support", 1.0),
-                                               ("forward", "single_support", MILD_DV)])
+                                               ("forward", "single_support", MILD_DV),
+                                               ("right", "single_support", TARGET_DV)])
 
 
 def test_a_hard_sideways_push_is_detected_as_a_fall(pushed):
@@ -43,6 +49,12 @@ def test_a_mild_push_is_survived(pushed):
     assert mild["survived"] and not mild["fell"] and mild["finished"]
     assert mild["controller_fall_time_s"] is None
     assert mild["nonfinite_target_cycles"] == 0
+
+
+def test_the_target_push_to_the_right_in_single_support_is_survived(pushed):
+    right = pushed[2]
+    assert right["survived"] and not right["fell"] and right["finished"]
+    assert right["nonfinite_target_cycles"] == 0
 
 
 def test_bad_pushes_raise():

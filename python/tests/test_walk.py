@@ -83,6 +83,13 @@ def test_the_run_reports_its_settings():
     assert s["zmp_command_margin"] is None and s["ankle_roll_servo"] is None
     assert s["rolling_edge_angle"] is None and s["swing_pitch_gain"] == 0.5
     assert s["swing_roll_gain"] == 0.25
+    # The defaults: the swing soles levelled against the roll, not the pitch.
+    import inspect
+
+    defaults = inspect.signature(sqd.simulate).parameters
+    assert defaults["swing_roll_gain"].default == 1.0 and defaults["swing_pitch_gain"].default == 0.0
+    d = sqd.simulate(robot, plan, progress=False, max_time=0.1)["summary"]
+    assert d["swing_roll_gain"] == 1.0 and d["swing_pitch_gain"] == 0.0
     assert s["sole_anchor"] is False and s["kzmp"] == -1.5
     assert s["com_bias_calibration"] is None and s["com_bias_m"] == [0.0, 0.0]
     # Not finished in 0.1 s: no speed "1 s after the last node" to report.

@@ -64,10 +64,17 @@
 //!   early on its outer edge, whose centre of pressure throws the CoM back
 //!   over the old stance foot, and the robot falls to that side. A level
 //!   sole lands flat. Rotating the whole target about the pelvis as for the
-//!   pitch also moves the foot sideways by `≈ z·φ` (3 cm for 2°): it then
-//!   lands on a corner and the robot yaws (measured: that made the walk
-//!   worse in 3 of 6 variants, 2026-12-12; the figures of the sole
-//!   levelling are on the setting).
+//!   pitch made the walk worse in 3 of 6 variants (measured 2026-12-12): it
+//!   keeps the foot where it would be under an upright pelvis, which a roll
+//!   about the stance sole has carried sideways by `≈ z·φ` (3 cm for 2°),
+//!   and after the push above that foot landed on a corner and the robot
+//!   yawed (2026-12-13). Levelling the orientation alone leaves the swing
+//!   sole lowered by `≈ |y_sw − y_st|·φ` (the lateral distance of the feet),
+//!   as before. The correction is applied while the pattern swings the leg
+//!   and ends at the pattern's touchdown, when the sole is on the ground:
+//!   its ankle roll target then steps back by `g_r φ` (unmeasured as a
+//!   disturbance; after the pushes of `sqd robustness` `φ` is at most about
+//!   2°). The figures of the levelling are on the setting.
 //!
 //! Both solves are warm-started from the previous cycle and capped at
 //! [`IkSettings::max_iterations`] Newton iterations.
@@ -198,8 +205,12 @@ pub struct GaitSettings {
     /// eq 9 alone, `walk_debug` with `SWING_PITCH` and the `robustness`
     /// example; with the planned-support margin of `sqd_sim`'s `plan_walk`,
     /// 2026-12-13, before the swing-sole levelling ([`Self::swing_roll_gain`]
-    /// 0; with it, `g = 1` gives 98.6 % against 98.25 %, its push margins
-    /// not re-measured): `g = 0.5` gives 98.5 % and a mean of 97.0 % over 14 walk
+    /// 0; with it, `g = 1` gives 98.6 % against 98.25 % and passes all 8
+    /// push cases, but a CoM 1.6 cm behind the model is the most it survives,
+    /// less than the 2 cm asked; `g = 0.5` 98.5 %, a mean of 97.0 % against
+    /// 96.9 % over 14 variants, 8 of 8 pushes with the backward and left ones
+    /// in double support at 0.20 and 0.26 m/s instead of 0.27 and 0.30, CoM
+    /// −2.4 … +3.6 cm in x): `g = 0.5` gives 98.5 % and a mean of 97.0 % over 14 walk
     /// variants against 98.1 and 96.6 % at 0, with 7 of 8 push cases but
     /// the backward and left pushes in double support 0.19 and 0.25 m/s
     /// instead of 0.27 and 0.34; `g = 1` 98.9 %, 5 of 8, and a CoM 2 cm
@@ -1462,6 +1473,11 @@ mod tests {
                 ..good
             };
             assert_eq!(name_of(build(s, robot()).unwrap_err()), "swing_pitch_gain");
+            let s = GaitSettings {
+                swing_roll_gain: bad,
+                ..good
+            };
+            assert_eq!(name_of(build(s, robot()).unwrap_err()), "swing_roll_gain");
         }
         let mut outside = robot();
         outside.leg_joints[1][5] = 12;
@@ -1673,32 +1689,42 @@ mod tests {
     }
 
     /// With a measured trunk roll `φ` and `swing_roll_gain` 1, the swing
-    /// soles stay level: forward kinematics from the pelvis rolled by `φ`
-    /// gives every swing sole the orientation the merge plans for it (the
+    /// soles stay level: forward kinematics from the pelvis as measured gives
+    /// every swing sole the orientation the merge plans for it (the
     /// pattern's, turned by the stabilizer's ankle offsets), while their
-    /// positions from the upright pelvis stay on the pattern (the
-    /// compensation turns the sole only). With gain 0 the rolled sole is
-    /// tilted by `φ` (the test can fail: the two would swap).
+    /// positions stay on the pattern in the pelvis frame the merge solves
+    /// them in (upright, or pitched with `swing_pitch_gain` 1): the roll
+    /// compensation turns the sole only. With gain 0 the sole is tilted by
+    /// `φ`. The case with both compensations fails if they are composed in
+    /// the wrong order (the measured pelvis is `R_y(θ) R_x(φ)`, z-y-x Euler
+    /// angles without the yaw).
     #[test]
     fn a_rolling_trunk_keeps_the_swing_sole_level() {
         let w = walk();
-        let roll = 0.03;
         let legs = legs();
-        for gain in [1.0, 0.0] {
+        // (swing_pitch_gain, swing_roll_gain, pitch θ, roll φ, expected tilt).
+        let cases = [
+            (0.0, 1.0, 0.0, 0.03, 0.0),
+            (0.0, 0.0, 0.0, 0.03, 0.03),
+            (1.0, 1.0, 0.1, 0.1, 0.0),
+        ];
+        for (pitch_gain, roll_gain, pitch, roll, expected) in cases {
             let settings = GaitSettings {
-                swing_roll_gain: gain,
+                swing_pitch_gain: pitch_gain,
+                swing_roll_gain: roll_gain,
                 ..GaitSettings::new(w.com_height)
             };
+            let measured = UnitQuaternion::from_euler_angles(roll, pitch, 0.0);
+            let solved_in = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), pitch_gain * pitch);
             let (mut max_angle, mut max_position, mut swing_cycles) = (0.0f64, 0.0f64, 0);
-            walk_ideally(&w, settings, (None, Some(roll)), |out, r| {
+            walk_ideally(&w, settings, (Some(pitch), Some(roll)), |out, r| {
                 let b = Translation3::new(
                     out.base_position[0],
                     out.base_position[1],
                     out.base_position[2],
                 );
-                let rolled = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), roll);
                 for (leg, model) in legs.iter().enumerate() {
-                    let (position, pitch, contact) = r.feet[leg];
+                    let (position, sole_pitch, contact) = r.feet[leg];
                     if contact != Contact::Swing || out.ik_error[leg] > 1e-4 {
                         continue;
                     }
@@ -1706,27 +1732,29 @@ mod tests {
                     let sole = model.forward(&ql);
                     let ankle = [out.stabilizer.ankle_left, out.stabilizer.ankle_right][leg];
                     let planned =
-                        UnitQuaternion::from_axis_angle(&Vector3::y_axis(), pitch + ankle[0])
+                        UnitQuaternion::from_axis_angle(&Vector3::y_axis(), sole_pitch + ankle[0])
                             * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), ankle[1]);
-                    max_angle = max_angle.max((rolled * sole.rotation).angle_to(&planned));
+                    max_angle = max_angle.max((measured * sole.rotation).angle_to(&planned));
                     let mut target = position;
                     target.z += out.foot_height_offset[leg];
-                    let upright = Isometry3::from_parts(b, UnitQuaternion::identity()) * sole;
-                    max_position = max_position.max((upright.translation.vector - target).norm());
+                    let solved = Isometry3::from_parts(b, solved_in) * sole;
+                    max_position = max_position.max((solved.translation.vector - target).norm());
                     swing_cycles += 1;
                 }
             });
-            assert!(swing_cycles > 500, "{swing_cycles} swing cycles checked");
-            // The IK acceptance of a converged solve (1e-4 in position and
-            // orientation error together).
+            let case = (pitch_gain, roll_gain);
             assert!(
-                max_position < 1e-4,
-                "gain {gain}: sole {max_position} m off"
+                swing_cycles > 500,
+                "{case:?}: {swing_cycles} swing cycles checked"
             );
-            let expected = if gain == 1.0 { 0.0 } else { roll };
+            // The IK acceptance of a converged solve (its position error).
+            assert!(max_position < 1e-4, "{case:?}: sole {max_position} m off");
+            // A converged solve meets the orientation to well within this
+            // (measured: 1e-15 rad); composing the two compensations in the
+            // other order misses by about θφ, 0.01 rad here (measured).
             assert!(
                 (max_angle - expected).abs() < 1e-3,
-                "gain {gain}: swing sole tilted by up to {max_angle} rad"
+                "{case:?}: swing sole tilted by up to {max_angle} rad, not {expected}"
             );
         }
     }

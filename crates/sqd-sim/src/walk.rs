@@ -74,7 +74,7 @@ pub struct WalkSettings {
     pub kv: f64,
     /// ZMP feedback gain `K_zmp` of eq 12. Default −1.5 (the paper's).
     /// Measured with the other defaults (`tests/walk.rs`, 2026-12-13): −0.9
-    /// and −2 stay up (ZMP inside 98.1 %, as with −1.5); without the
+    /// and −2 stay up (ZMP inside 98.1 % each, 98.25 % at −1.5); without the
     /// feedback (K_zmp = K_v = 0) the walk stays up but keeps the ZMP inside
     /// only 89.8 % of the cycles, its soles slipping 5.7 mm (on the eq 9
     /// pattern it fell at 5.0 s, the soles slipping 5.9 cm).
@@ -110,7 +110,7 @@ pub struct WalkSettings {
     /// support, with/without) forward 0.34/0.38 against 0.31/0.26, backward
     /// 0.25/0.27 against 0.17/0.34, left 0.20/0.30 against 0.24/0.19, right
     /// 0.24/0.20 against 0.25/0.27 — every case passes the 0.15
-    /// either way, the stabilizer widens three and narrows four; a CoM model
+    /// either way, the stabilizer widens four and narrows four; a CoM model
     /// error of −3.0 … +3.2 cm (x) instead of −2.0 … +1.6 and −6.2 … +7.0
     /// cm (y) instead of −6.0 … +6.2. Before the swing-sole levelling
     /// (`swing_roll_gain` 0): 98.1 % instead of 74.3 %; on the eq 9 pattern
@@ -169,7 +169,9 @@ pub struct WalkSettings {
     /// roll (the simulated IMU, [`GaitInput::base_roll`]) by which the swing
     /// soles are turned back to level. Default 1 (a sideways push rolls the
     /// trunk and, unlevelled, the swing sole lands on its edge; measured
-    /// there).
+    /// there). The simulated IMU is exact: [`InputNoise`] adds no noise or
+    /// bias to the trunk pitch and roll (the simulator's sensor delay does
+    /// apply to them).
     pub swing_roll_gain: f64,
     /// [`GaitSettings::com_bias_calibration`] (s). Default `Some(0.4)`.
     pub com_bias_calibration: Option<f64>,
@@ -562,10 +564,8 @@ pub fn polygon_margin(poly: &[[f64; 2]], p: [f64; 2]) -> f64 {
 }
 
 /// The rotation of a quaternion `[x, y, z, w]` as the simulator reports it.
-fn rotation_of(q: &[f64; 4]) -> sqd_core::nalgebra::UnitQuaternion<f64> {
-    sqd_core::nalgebra::UnitQuaternion::from_quaternion(sqd_core::nalgebra::Quaternion::new(
-        q[3], q[0], q[1], q[2],
-    ))
+fn rotation_of(q: &[f64; 4]) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_quaternion(sqd_core::nalgebra::Quaternion::new(q[3], q[0], q[1], q[2]))
 }
 
 /// Euler roll (z-y-x convention, about x; rad).

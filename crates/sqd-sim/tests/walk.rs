@@ -125,7 +125,7 @@ fn the_paper_walk() {
     // The issue: support knee stretched, <= 2° in single support.
     assert!(s.max_support_knee_deg <= 2.0);
     // No closing crawl: Algorithm 1 reaches its last node within 1 s of the
-    // pattern's own t_N (measured 0.62 s early; it crawled 1.6 s late with
+    // pattern's own t_N (measured 0.63 s early; it crawled 1.6 s late with
     // the ankle roll kp 3000).
     assert!(
         s.walk_time_s < s.pattern_time_s + 1.0,
@@ -134,7 +134,7 @@ fn the_paper_walk() {
     );
     // The issue: the speed deviation from the pattern vanishes at the end
     // (Algorithm 1's node speed against v* over the last 0.5 s of the
-    // pattern; measured 0.0020 m/s, about the fall of v* over one node).
+    // pattern; measured 0.0030 m/s, about the fall of v* over one node).
     assert!(
         s.final_speed_error_mps < 0.01,
         "{}",
@@ -159,16 +159,17 @@ fn the_paper_walk() {
     );
     assert!(s.zmp_inside_ratio > 0.0 && s.zmp_inside_ratio <= 1.0);
     // Not the issue's 99 % (doc above), but a guard on what the foot force
-    // control and the planned-support margin bought: measured 98.1 %, 94.4 %
-    // without the control (next test), 97.6 % on the eq 9 pattern.
+    // control, the planned-support margin and the swing-sole levelling
+    // bought: measured 98.25 %, 93.9 % without the control (next test), 97.6
+    // % on the eq 9 pattern, 98.1 % without the levelling.
     assert!(s.zmp_inside_ratio > 0.95, "{}", s.zmp_inside_ratio);
 }
 
 /// Ablation: without the stabilizer's foot force control the two stretched
 /// legs share the load in the heel/toe double supports by chance, the rear
 /// toe mostly carrying the whole robot with the ZMP on its edge: ZMP inside
-/// 94.4 % of the cycles (152 misses in 250 heel/toe double-support cycles)
-/// against 98.1 % (39 in 237) with it (measured 2026-12-13; 93.3 % against
+/// 93.9 % of the cycles (157 misses in 242 heel/toe double-support cycles)
+/// against 98.25 % (35 in 236) with it (measured 2026-12-13; 93.3 % against
 /// 97.6 % on the eq 9 pattern). The bound 0.95 lies between the two.
 #[test]
 fn without_the_foot_force_control_the_zmp_is_inside_less_often() {
@@ -183,8 +184,9 @@ fn without_the_foot_force_control_the_zmp_is_inside_less_often() {
 
 /// Ablation: without the terminal speed ramp (Algorithm 1 exactly as
 /// printed) the walk arrives at its last node too fast: a node speed error
-/// of 0.104 m/s over the last 0.5 s of the pattern (measured 2026-12-12),
-/// against 0.0020 m/s with the default ramp (`the_paper_walk`).
+/// of 0.195 m/s over the last 0.5 s of the pattern (measured 2026-12-13;
+/// 0.104 m/s on the eq 9 pattern), against 0.0030 m/s with the default ramp
+/// (`the_paper_walk`).
 #[test]
 fn without_the_terminal_ramp_the_speed_error_stays_at_the_end() {
     let settings = WalkSettings {
@@ -203,10 +205,10 @@ fn without_the_terminal_ramp_the_speed_error_stays_at_the_end() {
 /// Ablation: the same walk with K_v = K_zmp = 0. Measured 2026-12-13 on the
 /// pattern planned inside its support region (the default
 /// `WalkOptions::zmp_support_margin`): it walks, with the measured ZMP
-/// strictly inside the support polygon in 90.3 % of the cycles (98.1 % with
-/// the feedback, `the_paper_walk`) and the soles slipping 6.1 mm (2.9 mm).
+/// strictly inside the support polygon in 89.8 % of the cycles (98.25 % with
+/// the feedback, `the_paper_walk`) and the soles slipping 5.7 mm (2.9 mm).
 /// On the pattern of eq 9 alone it fell at 5.03 s with 57.4 %. A fall or a
-/// ratio below 0.95 passes: the bound lies between 90.3 % and 98.1 %.
+/// ratio below 0.95 passes: the bound lies between 89.8 % and 98.25 %.
 #[test]
 fn without_the_feedback_of_eqs_11_12_the_zmp_leaves_the_support_polygon() {
     let settings = WalkSettings {
