@@ -72,9 +72,10 @@
 //!   sole lowered by `≈ |y_sw − y_st|·φ` (the lateral distance of the feet),
 //!   as before. The correction is applied while the pattern swings the leg
 //!   and ends at the pattern's touchdown, when the sole is on the ground:
-//!   its ankle roll target then steps back by `g_r φ` (unmeasured as a
-//!   disturbance; after the pushes of `sqd robustness` `φ` is at most about
-//!   2°). The figures of the levelling are on the setting.
+//!   its ankle roll target then steps back by `g_r φ` (not measured as a
+//!   disturbance; `|φ|` stays below 0.42° in the unpushed walk of the
+//!   built-in robot and reaches about 2° after the pushes of `sqd
+//!   robustness`). The figures of the levelling are on the setting.
 //!
 //! Both solves are warm-started from the previous cycle and capped at
 //! [`IkSettings::max_iterations`] Newton iterations.
