@@ -259,6 +259,9 @@ pub struct GaitSettings {
     /// right push (0.08 m/s) and averages 96.4 %. Levelling the swing soles'
     /// pitch the same way (orientation only, half the trunk pitch) averages
     /// 97.2 % but leaves the backward push in double support at 0.13 m/s.
+    /// The reading is used as it comes: white noise of 0.2° on it (per
+    /// 2 ms cycle) makes the 0.15 m/s right push fall again, 0.1° does not
+    /// (`sqd_sim`'s `InputNoise::tilt_std`).
     pub swing_roll_gain: f64,
     /// A loaded leg whose interpolated pattern knee is within this of
     /// stretched (rad) is solved stretched (module docs), `>= 0`. Default 0.05

@@ -6,7 +6,7 @@
 //! `KZMP`, `RAMP` (terminal ramp, nodes), `STAB` (0/1), `FFC` (0: no foot force control), `FFD`, `FFT` (its damping, N·s/m, and return time, s), `KP`, `KD` (servo gains), `EVERY` (print period,
 //! cycles), `MU` (friction), `ANKLEKP`, `ANKLEKD` (ankle servo gains), `ROLLKP`, `ROLLKD`, `PITCHKP`, `PITCHKD`, `HIPRKP`, `HIPRKD` (ankle roll, ankle pitch, hip roll servo gains), `HEEL`, `TOE` (heel-strike and toe-off angles,
 //! rad), `SWING` (swing height, m), `DS` (double support, m), `TMAX` (s), `PDT`
-//! (physics step, s), `SUB` (substeps), `ANCHOR` (0/1: sole anchor), `COMBIAS` (s; ≤ 0: no CoM bias calibration), `ZMARGIN` (m; < 0: no ZMP command bound), `EDGE` (rolling edge angle, rad; < 0: none), `SWING_PITCH`, `SWING_ROLL` (swing pitch and roll gains, 0–1), `PUSH` (`t,dvx,dvy`: an impulse of M·dv at t s), `NOROLL` (1: no ankle roll servo default), `ADP` (stabilizer ankle
+//! (physics step, s), `SUB` (substeps), `ANCHOR` (0/1: sole anchor), `COMBIAS` (s; ≤ 0: no CoM bias calibration), `ZMARGIN` (m; < 0: no ZMP command bound), `EDGE` (rolling edge angle, rad; < 0: none), `SWING_PITCH`, `SWING_ROLL` (swing pitch and roll gains, 0–1), `TILT` (IMU pitch and roll noise, rad), `SEED` (its seed), `PUSH` (`t,dvx,dvy`: an impulse of M·dv at t s), `NOROLL` (1: no ankle roll servo default), `ADP` (stabilizer ankle
 //! damping, N·m·s/rad), `DCM` (stabilizer DCM pole, rad/s), `CS` (com_share), `ADPP`, `ADPR` (ankle damping pitch, roll), `ZPOLE` (ZMP pole), `TC` (ankle return time, s), `LOG` (path: write the walk's MCAP log there), `MODEL` (`kind,value`, several separated by `;`: the simulated robot off from the model, as in `sqd robustness`: mass, com_x, com_y, inertia).
 //! After the per-cycle lines it lists the runs of cycles in which the ZMP is not strictly inside the measured
 //! support polygon, and the misses per pattern phase.
@@ -96,6 +96,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     set("SWING_PITCH", &mut s.swing_pitch_gain);
     set("SWING_ROLL", &mut s.swing_roll_gain);
+    set("TILT", &mut s.input_noise.tilt_std);
+    if let Some(v) = env("SEED") {
+        s.input_noise.seed = v as u64;
+    }
     if let Some(v) = env("COMBIAS") {
         s.com_bias_calibration = (v > 0.0).then_some(v);
     }

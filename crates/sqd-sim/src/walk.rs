@@ -169,9 +169,15 @@ pub struct WalkSettings {
     /// roll (the simulated IMU, [`GaitInput::base_roll`]) by which the swing
     /// soles are turned back to level. Default 1 (a sideways push rolls the
     /// trunk and, unlevelled, the swing sole lands on its edge; measured
-    /// there). The simulated IMU is exact: [`InputNoise`] adds no noise or
-    /// bias to the trunk pitch and roll (the simulator's sensor delay does
-    /// apply to them).
+    /// there). The simulated IMU is exact unless [`InputNoise::tilt_std`]
+    /// adds white noise to it (the simulator's sensor delay applies to it
+    /// either way). Measured 2026-12-13 (`walk_debug` with `TILT`, `SEED`
+    /// 1 and 2): with 0.05° and 0.1° of noise per cycle the default walk
+    /// keeps 97.3–98.3 % and the push of 0.15 m/s to the right in single
+    /// support is survived; with 0.2° the walk keeps 97.8–97.9 % but that
+    /// push falls, and with 0.5° the walk keeps only 91.3–92.6 %. The
+    /// levelling needs a roll estimate good to about 0.1° at the control
+    /// rate.
     pub swing_roll_gain: f64,
     /// [`GaitSettings::com_bias_calibration`] (s). Default `Some(0.4)`.
     pub com_bias_calibration: Option<f64>,
@@ -201,15 +207,46 @@ pub struct WalkSettings {
 /// Seeded zero-mean Gaussian noise added to the controller's input
 /// ([`GaitInput`]) on top of the simulator's sensors (whose
 /// [`SimConfig::noise`] covers joints, forces and the sensor delay, not the
-/// ZMP or the CoM velocity). Default: none (no draws).
+/// ZMP, the CoM velocity or the trunk attitude). Default: none (no draws).
+/// Each deviation is finite and `>= 0` ([`walk`] refuses others, naming
+/// the field).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct InputNoise {
     /// Standard deviation of the measured ZMP, x and y (m).
     pub zmp_std: f64,
     /// Standard deviation of the measured CoM velocity, x and y (m/s).
     pub speed_std: f64,
+    /// Standard deviation of the IMU's trunk pitch and roll
+    /// ([`GaitInput::base_pitch`], [`GaitInput::base_roll`]; rad), drawn
+    /// anew every cycle.
+    pub tilt_std: f64,
     /// Seed of the generator.
     pub seed: u64,
+}
+
+impl InputNoise {
+    /// Checks that every deviation is finite and `>= 0`.
+    ///
+    /// # Errors
+    /// [`sqd_core::Error::OutOfRange`] naming the field.
+    pub fn validate(&self) -> Result<(), sqd_core::Error> {
+        for (name, value) in [
+            ("input_noise.zmp_std", self.zmp_std),
+            ("input_noise.speed_std", self.speed_std),
+            ("input_noise.tilt_std", self.tilt_std),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(sqd_core::Error::OutOfRange {
+                    name,
+                    value,
+                    min: 0.0,
+                    max: f64::INFINITY,
+                    bounds: sqd_core::Bounds::Closed,
+                });
+            }
+        }
+        Ok(())
+    }
 }
 
 impl Default for WalkSettings {
@@ -655,6 +692,7 @@ pub fn walk<R: Progress>(
     settings: &WalkSettings,
     mut progress: impl FnMut(f64) -> R,
 ) -> Result<WalkResult, WalkError> {
+    settings.input_noise.validate()?;
     let nodes = pattern_nodes(model, pattern)?;
     let n_nodes = nodes.len();
     let mut sim = Simulator::new(description, servo_config(model, settings)?)?;
@@ -830,6 +868,13 @@ pub fn walk<R: Progress>(
         for i in 0..2 {
             input.zmp[i] += rng.sample(noise.zmp_std);
             input.com_velocity[i] += rng.sample(noise.speed_std);
+        }
+        // Drawn after the others, so that without it the draws are as before.
+        for angle in [&mut input.base_pitch, &mut input.base_roll]
+            .into_iter()
+            .flatten()
+        {
+            *angle += rng.sample(noise.tilt_std);
         }
         let mut out = GaitOutput::new(&mut q_model);
         let t0 = Instant::now();

@@ -120,6 +120,7 @@ impl<'a> Experiment<'a> {
                 zmp_std: s.zmp_std,
                 speed_std: s.speed_std,
                 seed: s.seed,
+                ..InputNoise::default()
             };
             settings.sim.noise.delay_cycles = (s.delay / settings.sim.dt).round() as usize;
         }
