@@ -230,22 +230,24 @@ impl InputNoise {
     /// # Errors
     /// [`sqd_core::Error::OutOfRange`] naming the field.
     pub fn validate(&self) -> Result<(), sqd_core::Error> {
-        for (name, value) in [
-            ("input_noise.zmp_std", self.zmp_std),
-            ("input_noise.speed_std", self.speed_std),
-            ("input_noise.tilt_std", self.tilt_std),
-        ] {
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(sqd_core::Error::OutOfRange {
-                    name,
-                    value,
-                    min: 0.0,
-                    max: f64::INFINITY,
-                    bounds: sqd_core::Bounds::Closed,
-                });
-            }
-        }
+        check_within("input_noise.zmp_std", self.zmp_std, f64::INFINITY)?;
+        check_within("input_noise.speed_std", self.speed_std, f64::INFINITY)?;
+        check_within("input_noise.tilt_std", self.tilt_std, f64::INFINITY)
+    }
+}
+
+/// `v` finite and in `[0, max]`, else `OutOfRange` naming `name`.
+pub(crate) fn check_within(name: &'static str, v: f64, max: f64) -> Result<(), sqd_core::Error> {
+    if v.is_finite() && (0.0..=max).contains(&v) {
         Ok(())
+    } else {
+        Err(sqd_core::Error::OutOfRange {
+            name,
+            value: v,
+            min: 0.0,
+            max,
+            bounds: sqd_core::Bounds::Closed,
+        })
     }
 }
 

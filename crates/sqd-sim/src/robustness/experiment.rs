@@ -8,7 +8,7 @@ use super::trial::Trial;
 use crate::robot_model::RobotModel;
 use crate::sim::{Disturbance, RobotDescription};
 use crate::spatial_pattern::SpatialPattern;
-use crate::walk::{walk, InputNoise, WalkError, WalkSettings, WalkSummary};
+use crate::walk::{check_within, walk, InputNoise, WalkError, WalkSettings, WalkSummary};
 
 /// The walk of one pattern on one robot, with its unpushed run and push instants.
 #[derive(Debug)]
@@ -142,20 +142,5 @@ impl<'a> Experiment<'a> {
             fall_node,
             summary: run.summary,
         })
-    }
-}
-
-/// `v` finite and in `[0, max]`, else `OutOfRange` naming `name`.
-fn check_within(name: &'static str, v: f64, max: f64) -> Result<(), WalkError> {
-    if v.is_finite() && (0.0..=max).contains(&v) {
-        Ok(())
-    } else {
-        Err(WalkError::Core(sqd_core::Error::OutOfRange {
-            name,
-            value: v,
-            min: 0.0,
-            max,
-            bounds: sqd_core::Bounds::Closed,
-        }))
     }
 }
