@@ -248,6 +248,20 @@ def test_jvrc1_loads_with_its_mass_and_mimic_joints():
     assert any("convex hulls" in n for n in sim.load_report)
 
 
+def test_talos_with_point_mass_frames_loads_with_its_mass():
+    # TALOS's sensor frames are 10 g point masses (all-zero inertia tensors),
+    # welded to bodies with inertia: valid, and once refused.
+    models = shared_models()
+    if models is None:
+        pytest.skip("../shared/models not found (set SQD_SHARED_MODELS)")
+    path = str(models / "talos_data/urdf/talos_full_v2.urdf")
+    robot = sqd.Robot.from_urdf(path, package_dirs=[str(models)])
+    sim = sqd.Simulator(path, package_dirs=[str(models)])
+    assert robot.mass == pytest.approx(93.33572, abs=1e-5)
+    assert sim.mass == pytest.approx(robot.mass, abs=1e-4)
+    assert any("fixed joints welded" in n for n in sim.load_report)
+
+
 def test_foxglove_layout_refers_to_logged_topics_and_fields(tmp_path):
     import json
     layout = json.loads((Path(__file__).resolve().parents[2] / "foxglove" / "sqd_layout.json").read_text())

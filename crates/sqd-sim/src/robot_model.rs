@@ -104,6 +104,12 @@ fn finite(values: &[f64]) -> bool {
     values.iter().all(|v| v.is_finite())
 }
 
+/// Whether the eigenvalues of a symmetric inertia tensor are all positive
+/// (relative to the largest, 1e-12).
+fn positive_definite(eig: &Vector3<f64>) -> bool {
+    eig.min() > 1e-12 * eig.amax().max(f64::MIN_POSITIVE)
+}
+
 fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
     let [x, y, z] = p.xyz.0;
     let [r, pi, ya] = p.rpy.0;
@@ -114,8 +120,9 @@ fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
 }
 
 /// Checks a link's inertial data (mass and inertia are finite; mass > 0 with a
-/// positive definite inertia satisfying the triangle inequality, or mass 0 with
-/// zero inertia for a massless frame).
+/// positive definite inertia satisfying the triangle inequality, or with a zero
+/// inertia tensor for a point mass — a sensor frame carrying a few grams, as in
+/// TALOS's URDF —, or mass 0 with zero inertia for a massless frame).
 fn link_info(link: &urdf_rs::Link) -> Result<LinkInfo, UrdfError> {
     let i = &link.inertial;
     let element = format!("link `{}`", link.name);
@@ -148,10 +155,10 @@ fn link_info(link: &urdf_rs::Link) -> Result<LinkInfo, UrdfError> {
             mass,
         });
     }
-    if mass > 0.0 {
+    if mass > 0.0 && !zero_inertia {
         let eig = local.symmetric_eigenvalues();
         let scale = eig.amax();
-        if eig.min() <= 1e-12 * scale.max(f64::MIN_POSITIVE) {
+        if !positive_definite(&eig) {
             return Err(UrdfError::InertiaNotPositiveDefinite {
                 link: link.name.clone(),
             });
@@ -371,19 +378,33 @@ impl RobotModel {
             });
         }
         // Every moving body (the root, or a movable joint's child, with the links
-        // welded to it) must have mass.
-        let body_mass = |start: usize| {
-            let mut m = 0.0;
+        // welded to it) must have mass, and a positive definite inertia about its
+        // CoM: point masses alone have none to turn it with (a physics engine
+        // cannot integrate that body).
+        let body_inertia = |start: usize| {
+            let mut welded = vec![start];
             let mut stack = vec![start];
             while let Some(l) = stack.pop() {
-                m += links[l].mass;
                 for &ji in &children[l] {
                     if joints[ji].kind == JointKind::Fixed {
                         stack.push(joints[ji].child);
+                        welded.push(joints[ji].child);
                     }
                 }
             }
-            m
+            // In the root frame at the zero pose: CoM, then the parallel-axis sum.
+            let com_of = |l: usize| links[l].zero_pose * Point3::from(links[l].com);
+            let m: f64 = welded.iter().map(|&l| links[l].mass).sum();
+            let c = welded.iter().fold(Vector3::zeros(), |acc, &l| {
+                acc + links[l].mass * com_of(l).coords
+            }) / m;
+            let inertia = welded.iter().fold(Matrix3::zeros(), |acc, &l| {
+                let r = links[l].zero_pose.rotation.to_rotation_matrix();
+                let d = com_of(l).coords - c;
+                acc + r.matrix() * links[l].inertia * r.matrix().transpose()
+                    + links[l].mass * (d.norm_squared() * Matrix3::identity() - d * d.transpose())
+            });
+            (m, inertia)
         };
         let mut bodies = vec![root];
         bodies.extend(
@@ -393,8 +414,14 @@ impl RobotModel {
                 .map(|j| j.child),
         );
         for b in bodies {
-            if body_mass(b) <= 0.0 {
+            let (mass, inertia) = body_inertia(b);
+            if mass <= 0.0 {
                 return Err(UrdfError::MissingInertia {
+                    link: links[b].name.clone(),
+                });
+            }
+            if !positive_definite(&inertia.symmetric_eigenvalues()) {
+                return Err(UrdfError::InertiaNotPositiveDefinite {
                     link: links[b].name.clone(),
                 });
             }

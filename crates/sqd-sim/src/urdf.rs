@@ -77,8 +77,13 @@ pub enum UrdfError {
         /// The mass, kg.
         mass: f64,
     },
-    /// A link's inertia tensor is not positive definite.
-    #[error("link `{link}` has an inertia tensor that is not positive definite")]
+    /// A link's inertia tensor is neither positive definite nor all zero (a
+    /// point mass), or a moving body — the root or a movable joint's child,
+    /// with the links welded to it by fixed joints — has no positive definite
+    /// inertia about its CoM (it is made of point masses only).
+    #[error(
+        "link `{link}` (with the links welded to it) has an inertia tensor that is not positive definite"
+    )]
     InertiaNotPositiveDefinite {
         /// Link name.
         link: String,

@@ -134,3 +134,67 @@ fn explicit_foot_links_are_checked() {
     let err = RobotModel::from_text(sqd_sim::robot_model::BUILTIN_URDF, &options).unwrap_err();
     assert!(err.to_string().contains("NOPE"), "{err}");
 }
+
+/// The built-in robot with an IMU frame: a 50 g point mass (all-zero inertia
+/// tensor) welded to the pelvis 0.1 m forward and 0.2 m up.
+fn builtin_with_point_mass_imu() -> String {
+    let imu = r#"<joint name="IMU_FIXED" type="fixed">
+    <parent link="WAIST"/>
+    <child link="IMU"/>
+    <origin xyz="0.1 0 0.2" rpy="0 0 0"/>
+  </joint>
+  <link name="IMU">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0.05"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
+</robot>"#;
+    let text = sqd_sim::robot_model::BUILTIN_URDF;
+    assert_eq!(text.matches("</robot>").count(), 1);
+    text.replace("</robot>", imu)
+}
+
+#[test]
+fn a_point_mass_welded_to_a_moving_body_loads_and_counts() {
+    let text = builtin_with_point_mass_imu();
+    let model = RobotModel::from_text(&text, &LoadOptions::default()).unwrap();
+    let builtin = RobotModel::builtin().unwrap();
+    // Against the independent sums over the URDF, and in closed form: 50 g more,
+    // the CoM moved towards (0.1, 0, 0.2) by 0.05 / (M + 0.05) of the way.
+    let (mass, com) = urdf_sums(&model.source().robot);
+    assert!((model.total_mass() - mass).abs() < 1e-12);
+    assert!((model.com_zero_pose() - com).norm() < 1e-12);
+    let m0 = builtin.total_mass();
+    assert!((model.total_mass() - (m0 + 0.05)).abs() < 1e-12);
+    let expect = builtin.com_zero_pose()
+        + (Vector3::new(0.1, 0.0, 0.2) - builtin.com_zero_pose()) * (0.05 / (m0 + 0.05));
+    assert!((model.com_zero_pose() - expect).norm() < 1e-12);
+    // The simulator welds it into the pelvis body and keeps its mass.
+    let desc = sqd_sim::sim::RobotDescription::from_urdf_str(&text, &[]).unwrap();
+    let sim = sqd_sim::sim::Simulator::new(desc, sqd_sim::sim::SimConfig::default()).unwrap();
+    assert!((sim.mass() - (m0 + 0.05)).abs() < 1e-4, "{}", sim.mass());
+}
+
+#[test]
+fn a_moving_body_of_point_masses_only_is_refused_naming_it() {
+    // The head made a moving body (a neck yaw joint) whose one link is a point
+    // mass: the joint would have nothing to turn. (The corpus file
+    // point_mass_body.urdf does the same to the left shank.)
+    let text = sqd_sim::robot_model::BUILTIN_URDF
+        .replace(
+            r#"<joint name="HEAD_FIXED" type="fixed">"#,
+            r#"<joint name="NECK_Y" type="revolute"><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="10" velocity="1"/>"#,
+        )
+        .replace(
+            r#"<inertia ixx="0.01728" ixy="0" ixz="0" iyy="0.01728" iyz="0" izz="0.01728"/>"#,
+            r#"<inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>"#,
+        );
+    assert_ne!(text, sqd_sim::robot_model::BUILTIN_URDF);
+    let err = RobotModel::from_text(&text, &LoadOptions::default()).unwrap_err();
+    assert!(
+        matches!(&err, UrdfError::InertiaNotPositiveDefinite { link } if link == "HEAD"),
+        "{err}"
+    );
+}

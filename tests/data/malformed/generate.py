@@ -77,6 +77,14 @@ def urdfs(base: str) -> dict[str, str]:
             re.search(r"<inertia [^>]*/>", link_block(base, "R_THIGH")).group(0),
             '<inertia ixx="1.0" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>',
         ),
+        # A point mass (all-zero inertia) is a valid link, but L_SHANK is a moving
+        # body (the knee's child, nothing welded to it): nothing to turn it with.
+        "point_mass_body.urdf": in_link(
+            base,
+            "L_SHANK",
+            re.search(r"<inertia [^>]*/>", link_block(base, "L_SHANK")).group(0),
+            '<inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>',
+        ),
         "nan_mass.urdf": in_link(base, "HEAD", '<mass value="3"/>', '<mass value="NaN"/>'),
         "inf_inertia.urdf": in_link(base, "L_ARM", 'izz="0.00405"', 'izz="inf"'),
         # Joints.

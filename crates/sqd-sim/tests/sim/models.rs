@@ -96,3 +96,65 @@ fn jvrc1_loads_with_its_mass_couples_mimic_joints_and_stands_5_s() {
         mean_f / mg
     );
 }
+
+/// TALOS (PAL Robotics) from `../shared/models`: its URDF gives sensor frames
+/// (`rgbd_optical_frame`, …) a 10 g point mass with an all-zero inertia tensor;
+/// welded by fixed joints to bodies with inertia, they are exact point masses
+/// (they used to be refused as "not positive definite").
+#[test]
+fn talos_with_point_mass_frames_loads_with_its_mass_and_stands_3_s() {
+    let Some(models) = shared_models() else {
+        println!(
+            "SKIPPED: ../shared/models not found (set SQD_SHARED_MODELS to run the TALOS test)"
+        );
+        return;
+    };
+    let urdf = models.join("talos_data/urdf/talos_full_v2.urdf");
+    let desc = RobotDescription::from_urdf_file(&urdf, std::slice::from_ref(&models)).unwrap();
+    let point_masses = desc
+        .urdf
+        .links
+        .iter()
+        .filter(|l| {
+            let i = &l.inertial.inertia;
+            l.inertial.mass.value > 0.0 && [i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz] == [0.0; 6]
+        })
+        .count();
+    assert!(point_masses > 0, "the test needs TALOS's point-mass frames");
+    let urdf_mass = desc.mass();
+    let mut sim = Simulator::new(desc, SimConfig::default()).unwrap();
+    // Lumping keeps every gram; rapier holds f32.
+    assert!(
+        (sim.mass() - urdf_mass).abs() < 1e-4,
+        "simulated mass {} vs URDF {urdf_mass}",
+        sim.mass()
+    );
+    let q = vec![0.0; sim.joint_names().len()];
+    let mg = sim.mass() * G;
+    let z0 = sim.sensors().base_position[2];
+    let (mut sum_f, mut count) = (0.0, 0);
+    for i in 0..1500 {
+        let s = sim.step_with(&q).unwrap();
+        if i >= 1000 {
+            sum_f += s.total_normal_force();
+            count += 1;
+        }
+    }
+    let s = sim.sensors().clone();
+    let zmp_to_com = ((s.zmp[0] - s.com[0]).powi(2) + (s.zmp[1] - s.com[1]).powi(2)).sqrt();
+    println!(
+        "TALOS 3 s: {point_masses} point-mass links, mass {:.4} kg, mean ΣFz/mg over the last 1 s {:.6}, base z {:.4} → {:.4} m, |ZMP − CoM_xy| {:.2e} m",
+        sim.mass(),
+        sum_f / count as f64 / mg,
+        z0,
+        s.base_position[2],
+        zmp_to_com
+    );
+    // The bounds of the built-in robot's 10 s standing test (issue 5): both feet
+    // loaded, the weight carried within 0.5 %, the ZMP within 2 mm of the CoM
+    // ground projection, the pelvis within 1 cm of its height (servo sag).
+    assert_eq!(s.foot_contact, [true, true]);
+    assert!(((sum_f / count as f64) / mg - 1.0).abs() < 0.005);
+    assert!(zmp_to_com < 0.002, "{zmp_to_com}");
+    assert!((s.base_position[2] - z0).abs() < 0.01);
+}
