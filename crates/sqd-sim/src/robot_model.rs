@@ -97,7 +97,59 @@ pub struct RobotModel {
     point_masses: Vec<PointMass>,
     total_mass: f64,
     com: Vector3<f64>,
-    sole: Option<SoleGeometry>,
+    sole: Result<SoleGeometry, SoleBoxMiss>,
+}
+
+/// The sole plane's tolerance for a sole box: its bottom face within 1 mm of
+/// the foot link's `z = 0` plane.
+pub const SOLE_PLANE_TOLERANCE: f64 = 1e-3;
+
+/// Why a robot model has no sole geometry ([`RobotModel::sole`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum SoleBoxMiss {
+    /// Neither the foot link nor a link welded to it has a collision box
+    /// (meshes or other shapes only).
+    NoBox,
+    /// None of the boxes there qualifies. `link` holds the one whose bottom
+    /// face is nearest the sole plane, at `offset` (m, along the foot link's
+    /// z: negative below it); `spans_origin` says whether it reaches from
+    /// behind to ahead of the foot link's origin, as a sole must.
+    NoBoxInPlane {
+        /// The link holding the nearest box.
+        link: String,
+        /// Its bottom face's height above the sole plane, m.
+        offset: f64,
+        /// It extends from `x < 0` to `x > 0` in the foot link's frame.
+        spans_origin: bool,
+    },
+}
+
+impl std::fmt::Display for SoleBoxMiss {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::NoBox => write!(f, "neither it nor a link welded to it has a collision box"),
+            Self::NoBoxInPlane {
+                link,
+                offset,
+                spans_origin,
+            } => {
+                let side = if *offset < 0.0 { "below" } else { "above" };
+                write!(
+                    f,
+                    "the nearest box, on `{link}`, has its bottom face {:.1} mm {side} that plane ({:.1} mm allowed)",
+                    1e3 * offset.abs(),
+                    1e3 * SOLE_PLANE_TOLERANCE
+                )?;
+                if !spans_origin {
+                    write!(
+                        f,
+                        " and does not reach from behind to ahead of the foot link's origin"
+                    )?;
+                }
+                Ok(())
+            }
+        }
+    }
 }
 
 fn finite(values: &[f64]) -> bool {
@@ -678,21 +730,24 @@ impl RobotModel {
         self.com
     }
 
-    /// Sole geometry from the left foot's sole collision box, when it has one.
-    pub fn sole(&self) -> Option<SoleGeometry> {
-        self.sole
+    /// Sole geometry from the left foot's sole collision box: a box on the
+    /// foot link or a link welded to it whose bottom face lies in the foot
+    /// link's `z = 0` plane (within [`SOLE_PLANE_TOLERANCE`]) and reaches from
+    /// behind to ahead of its origin; otherwise why there is none.
+    pub fn sole(&self) -> Result<SoleGeometry, &SoleBoxMiss> {
+        self.sole.as_ref().copied()
     }
 }
 
-/// Heel/toe extent of the sole box: a collision box on the sole link or a link
-/// welded to it whose bottom face lies in the sole plane (within 1 mm).
+/// Heel/toe extent of the sole box ([`RobotModel::sole`]), or what the
+/// nearest box misses.
 fn sole_geometry(
     robot: &urdf_rs::Robot,
     links: &[LinkInfo],
     joints: &[JointInfo],
     parent_joint: &[Option<usize>],
     foot: usize,
-) -> Option<SoleGeometry> {
+) -> Result<SoleGeometry, SoleBoxMiss> {
     let sole_inv = links[foot].zero_pose.inverse();
     let mut candidates = vec![foot];
     let mut cur = foot;
@@ -703,6 +758,7 @@ fn sole_geometry(
         cur = joints[j].parent;
         candidates.push(cur);
     }
+    let mut miss = SoleBoxMiss::NoBox;
     for l in candidates {
         for c in &robot.links[l].collision {
             if let urdf_rs::Geometry::Box { size } = &c.geometry {
@@ -717,14 +773,26 @@ fn sole_geometry(
                     xmax = xmax.max(p.x);
                     zmin = zmin.min(p.z);
                 }
-                if zmin.abs() < 1e-3 && xmax > 0.0 && xmin < 0.0 {
-                    return Some(SoleGeometry {
+                let spans_origin = xmax > 0.0 && xmin < 0.0;
+                if zmin.abs() < SOLE_PLANE_TOLERANCE && spans_origin {
+                    return Ok(SoleGeometry {
                         toe: xmax,
                         heel: -xmin,
                     });
                 }
+                let nearer = match &miss {
+                    SoleBoxMiss::NoBox => true,
+                    SoleBoxMiss::NoBoxInPlane { offset, .. } => zmin.abs() < offset.abs(),
+                };
+                if nearer {
+                    miss = SoleBoxMiss::NoBoxInPlane {
+                        link: links[l].name.clone(),
+                        offset: zmin,
+                        spans_origin,
+                    };
+                }
             }
         }
     }
-    None
+    Err(miss)
 }

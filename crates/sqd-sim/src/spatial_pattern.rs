@@ -31,7 +31,7 @@ use sqd_core::walking_pattern::{generate, Biped, FootstepPlan, PatternNode};
 use thiserror::Error;
 
 use crate::offline::{sagittal_commands, OfflineError, PatternOptimizer};
-use crate::robot_model::RobotModel;
+use crate::robot_model::{RobotModel, SoleBoxMiss};
 
 /// Magic bytes of a pattern file.
 pub const MAGIC: [u8; 8] = *b"SQDPAT\0\0";
@@ -50,11 +50,13 @@ pub enum PlanError {
     Offline(#[from] OfflineError),
     /// The robot's soles have no box to take the heel and toe edges from.
     #[error(
-        "foot link `{foot}` has no sole collision box (a box whose bottom face is the sole plane)"
+        "foot link `{foot}` has no sole collision box (a box whose bottom face is the link's z = 0 plane): {miss}"
     )]
     NoSoleBox {
         /// The left foot link.
         foot: String,
+        /// What the nearest box misses.
+        miss: SoleBoxMiss,
     },
     /// A foot cannot reach its planned pose.
     #[error("the step plan is out of the legs' reach at hip x = {x} m (node {node}); shorten the steps or the double support, or raise the heel-strike/toe-off angles")]
@@ -263,8 +265,9 @@ pub fn plan_walk(model: &RobotModel, options: &WalkOptions) -> Result<SpatialPat
             bounds: sqd_core::Bounds::Closed,
         }));
     }
-    let sole = model.sole().ok_or_else(|| PlanError::NoSoleBox {
+    let sole = model.sole().map_err(|miss| PlanError::NoSoleBox {
         foot: model.foot_links()[0].clone(),
+        miss: miss.clone(),
     })?;
     if let Some(m) = options.zmp_support_margin {
         // At half the sole length a flat sole's region is a point.

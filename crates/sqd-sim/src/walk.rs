@@ -471,7 +471,7 @@ pub fn pattern_nodes(
     }
     let sole = model
         .sole()
-        .ok_or_else(|| WalkError::Mismatch("the robot has no sole box".into()))?;
+        .map_err(|miss| WalkError::Mismatch(format!("the robot has no sole box: {miss}")))?;
     let lens = [
         (pattern.v.len(), n),
         (pattern.px.len(), n),
@@ -729,7 +729,7 @@ pub fn walk<R: Progress>(
     gait.com_bias_calibration = settings.com_bias_calibration;
     let sole = model
         .sole()
-        .ok_or_else(|| WalkError::Mismatch("the robot has no sole box".into()))?;
+        .map_err(|miss| WalkError::Mismatch(format!("the robot has no sole box: {miss}")))?;
     let robot = GaitRobot {
         legs: *model.legs(),
         leg_joints: idx,

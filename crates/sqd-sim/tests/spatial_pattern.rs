@@ -1,6 +1,6 @@
 //! plan_walk on the built-in robot and the pattern file format.
 
-use sqd_sim::robot_model::{LoadOptions, RobotModel, BUILTIN_URDF};
+use sqd_sim::robot_model::{LoadOptions, RobotModel, SoleBoxMiss, BUILTIN_URDF};
 use sqd_sim::spatial_pattern::{
     plan_walk, PatternFileError, PlanError, SpatialPattern, WalkOptions,
 };
@@ -204,4 +204,69 @@ fn a_bad_support_margin_is_an_error_naming_it() {
             other => panic!("{m}: {other:?}"),
         }
     }
+}
+
+/// The built-in robot with the left foot's collision element rewritten by `edit`.
+fn builtin_with_left_foot_collision(edit: impl Fn(&str) -> String) -> RobotModel {
+    let start = BUILTIN_URDF.find(r#"<link name="L_FOOT">"#).unwrap();
+    let end = start + BUILTIN_URDF[start..].find("</link>").unwrap();
+    let c0 = start + BUILTIN_URDF[start..end].find("<collision>").unwrap();
+    let c1 = c0 + BUILTIN_URDF[c0..end].find("</collision>").unwrap();
+    let text = format!(
+        "{}{}{}",
+        &BUILTIN_URDF[..c0],
+        edit(&BUILTIN_URDF[c0..c1]),
+        &BUILTIN_URDF[c1..]
+    );
+    RobotModel::from_text(&text, &LoadOptions::default()).unwrap()
+}
+
+#[test]
+fn a_missing_sole_box_is_an_error_saying_what_the_nearest_box_misses() {
+    // The sole box 3 mm below the sole plane (bottom at z = -0.111 m in L_FOOT,
+    // the sole link L_SOLE at -0.108), as in TALOS's URDF.
+    let model = builtin_with_left_foot_collision(|c| {
+        assert_eq!(c.matches(r#"xyz="0 0 -0.093""#).count(), 1);
+        c.replace(r#"xyz="0 0 -0.093""#, r#"xyz="0 0 -0.096""#)
+    });
+    let err = plan_walk(&model, &WalkOptions::default()).unwrap_err();
+    match &err {
+        PlanError::NoSoleBox {
+            foot,
+            miss:
+                SoleBoxMiss::NoBoxInPlane {
+                    link,
+                    offset,
+                    spans_origin: true,
+                },
+        } => {
+            assert_eq!((foot.as_str(), link.as_str()), ("L_SOLE", "L_FOOT"));
+            assert!((offset + 0.003).abs() < 1e-9, "{offset}");
+        }
+        other => panic!("{other}"),
+    }
+    let text = err.to_string();
+    assert!(
+        text.contains("`L_FOOT`, has its bottom face 3.0 mm below"),
+        "{text}"
+    );
+    // No box at all (a sphere instead).
+    let model = builtin_with_left_foot_collision(|c| {
+        c.replace(
+            r#"<box size="0.25 0.1 0.03"/>"#,
+            r#"<sphere radius="0.05"/>"#,
+        )
+    });
+    let err = plan_walk(&model, &WalkOptions::default()).unwrap_err();
+    assert!(
+        matches!(
+            &err,
+            PlanError::NoSoleBox {
+                miss: SoleBoxMiss::NoBox,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    assert!(err.to_string().contains("has a collision box"), "{err}");
 }
