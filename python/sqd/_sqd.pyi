@@ -522,6 +522,7 @@ def plan_walk(
     max_iter: int = 200,
     tol: float = 1e-10,
     zmp_support_margin: Optional[float] = 0.04,
+    zmp_support_rolling_angle: Optional[float] = 0.01,
 ) -> SpatialPattern: ...
 
 def simulate(

@@ -141,6 +141,18 @@ def test_the_planned_zmp_stays_between_the_rolling_edges(robot: sqd.Robot, plan:
 
     assert inspect.signature(sqd.plan_walk).parameters["zmp_support_margin"].default == 0.04
     np.testing.assert_array_equal(sqd.plan_walk(robot, zmp_support_margin=0.04).px, plan.px)
+    # Its rolling-edge angle: the default is the one applied, a smaller one
+    # plans another p* (on the front heel edge until that sole is nearly flat;
+    # the region itself is checked in crates/sqd-sim/tests/spatial_pattern.rs),
+    # a bad one is refused by name.
+    angle = inspect.signature(sqd.plan_walk).parameters["zmp_support_rolling_angle"].default
+    assert angle == 0.01
+    np.testing.assert_array_equal(sqd.plan_walk(robot, zmp_support_rolling_angle=angle).px, plan.px)
+    strict = sqd.plan_walk(robot, zmp_support_rolling_angle=0.0015)
+    assert strict.converged and np.abs(plan.px - strict.px).max() > 0.01
+    for bad in (-0.01, 1.5, float("nan")):
+        with pytest.raises(sqd.InvalidInputError, match="zmp_support_rolling_angle"):
+            sqd.plan_walk(robot, zmp_support_rolling_angle=bad)
 
 
 def test_invalid_inputs(robot: sqd.Robot) -> None:

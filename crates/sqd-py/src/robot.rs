@@ -423,6 +423,12 @@ impl PyPattern {
 ///         paper: with β = 1 eq 9 alone puts p* at the foot centres through
 ///         each heel/toe double support, where only the rolling edges carry
 ///         the robot); None solves eq 9 as printed.
+///     zmp_support_rolling_angle: for zmp_support_margin, a sole the pattern
+///         rolls on its heel or toe by more than this angle (rad, in [0, 1])
+///         supports p* only at that edge; None: every loaded sole counts whole.
+///         0.0015 keeps p* on the front heel longer: measured, the default walk
+///         keeps its ZMP inside in 98.7 % of cycles instead of 98.25 %, but the
+///         push margins thin (see WalkOptions::zmp_support_rolling_angle).
 ///
 /// Returns:
 ///     SpatialPattern with x, v (DDP of eq 9, with the support term unless
@@ -437,8 +443,9 @@ impl PyPattern {
 #[pyo3(signature = (robot, *, n_steps=Int::new(3), step_length=0.5, step_width=0.19, swing_height=0.05,
     heel_strike_angle=0.2, toe_off_angle=0.3, double_support=0.08, dx=0.001, v_max=0.5,
     eps=0.005, beta=1.0, g=9.81, com_height=None, max_iter=Int::new(200), tol=1e-10,
-    zmp_support_margin=WalkOptions::default().zmp_support_margin),
-    text_signature = "(robot, *, n_steps=3, step_length=0.5, step_width=0.19, swing_height=0.05, heel_strike_angle=0.2, toe_off_angle=0.3, double_support=0.08, dx=0.001, v_max=0.5, eps=0.005, beta=1.0, g=9.81, com_height=None, max_iter=200, tol=1e-10, zmp_support_margin=0.04)")]
+    zmp_support_margin=WalkOptions::default().zmp_support_margin,
+    zmp_support_rolling_angle=WalkOptions::default().zmp_support_rolling_angle),
+    text_signature = "(robot, *, n_steps=3, step_length=0.5, step_width=0.19, swing_height=0.05, heel_strike_angle=0.2, toe_off_angle=0.3, double_support=0.08, dx=0.001, v_max=0.5, eps=0.005, beta=1.0, g=9.81, com_height=None, max_iter=200, tol=1e-10, zmp_support_margin=0.04, zmp_support_rolling_angle=0.01)")]
 #[allow(clippy::too_many_arguments)]
 fn plan_walk(
     py: Python<'_>,
@@ -459,6 +466,7 @@ fn plan_walk(
     max_iter: Int,
     tol: f64,
     zmp_support_margin: Option<f64>,
+    zmp_support_rolling_angle: Option<f64>,
 ) -> PyResult<PyPattern> {
     let n_steps = n_steps.count(py, "n_steps", 1, MAX_STEPS)?;
     let max_iter = max_iter.count(py, "max_iter", 0, usize::MAX)?;
@@ -485,6 +493,9 @@ fn plan_walk(
     if let Some(m) = zmp_support_margin {
         convert::finite(py, &[("zmp_support_margin", m)])?;
     }
+    if let Some(a) = zmp_support_rolling_angle {
+        convert::finite(py, &[("zmp_support_rolling_angle", a)])?;
+    }
     let options = WalkOptions {
         plan: FootstepPlan {
             n_steps,
@@ -507,6 +518,7 @@ fn plan_walk(
             ..DdpSettings::default()
         },
         zmp_support_margin,
+        zmp_support_rolling_angle,
     };
     let model = Arc::clone(&robot.model);
     let result = py.detach(|| plan(&model, &options));

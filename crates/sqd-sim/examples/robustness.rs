@@ -7,7 +7,8 @@
 //! (`STEP`: step length, m; default the planner's; `STAB=0`: the walk without
 //! the stabilizer, `FFC=0`: without its foot force control — the ablations;
 //! `SWING_PITCH`, `SWING_ROLL`: the swing pitch and roll gains, 0–1; `RAMP`:
-//! the terminal ramp, nodes).
+//! the terminal ramp, nodes; `ZSUP_EDGE`: the planned support's rolling-edge
+//! angle, rad, < 0 for none).
 use sqd_sim::robot_model::RobotModel;
 use sqd_sim::robustness::{robustness, RobustnessOptions};
 use sqd_sim::sim::RobotDescription;
@@ -17,14 +18,17 @@ use sqd_sim::walk::WalkSettings;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let model = RobotModel::builtin()?;
     let mut opts = WalkOptions::default();
-    if let Some(v) = std::env::var("STEP").ok().and_then(|s| s.parse().ok()) {
-        opts.plan.step_length = v;
-    }
-    let pattern = plan_walk(&model, &opts)?;
-    let off = |name: &str| std::env::var(name).is_ok_and(|v| v == "0");
     fn number<T: std::str::FromStr>(name: &str) -> Option<T> {
         std::env::var(name).ok().and_then(|v| v.parse().ok())
     }
+    if let Some(v) = number("STEP") {
+        opts.plan.step_length = v;
+    }
+    if let Some(v) = number::<f64>("ZSUP_EDGE") {
+        opts.zmp_support_rolling_angle = (v >= 0.0).then_some(v);
+    }
+    let pattern = plan_walk(&model, &opts)?;
+    let off = |name: &str| std::env::var(name).is_ok_and(|v| v == "0");
     let defaults = WalkSettings::default();
     let settings = WalkSettings {
         stabilizer: !off("STAB"),

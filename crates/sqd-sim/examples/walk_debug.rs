@@ -2,7 +2,7 @@
 //! tool for finding why and how a walk falls).
 //!
 //! Usage: `cargo run --release -p sqd-sim --example walk_debug`; settings from
-//! the environment: `STEP` (step length, m), `NSTEPS`, `VMAX` (m/s), `BETA` (ZMP weight of eq 7), `ZSUP` (planned-ZMP support margin, m; < 0: eq 9 alone), `KV`,
+//! the environment: `STEP` (step length, m), `NSTEPS`, `VMAX` (m/s), `BETA` (ZMP weight of eq 7), `ZSUP` (planned-ZMP support margin, m; < 0: eq 9 alone), `ZSUP_EDGE` (its rolling-edge angle, rad; < 0: none), `KV`,
 //! `KZMP`, `RAMP` (terminal ramp, nodes), `STAB` (0/1), `FFC` (0: no foot force control), `FFD`, `FFT` (its damping, N·s/m, and return time, s), `KP`, `KD` (servo gains), `EVERY` (print period,
 //! cycles), `MU` (friction), `ANKLEKP`, `ANKLEKD` (ankle servo gains), `ROLLKP`, `ROLLKD`, `PITCHKP`, `PITCHKD`, `HIPRKP`, `HIPRKD` (ankle roll, ankle pitch, hip roll servo gains), `HEEL`, `TOE` (heel-strike and toe-off angles,
 //! rad), `SWING` (swing height, m), `DS` (double support, m), `TMAX` (s), `PDT`
@@ -43,6 +43,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(v) = env("ZSUP") {
         // The planned ZMP's support margin (m); negative: eq 9 alone.
         opts.zmp_support_margin = (v >= 0.0).then_some(v);
+    }
+    if let Some(v) = env("ZSUP_EDGE") {
+        // The planned support's rolling-edge angle (rad); negative: none.
+        opts.zmp_support_rolling_angle = (v >= 0.0).then_some(v);
     }
     let pattern = plan_walk(&model, &opts)?;
     let mut s = WalkSettings::default();

@@ -158,6 +158,26 @@ pub struct WalkOptions {
     /// (a rolling edge alone) its midpoint is both bounds
     /// ([`shrunk_support_x`]).
     pub zmp_support_margin: Option<f64>,
+    /// For [`Self::zmp_support_margin`]: a sole the kinematic pattern rolls on
+    /// its heel or toe edge by more than this angle (rad, in `[0, 1]`)
+    /// supports the planned ZMP only at that edge; `None`: every loaded sole
+    /// counts whole. Default `Some(`[`DEFAULT_ROLLING_EDGE_ANGLE`]`)` (0.01,
+    /// as the controller's `GaitSettings::rolling_edge_angle`).
+    ///
+    /// A smaller angle keeps `p*` on the front heel until the front sole is
+    /// nearly flat in the pattern. Measured 2026-12-13 on the built-in
+    /// robot's default walk (`walk_debug` with `ZSUP_EDGE`; the share of
+    /// cycles with the ZMP strictly inside the support polygon, and its mean
+    /// over 14 variants of the walk): 0.01 rad 98.25 % (mean 96.88 %), 0.005
+    /// 98.41 (97.08), 0.003 98.35 (97.32), 0.0015 98.68 (97.47), 0.001 98.83
+    /// (97.46), 0 98.77 (95.90); `None` 97.48. But the push margins of the
+    /// robustness experiment (the `robustness` example) move with it: at
+    /// 0.0015 all 8 pushes still survive 0.15 m/s, the backward one in double
+    /// support only just (0.15 against 0.27 m/s at 0.01), four others drop by
+    /// 0.02–0.06 m/s and two rise by 0.01 (the CoM-x error survived widens
+    /// from −3.0 … +3.2 to −3.2 … +3.4 cm); at 0.001 and 0.003 two of the 8
+    /// fall below 0.15 m/s. So the default stays at the controller's angle.
+    pub zmp_support_rolling_angle: Option<f64>,
 }
 
 /// Weight `w` (per m²) of the support-region penalty of
@@ -178,6 +198,7 @@ impl Default for WalkOptions {
             com_height: None,
             ddp: DdpSettings::default(),
             zmp_support_margin: Some(0.04),
+            zmp_support_rolling_angle: Some(DEFAULT_ROLLING_EDGE_ANGLE),
         }
     }
 }
@@ -282,6 +303,17 @@ pub fn plan_walk(model: &RobotModel, options: &WalkOptions) -> Result<SpatialPat
             }));
         }
     }
+    if let Some(a) = options.zmp_support_rolling_angle {
+        if !(a.is_finite() && (0.0..=1.0).contains(&a)) {
+            return Err(PlanError::Core(sqd_core::Error::OutOfRange {
+                name: "zmp_support_rolling_angle",
+                value: a,
+                min: 0.0,
+                max: 1.0,
+                bounds: sqd_core::Bounds::Closed,
+            }));
+        }
+    }
     let masses = MassModel::new(model.point_masses())?;
     let biped = Biped {
         legs: *model.legs(),
@@ -315,7 +347,7 @@ pub fn plan_walk(model: &RobotModel, options: &WalkOptions) -> Result<SpatialPat
             shrunk_support_x(
                 &nodes,
                 &sole,
-                Some(DEFAULT_ROLLING_EDGE_ANGLE),
+                options.zmp_support_rolling_angle,
                 margin,
                 &mut lo,
                 &mut hi,

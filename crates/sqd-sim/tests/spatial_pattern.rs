@@ -139,16 +139,18 @@ fn bad_options_are_errors() {
 }
 
 /// Largest distance (m) of the pattern's `p*_k` outside the support region of
-/// its kinematic pattern (sqd_core::support_region) shrunk by `margin`.
+/// its kinematic pattern (sqd_core::support_region, soles rolled by more than
+/// `edge` rad counting at their edge) shrunk by `margin`.
 fn support_excursion(
     model: &RobotModel,
     options: &WalkOptions,
     p: &SpatialPattern,
+    edge: Option<f64>,
     margin: f64,
 ) -> f64 {
     use sqd_core::kinematics::IkSettings;
     use sqd_core::mass_model::MassModel;
-    use sqd_core::support_region::{shrunk_support_x, DEFAULT_ROLLING_EDGE_ANGLE};
+    use sqd_core::support_region::shrunk_support_x;
     use sqd_core::walking_pattern::{generate, Biped, PatternNode};
     let biped = Biped {
         legs: *model.legs(),
@@ -159,7 +161,6 @@ fn support_excursion(
     let mut nodes = vec![PatternNode::default(); n + 1];
     generate(&biped, &options.plan, &IkSettings::default(), &mut nodes).unwrap();
     let (mut lo, mut hi) = (vec![0.0; n], vec![0.0; n]);
-    let edge = Some(DEFAULT_ROLLING_EDGE_ANGLE);
     shrunk_support_x(&nodes, &biped.sole, edge, margin, &mut lo, &mut hi).unwrap();
     (0..n)
         .map(|k| (lo[k] - p.px[k]).max(p.px[k] - hi[k]))
@@ -171,25 +172,39 @@ fn the_planned_zmp_stays_inside_the_planned_support_region() {
     let model = RobotModel::builtin().unwrap();
     let on = WalkOptions::default();
     assert_eq!(on.zmp_support_margin, Some(0.04));
+    let edge = Some(sqd_core::support_region::DEFAULT_ROLLING_EDGE_ANGLE);
+    assert_eq!(on.zmp_support_rolling_angle, edge);
     let p = plan_walk(&model, &on).unwrap();
     assert_eq!(p.ddp.unwrap().status, sqd_core::ddp::DdpStatus::Converged);
     // Inside the region everywhere, and within 0.5 mm of the 4 cm margin (the
     // penalty's excursion, 0.3 mm measured at weight 1000).
-    assert!(support_excursion(&model, &on, &p, 0.0) <= 0.0);
-    let e = support_excursion(&model, &on, &p, 0.04);
+    assert!(support_excursion(&model, &on, &p, edge, 0.0) <= 0.0);
+    let e = support_excursion(&model, &on, &p, edge, 0.04);
     assert!(e < 5e-4, "{e}");
+    // A smaller rolling-edge angle keeps p* on the rolling edges longer: the
+    // default pattern leaves that stricter region, the pattern planned for it
+    // does not.
+    let strict = WalkOptions {
+        zmp_support_rolling_angle: Some(0.0015),
+        ..WalkOptions::default()
+    };
+    let r = plan_walk(&model, &strict).unwrap();
+    let edge = strict.zmp_support_rolling_angle;
+    assert!(support_excursion(&model, &strict, &r, edge, 0.04) < 5e-4);
+    let e = support_excursion(&model, &on, &p, edge, 0.0);
+    assert!(e > 0.01, "{e}");
     // Eq 9 as printed leaves it by 16.5 cm in the heel/toe double supports.
     let off = WalkOptions {
         zmp_support_margin: None,
         ..WalkOptions::default()
     };
     let q = plan_walk(&model, &off).unwrap();
-    let e = support_excursion(&model, &off, &q, 0.0);
+    let e = support_excursion(&model, &off, &q, Some(0.01), 0.0);
     assert!(e > 0.15, "{e}");
 }
 
 #[test]
-fn a_bad_support_margin_is_an_error_naming_it() {
+fn a_bad_support_margin_or_rolling_angle_is_an_error_naming_it() {
     let model = RobotModel::builtin().unwrap();
     // Negative, non-finite, and half the sole length (0.125 m: a flat sole's region a point).
     for m in [-0.01, f64::NAN, f64::INFINITY, 0.125, 0.2] {
@@ -202,6 +217,18 @@ fn a_bad_support_margin_is_an_error_naming_it() {
                 assert_eq!(name, "zmp_support_margin")
             }
             other => panic!("{m}: {other:?}"),
+        }
+    }
+    for a in [-0.01, f64::NAN, 1.5] {
+        let o = WalkOptions {
+            zmp_support_rolling_angle: Some(a),
+            ..WalkOptions::default()
+        };
+        match plan_walk(&model, &o) {
+            Err(PlanError::Core(sqd_core::Error::OutOfRange { name, .. })) => {
+                assert_eq!(name, "zmp_support_rolling_angle")
+            }
+            other => panic!("{a}: {other:?}"),
         }
     }
 }
