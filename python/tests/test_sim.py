@@ -249,8 +249,8 @@ def test_jvrc1_loads_with_its_mass_and_mimic_joints():
 
 
 def test_talos_with_point_mass_frames_loads_with_its_mass():
-    # TALOS's sensor frames are 10 g point masses (all-zero inertia tensors),
-    # welded to bodies with inertia: valid, and once refused.
+    # Three of TALOS's sensor frames are 1-10 g point masses (all-zero inertia
+    # tensors), welded to bodies with inertia: valid, and once refused.
     models = shared_models()
     if models is None:
         pytest.skip("../shared/models not found (set SQD_SHARED_MODELS)")

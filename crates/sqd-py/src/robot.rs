@@ -416,9 +416,9 @@ impl PyPattern {
 ///         (default: the pattern's average CoM height).
 ///     max_iter, tol: DDP iteration limit and convergence tolerance (eq 9).
 ///     zmp_support_margin: keep the DDP's ZMP p* this far (m, in [0, half the
-///         sole length)) inside the
-///         support region the kinematic pattern plans along x (a sole rolled on
-///         its heel or toe by more than 0.01 rad counts only at that edge), by
+///         sole length)) inside the support region the kinematic pattern plans
+///         along x (a sole rolled on its heel or toe by more than
+///         zmp_support_rolling_angle counts only at that edge), by
 ///         a penalty of weight 1000 per m² added to eq 9 (an extension of the
 ///         paper: with β = 1 eq 9 alone puts p* at the foot centres through
 ///         each heel/toe double support, where only the rolling edges carry
@@ -427,7 +427,7 @@ impl PyPattern {
 ///         rolls on its heel or toe by more than this angle (rad, in [0, 1])
 ///         supports p* only at that edge; None: every loaded sole counts whole.
 ///         0.0015 keeps p* on the front heel longer: measured, the default walk
-///         keeps its ZMP inside in 98.7 % of cycles instead of 98.25 %, but the
+///         keeps its ZMP inside in 98.68 % of cycles instead of 98.25 %, but the
 ///         push margins thin (see WalkOptions::zmp_support_rolling_angle).
 ///
 /// Returns:

@@ -10,6 +10,7 @@
 pub mod log;
 pub mod offline;
 pub mod progress;
+mod rigid_parts;
 pub mod robot_model;
 pub mod robustness;
 pub mod sim;

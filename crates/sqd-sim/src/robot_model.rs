@@ -15,6 +15,7 @@ use sqd_core::mass_model::{MassFrame, PointMass};
 use sqd_core::nalgebra::{Isometry3, Matrix3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 use sqd_core::walking_pattern::SoleGeometry;
 
+use crate::rigid_parts::{self, RigidPart};
 use crate::urdf::{UrdfError, UrdfSource};
 
 /// The built-in humanoid (`robots/sqd_humanoid.urdf`, documented in `robots/README.md`).
@@ -104,20 +105,21 @@ pub struct RobotModel {
 /// the foot link's `z = 0` plane.
 pub const SOLE_PLANE_TOLERANCE: f64 = 1e-3;
 
-/// Why a robot model has no sole geometry ([`RobotModel::sole`]).
+/// Why a robot model has no sole geometry ([`RobotModel::sole`]). The
+/// search covers the foot link and the links it is welded to (its ancestors
+/// up to the first movable joint).
 #[derive(Debug, Clone, PartialEq)]
 pub enum SoleBoxMiss {
-    /// Neither the foot link nor a link welded to it has a collision box
-    /// (meshes or other shapes only).
+    /// None of those links has a collision box (meshes or other shapes only).
     NoBox,
-    /// None of the boxes there qualifies. `link` holds the one whose bottom
-    /// face is nearest the sole plane, at `offset` (m, along the foot link's
-    /// z: negative below it); `spans_origin` says whether it reaches from
-    /// behind to ahead of the foot link's origin, as a sole must.
-    NoBoxInPlane {
+    /// None of their boxes qualifies. `link` holds the one whose bottom face
+    /// is nearest the foot link's `z = 0` plane, at `offset` (m, along the
+    /// foot link's z: negative below it); `spans_origin` says whether it
+    /// reaches from behind to ahead of the foot link's origin, as a sole must.
+    NearestBoxMisses {
         /// The link holding the nearest box.
         link: String,
-        /// Its bottom face's height above the sole plane, m.
+        /// Its bottom face's height above the plane, m.
         offset: f64,
         /// It extends from `x < 0` to `x > 0` in the foot link's frame.
         spans_origin: bool,
@@ -127,23 +129,39 @@ pub enum SoleBoxMiss {
 impl std::fmt::Display for SoleBoxMiss {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Self::NoBox => write!(f, "neither it nor a link welded to it has a collision box"),
-            Self::NoBoxInPlane {
+            Self::NoBox => write!(
+                f,
+                "neither the foot link nor the links it is welded to have a collision box"
+            ),
+            Self::NearestBoxMisses {
                 link,
                 offset,
                 spans_origin,
             } => {
-                let side = if *offset < 0.0 { "below" } else { "above" };
                 write!(
                     f,
-                    "the nearest box, on `{link}`, has its bottom face {:.1} mm {side} that plane ({:.1} mm allowed)",
-                    1e3 * offset.abs(),
-                    1e3 * SOLE_PLANE_TOLERANCE
+                    "the box nearest the foot link's z = 0 plane, on `{link}`, "
                 )?;
-                if !spans_origin {
+                if offset.abs() < SOLE_PLANE_TOLERANCE {
+                    write!(f, "lies in that plane")?;
+                } else {
+                    let side = if *offset < 0.0 { "below" } else { "above" };
                     write!(
                         f,
-                        " and does not reach from behind to ahead of the foot link's origin"
+                        "has its bottom face {:.1} mm {side} it ({:.1} mm allowed)",
+                        1e3 * offset.abs(),
+                        1e3 * SOLE_PLANE_TOLERANCE
+                    )?;
+                }
+                if !spans_origin {
+                    let join = if offset.abs() < SOLE_PLANE_TOLERANCE {
+                        " but"
+                    } else {
+                        " and"
+                    };
+                    write!(
+                        f,
+                        "{join} does not reach from behind to ahead of the foot link's origin"
                     )?;
                 }
                 Ok(())
@@ -433,30 +451,24 @@ impl RobotModel {
         // welded to it) must have mass, and a positive definite inertia about its
         // CoM: point masses alone have none to turn it with (a physics engine
         // cannot integrate that body).
-        let body_inertia = |start: usize| {
-            let mut welded = vec![start];
+        let body = |start: usize| {
+            // Its links, as parts in the root frame at the zero pose.
+            let mut parts = Vec::new();
             let mut stack = vec![start];
             while let Some(l) = stack.pop() {
+                let r = links[l].zero_pose.rotation.to_rotation_matrix();
+                parts.push(RigidPart {
+                    mass: links[l].mass,
+                    com: (links[l].zero_pose * Point3::from(links[l].com)).coords,
+                    inertia: r.matrix() * links[l].inertia * r.matrix().transpose(),
+                });
                 for &ji in &children[l] {
                     if joints[ji].kind == JointKind::Fixed {
                         stack.push(joints[ji].child);
-                        welded.push(joints[ji].child);
                     }
                 }
             }
-            // In the root frame at the zero pose: CoM, then the parallel-axis sum.
-            let com_of = |l: usize| links[l].zero_pose * Point3::from(links[l].com);
-            let m: f64 = welded.iter().map(|&l| links[l].mass).sum();
-            let c = welded.iter().fold(Vector3::zeros(), |acc, &l| {
-                acc + links[l].mass * com_of(l).coords
-            }) / m;
-            let inertia = welded.iter().fold(Matrix3::zeros(), |acc, &l| {
-                let r = links[l].zero_pose.rotation.to_rotation_matrix();
-                let d = com_of(l).coords - c;
-                acc + r.matrix() * links[l].inertia * r.matrix().transpose()
-                    + links[l].mass * (d.norm_squared() * Matrix3::identity() - d * d.transpose())
-            });
-            (m, inertia)
+            rigid_parts::combine(&parts)
         };
         let mut bodies = vec![root];
         bodies.extend(
@@ -466,14 +478,14 @@ impl RobotModel {
                 .map(|j| j.child),
         );
         for b in bodies {
-            let (mass, inertia) = body_inertia(b);
-            if mass <= 0.0 {
+            let body = body(b);
+            if body.mass <= 0.0 {
                 return Err(UrdfError::MissingInertia {
                     link: links[b].name.clone(),
                 });
             }
-            if !positive_definite(&inertia.symmetric_eigenvalues()) {
-                return Err(UrdfError::InertiaNotPositiveDefinite {
+            if !positive_definite(&body.inertia.symmetric_eigenvalues()) {
+                return Err(UrdfError::NoRotationalInertia {
                     link: links[b].name.clone(),
                 });
             }
@@ -731,7 +743,7 @@ impl RobotModel {
     }
 
     /// Sole geometry from the left foot's sole collision box: a box on the
-    /// foot link or a link welded to it whose bottom face lies in the foot
+    /// foot link or a link it is welded to whose bottom face lies in the foot
     /// link's `z = 0` plane (within [`SOLE_PLANE_TOLERANCE`]) and reaches from
     /// behind to ahead of its origin; otherwise why there is none.
     pub fn sole(&self) -> Result<SoleGeometry, &SoleBoxMiss> {
@@ -782,10 +794,10 @@ fn sole_geometry(
                 }
                 let nearer = match &miss {
                     SoleBoxMiss::NoBox => true,
-                    SoleBoxMiss::NoBoxInPlane { offset, .. } => zmin.abs() < offset.abs(),
+                    SoleBoxMiss::NearestBoxMisses { offset, .. } => zmin.abs() < offset.abs(),
                 };
                 if nearer {
-                    miss = SoleBoxMiss::NoBoxInPlane {
+                    miss = SoleBoxMiss::NearestBoxMisses {
                         link: links[l].name.clone(),
                         offset: zmin,
                         spans_origin,

@@ -132,7 +132,7 @@ pub struct WalkOptions {
     /// Keep the DDP's ZMP `p*` this far (m, `>= 0`) inside the support
     /// region the kinematic pattern plans along x
     /// ([`sqd_core::support_region`], a sole rolled by more than
-    /// [`DEFAULT_ROLLING_EDGE_ANGLE`] counting only at its edge), by the
+    /// [`Self::zmp_support_rolling_angle`] counting only at its edge), by the
     /// penalty of [`sqd_core::ddp::optimize_pattern_within`] with weight
     /// [`ZMP_SUPPORT_WEIGHT`] — an extension of the paper; `None` solves eq 9
     /// as printed. Default `Some(0.04)`.

@@ -78,14 +78,21 @@ pub enum UrdfError {
         mass: f64,
     },
     /// A link's inertia tensor is neither positive definite nor all zero (a
-    /// point mass), or a moving body — the root or a movable joint's child,
-    /// with the links welded to it by fixed joints — has no positive definite
-    /// inertia about its CoM (it is made of point masses only).
-    #[error(
-        "link `{link}` (with the links welded to it) has an inertia tensor that is not positive definite"
-    )]
+    /// point mass).
+    #[error("link `{link}` has an inertia tensor that is not positive definite")]
     InertiaNotPositiveDefinite {
         /// Link name.
+        link: String,
+    },
+    /// A moving body — the root or a movable joint's child, with the links
+    /// welded to it by fixed joints — has no positive definite inertia about
+    /// its CoM: it is made of point masses only (one, or all on a line), so
+    /// nothing resists turning it.
+    #[error(
+        "link `{link}` and the links welded to it are point masses only (no positive definite inertia about their CoM): give one of them an inertia"
+    )]
+    NoRotationalInertia {
+        /// The body's link (the root or the movable joint's child).
         link: String,
     },
     /// A link's principal moments violate the triangle inequality.

@@ -469,9 +469,7 @@ pub fn pattern_nodes(
             "the pattern's joint names differ from the robot's".into(),
         ));
     }
-    let sole = model
-        .sole()
-        .map_err(|miss| WalkError::Mismatch(format!("the robot has no sole box: {miss}")))?;
+    let sole = sole_of(model)?;
     let lens = [
         (pattern.v.len(), n),
         (pattern.px.len(), n),
@@ -518,6 +516,16 @@ pub fn pattern_nodes(
         nodes.push(node);
     }
     Ok(nodes)
+}
+
+/// The model's sole geometry, or the mismatch error saying why it has none.
+fn sole_of(model: &RobotModel) -> Result<SoleGeometry, WalkError> {
+    model.sole().map_err(|miss| {
+        WalkError::Mismatch(format!(
+            "the robot has no sole box on foot link `{}`: {miss}",
+            model.foot_links()[0]
+        ))
+    })
 }
 
 /// A sole corner counts as touching the ground when it is at most this high
@@ -727,9 +735,7 @@ pub fn walk<R: Progress>(
     gait.swing_pitch_gain = settings.swing_pitch_gain;
     gait.swing_roll_gain = settings.swing_roll_gain;
     gait.com_bias_calibration = settings.com_bias_calibration;
-    let sole = model
-        .sole()
-        .map_err(|miss| WalkError::Mismatch(format!("the robot has no sole box: {miss}")))?;
+    let sole = sole_of(model)?;
     let robot = GaitRobot {
         legs: *model.legs(),
         leg_joints: idx,

@@ -177,12 +177,11 @@ fn a_point_mass_welded_to_a_moving_body_loads_and_counts() {
     assert!((sim.mass() - (m0 + 0.05)).abs() < 1e-4, "{}", sim.mass());
 }
 
-#[test]
-fn a_moving_body_of_point_masses_only_is_refused_naming_it() {
-    // The head made a moving body (a neck yaw joint) whose one link is a point
-    // mass: the joint would have nothing to turn. (The corpus file
-    // point_mass_body.urdf does the same to the left shank.)
-    let text = sqd_sim::robot_model::BUILTIN_URDF
+/// The built-in robot with its head on a neck yaw joint (a moving body) made a
+/// 3 kg point mass at (0, 0, 0.133) in its frame, with `welded` more point
+/// masses `(name, kg, [x, y, z])` welded to it.
+fn builtin_with_point_mass_head(welded: &[(&str, f64, [f64; 3])]) -> String {
+    let mut text = sqd_sim::robot_model::BUILTIN_URDF
         .replace(
             r#"<joint name="HEAD_FIXED" type="fixed">"#,
             r#"<joint name="NECK_Y" type="revolute"><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="10" velocity="1"/>"#,
@@ -191,10 +190,38 @@ fn a_moving_body_of_point_masses_only_is_refused_naming_it() {
             r#"<inertia ixx="0.01728" ixy="0" ixz="0" iyy="0.01728" iyz="0" izz="0.01728"/>"#,
             r#"<inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>"#,
         );
-    assert_ne!(text, sqd_sim::robot_model::BUILTIN_URDF);
-    let err = RobotModel::from_text(&text, &LoadOptions::default()).unwrap_err();
-    assert!(
-        matches!(&err, UrdfError::InertiaNotPositiveDefinite { link } if link == "HEAD"),
-        "{err}"
-    );
+    assert_eq!(text.matches("NECK_Y").count(), 1);
+    assert_eq!(text.matches(r#"ixx="0" ixy"#).count(), 1);
+    for (name, mass, [x, y, z]) in welded {
+        let part = format!(
+            r#"<joint name="{name}_FIXED" type="fixed"><parent link="HEAD"/><child link="{name}"/><origin xyz="{x} {y} {z}" rpy="0 0 0"/></joint>
+  <link name="{name}"><inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="{mass}"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
+</robot>"#
+        );
+        text = text.replace("</robot>", &part);
+    }
+    text
+}
+
+#[test]
+fn a_moving_body_of_point_masses_only_is_refused_naming_it() {
+    // One point mass, or two (all on a line): nothing resists turning the head
+    // about that line. (The corpus file point_mass_body.urdf does the first to
+    // the left shank.)
+    for welded in [vec![], vec![("EAR", 0.2, [0.0, 0.1, 0.133])]] {
+        let text = builtin_with_point_mass_head(&welded);
+        let err = RobotModel::from_text(&text, &LoadOptions::default()).unwrap_err();
+        assert!(
+            matches!(&err, UrdfError::NoRotationalInertia { link } if link == "HEAD"),
+            "{err}"
+        );
+        assert!(err.to_string().contains("point masses only"), "{err}");
+    }
+    // Three not on a line: the parallel-axis terms alone make the body's
+    // inertia positive definite, and it loads.
+    let text = builtin_with_point_mass_head(&[
+        ("EAR", 0.2, [0.0, 0.1, 0.133]),
+        ("NOSE", 0.1, [0.1, 0.0, 0.133]),
+    ]);
+    RobotModel::from_text(&text, &LoadOptions::default()).unwrap();
 }

@@ -172,34 +172,37 @@ fn the_planned_zmp_stays_inside_the_planned_support_region() {
     let model = RobotModel::builtin().unwrap();
     let on = WalkOptions::default();
     assert_eq!(on.zmp_support_margin, Some(0.04));
-    let edge = Some(sqd_core::support_region::DEFAULT_ROLLING_EDGE_ANGLE);
-    assert_eq!(on.zmp_support_rolling_angle, edge);
+    let default_edge = Some(sqd_core::support_region::DEFAULT_ROLLING_EDGE_ANGLE);
+    assert_eq!(on.zmp_support_rolling_angle, default_edge);
     let p = plan_walk(&model, &on).unwrap();
     assert_eq!(p.ddp.unwrap().status, sqd_core::ddp::DdpStatus::Converged);
     // Inside the region everywhere, and within 0.5 mm of the 4 cm margin (the
     // penalty's excursion, 0.3 mm measured at weight 1000).
-    assert!(support_excursion(&model, &on, &p, edge, 0.0) <= 0.0);
-    let e = support_excursion(&model, &on, &p, edge, 0.04);
+    assert!(support_excursion(&model, &on, &p, default_edge, 0.0) <= 0.0);
+    let e = support_excursion(&model, &on, &p, default_edge, 0.04);
     assert!(e < 5e-4, "{e}");
     // A smaller rolling-edge angle keeps p* on the rolling edges longer: the
-    // default pattern leaves that stricter region, the pattern planned for it
-    // does not.
+    // pattern planned for it keeps that stricter region as the default keeps
+    // its own, and the default pattern leaves it (by 0.175 m, measured: p* on
+    // the front sole while it still rolls by 0.0015-0.01 rad).
     let strict = WalkOptions {
         zmp_support_rolling_angle: Some(0.0015),
         ..WalkOptions::default()
     };
     let r = plan_walk(&model, &strict).unwrap();
-    let edge = strict.zmp_support_rolling_angle;
-    assert!(support_excursion(&model, &strict, &r, edge, 0.04) < 5e-4);
-    let e = support_excursion(&model, &on, &p, edge, 0.0);
-    assert!(e > 0.01, "{e}");
+    assert_eq!(r.ddp.unwrap().status, sqd_core::ddp::DdpStatus::Converged);
+    let strict_edge = strict.zmp_support_rolling_angle;
+    let e = support_excursion(&model, &strict, &r, strict_edge, 0.04);
+    assert!(e < 5e-4, "{e}");
+    let e = support_excursion(&model, &on, &p, strict_edge, 0.0);
+    assert!(e > 0.05, "{e}");
     // Eq 9 as printed leaves it by 16.5 cm in the heel/toe double supports.
     let off = WalkOptions {
         zmp_support_margin: None,
         ..WalkOptions::default()
     };
     let q = plan_walk(&model, &off).unwrap();
-    let e = support_excursion(&model, &off, &q, Some(0.01), 0.0);
+    let e = support_excursion(&model, &off, &q, default_edge, 0.0);
     assert!(e > 0.15, "{e}");
 }
 
@@ -219,7 +222,7 @@ fn a_bad_support_margin_or_rolling_angle_is_an_error_naming_it() {
             other => panic!("{m}: {other:?}"),
         }
     }
-    for a in [-0.01, f64::NAN, 1.5] {
+    for a in [-0.01, f64::NAN, f64::INFINITY, 1.5] {
         let o = WalkOptions {
             zmp_support_rolling_angle: Some(a),
             ..WalkOptions::default()
@@ -230,6 +233,14 @@ fn a_bad_support_margin_or_rolling_angle_is_an_error_naming_it() {
             }
             other => panic!("{a}: {other:?}"),
         }
+    }
+    // The range's ends and None (every loaded sole whole) are accepted.
+    for a in [Some(0.0), Some(1.0), None] {
+        let o = WalkOptions {
+            zmp_support_rolling_angle: a,
+            ..WalkOptions::default()
+        };
+        plan_walk(&model, &o).unwrap();
     }
 }
 
@@ -250,33 +261,64 @@ fn builtin_with_left_foot_collision(edit: impl Fn(&str) -> String) -> RobotModel
 
 #[test]
 fn a_missing_sole_box_is_an_error_saying_what_the_nearest_box_misses() {
-    // The sole box 3 mm below the sole plane (bottom at z = -0.111 m in L_FOOT,
-    // the sole link L_SOLE at -0.108), as in TALOS's URDF.
-    let model = builtin_with_left_foot_collision(|c| {
-        assert_eq!(c.matches(r#"xyz="0 0 -0.093""#).count(), 1);
-        c.replace(r#"xyz="0 0 -0.093""#, r#"xyz="0 0 -0.096""#)
-    });
-    let err = plan_walk(&model, &WalkOptions::default()).unwrap_err();
-    match &err {
-        PlanError::NoSoleBox {
-            foot,
-            miss:
-                SoleBoxMiss::NoBoxInPlane {
-                    link,
-                    offset,
-                    spans_origin: true,
-                },
-        } => {
-            assert_eq!((foot.as_str(), link.as_str()), ("L_SOLE", "L_FOOT"));
-            assert!((offset + 0.003).abs() < 1e-9, "{offset}");
+    // The left foot's box (0.25 × 0.1 × 0.03 m at z = -0.093 in L_FOOT: its
+    // bottom at -0.108, the sole link L_SOLE's plane) moved by `(dx, dz)`.
+    let moved = |dx: f64, dz: f64| {
+        builtin_with_left_foot_collision(|c| {
+            assert_eq!(c.matches(r#"xyz="0 0 -0.093""#).count(), 1);
+            c.replace(
+                r#"xyz="0 0 -0.093""#,
+                &format!(r#"xyz="{dx} 0 {}""#, -0.093 + dz),
+            )
+        })
+    };
+    // (dx, dz, the offset and span the error reports, its words).
+    let cases = [
+        // 3 mm below the sole plane, as in TALOS's URDF.
+        (
+            0.0,
+            -0.003,
+            -0.003,
+            true,
+            "on `L_FOOT`, has its bottom face 3.0 mm below it",
+        ),
+        (
+            0.0,
+            0.002,
+            0.002,
+            true,
+            "has its bottom face 2.0 mm above it",
+        ),
+        // In the plane, but wholly ahead of the sole origin (x from 0.005 to 0.255 m).
+        (
+            0.13,
+            0.0,
+            0.0,
+            false,
+            "lies in that plane but does not reach from behind to ahead",
+        ),
+    ];
+    for (dx, dz, expect_offset, expect_span, words) in cases {
+        let err = plan_walk(&moved(dx, dz), &WalkOptions::default()).unwrap_err();
+        match &err {
+            PlanError::NoSoleBox {
+                foot,
+                miss:
+                    SoleBoxMiss::NearestBoxMisses {
+                        link,
+                        offset,
+                        spans_origin,
+                    },
+            } => {
+                assert_eq!((foot.as_str(), link.as_str()), ("L_SOLE", "L_FOOT"));
+                assert!((offset - expect_offset).abs() < 1e-9, "{offset}");
+                assert_eq!(*spans_origin, expect_span);
+            }
+            other => panic!("{other}"),
         }
-        other => panic!("{other}"),
+        let text = err.to_string();
+        assert!(text.contains(words), "{text}");
     }
-    let text = err.to_string();
-    assert!(
-        text.contains("`L_FOOT`, has its bottom face 3.0 mm below"),
-        "{text}"
-    );
     // No box at all (a sphere instead).
     let model = builtin_with_left_foot_collision(|c| {
         c.replace(
@@ -295,5 +337,9 @@ fn a_missing_sole_box_is_an_error_saying_what_the_nearest_box_misses() {
         ),
         "{err}"
     );
-    assert!(err.to_string().contains("has a collision box"), "{err}");
+    assert!(
+        err.to_string()
+            .contains("neither the foot link nor the links it is welded to have a collision box"),
+        "{err}"
+    );
 }

@@ -12,6 +12,9 @@
 //!   to P with origins `T ∘ origin`.
 
 use rapier3d_urdf::urdf_rs;
+use sqd_core::nalgebra::{Matrix3, Vector3};
+
+use crate::rigid_parts::{self, RigidPart};
 
 type Mat3 = [[f64; 3]; 3];
 
@@ -45,16 +48,6 @@ fn mul(a: &Mat3, b: &Mat3) -> Mat3 {
         }
     }
     c
-}
-
-fn transpose(a: &Mat3) -> Mat3 {
-    let mut t = [[0.0; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            t[i][j] = a[j][i];
-        }
-    }
-    t
 }
 
 fn apply(a: &Mat3, v: [f64; 3]) -> [f64; 3] {
@@ -130,51 +123,31 @@ fn combine(parent: &urdf_rs::Inertial, child: &urdf_rs::Inertial, t: &Frame) -> 
     let part = |inr: &urdf_rs::Inertial, f: &Frame| {
         let o = f.compose(&Frame::from_pose(&inr.origin));
         let i = &inr.inertia;
-        let local = [
-            [i.ixx, i.ixy, i.ixz],
-            [i.ixy, i.iyy, i.iyz],
-            [i.ixz, i.iyz, i.izz],
-        ];
-        (
-            inr.mass.value,
-            o.t,
-            mul(&mul(&o.r, &local), &transpose(&o.r)),
-        )
+        let local = Matrix3::new(
+            i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+        );
+        let r = Matrix3::from_fn(|a, b| o.r[a][b]);
+        RigidPart {
+            mass: inr.mass.value,
+            com: Vector3::from(o.t),
+            inertia: r * local * r.transpose(),
+        }
     };
-    let parts = [part(parent, &Frame::IDENTITY), part(child, t)];
-    let m: f64 = parts.iter().map(|p| p.0).sum();
-    let mut c = [0.0; 3];
-    if m > 0.0 {
-        for p in &parts {
-            for (ck, pk) in c.iter_mut().zip(p.1) {
-                *ck += p.0 * pk / m;
-            }
-        }
-    }
-    let mut inertia = [[0.0; 3]; 3];
-    for (mi, ci, ii) in &parts {
-        let d = [0, 1, 2].map(|k| ci[k] - c[k]);
-        let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-        for a in 0..3 {
-            for b in 0..3 {
-                let e = if a == b { d2 } else { 0.0 };
-                inertia[a][b] += ii[a][b] + mi * (e - d[a] * d[b]);
-            }
-        }
-    }
+    let body = rigid_parts::combine(&[part(parent, &Frame::IDENTITY), part(child, t)]);
+    let i = &body.inertia;
     urdf_rs::Inertial {
         origin: urdf_rs::Pose {
-            xyz: urdf_rs::Vec3(c),
+            xyz: urdf_rs::Vec3(body.com.into()),
             rpy: urdf_rs::Vec3([0.0; 3]),
         },
-        mass: urdf_rs::Mass { value: m },
+        mass: urdf_rs::Mass { value: body.mass },
         inertia: urdf_rs::Inertia {
-            ixx: inertia[0][0],
-            ixy: inertia[0][1],
-            ixz: inertia[0][2],
-            iyy: inertia[1][1],
-            iyz: inertia[1][2],
-            izz: inertia[2][2],
+            ixx: i[(0, 0)],
+            ixy: i[(0, 1)],
+            ixz: i[(0, 2)],
+            iyy: i[(1, 1)],
+            iyz: i[(1, 2)],
+            izz: i[(2, 2)],
         },
     }
 }

@@ -1,4 +1,4 @@
-//! JVRC-1 from `../shared/models` (skipped with a message when absent).
+//! JVRC-1 and TALOS from `../shared/models` (skipped with a message when absent).
 
 use sqd_sim::sim::{RobotDescription, SimConfig, Simulator};
 
@@ -97,10 +97,11 @@ fn jvrc1_loads_with_its_mass_couples_mimic_joints_and_stands_5_s() {
     );
 }
 
-/// TALOS (PAL Robotics) from `../shared/models`: its URDF gives sensor frames
-/// (`rgbd_optical_frame`, …) a 10 g point mass with an all-zero inertia tensor;
-/// welded by fixed joints to bodies with inertia, they are exact point masses
-/// (they used to be refused as "not positive definite").
+/// TALOS (PAL Robotics) from `../shared/models`: its URDF gives three sensor
+/// frames (`rgbd_optical_frame` 10 g, the wrists' `*_ft_tool_link` 1 g) a
+/// point mass with an all-zero inertia tensor; welded by fixed joints to bodies
+/// with inertia, they are exact point masses (they used to be refused as "not
+/// positive definite").
 #[test]
 fn talos_with_point_mass_frames_loads_with_its_mass_and_stands_3_s() {
     let Some(models) = shared_models() else {
@@ -120,7 +121,7 @@ fn talos_with_point_mass_frames_loads_with_its_mass_and_stands_3_s() {
             l.inertial.mass.value > 0.0 && [i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz] == [0.0; 6]
         })
         .count();
-    assert!(point_masses > 0, "the test needs TALOS's point-mass frames");
+    assert_eq!(point_masses, 3, "TALOS's point-mass frames");
     let urdf_mass = desc.mass();
     let mut sim = Simulator::new(desc, SimConfig::default()).unwrap();
     // Lumping keeps every gram; rapier holds f32.
@@ -131,30 +132,28 @@ fn talos_with_point_mass_frames_loads_with_its_mass_and_stands_3_s() {
     );
     let q = vec![0.0; sim.joint_names().len()];
     let mg = sim.mass() * G;
-    let z0 = sim.sensors().base_position[2];
-    let (mut sum_f, mut count) = (0.0, 0);
+    // The last second of 3 s (after the landing transient), cycle by cycle.
+    let (mut worst_force, mut worst_zmp) = (0.0f64, 0.0f64);
+    let mut z = (f64::INFINITY, f64::NEG_INFINITY);
     for i in 0..1500 {
         let s = sim.step_with(&q).unwrap();
         if i >= 1000 {
-            sum_f += s.total_normal_force();
-            count += 1;
+            assert_eq!(s.foot_contact, [true, true], "at t = {}", s.t);
+            worst_force = worst_force.max((s.total_normal_force() / mg - 1.0).abs());
+            let d = ((s.zmp[0] - s.com[0]).powi(2) + (s.zmp[1] - s.com[1]).powi(2)).sqrt();
+            worst_zmp = worst_zmp.max(d);
+            z = (z.0.min(s.base_position[2]), z.1.max(s.base_position[2]));
         }
     }
-    let s = sim.sensors().clone();
-    let zmp_to_com = ((s.zmp[0] - s.com[0]).powi(2) + (s.zmp[1] - s.com[1]).powi(2)).sqrt();
     println!(
-        "TALOS 3 s: {point_masses} point-mass links, mass {:.4} kg, mean ΣFz/mg over the last 1 s {:.6}, base z {:.4} → {:.4} m, |ZMP − CoM_xy| {:.2e} m",
+        "TALOS, the last 1 s of 3 s: mass {:.4} kg, worst |ΣFz/mg − 1| {worst_force:.2e}, worst |ZMP − CoM_xy| {worst_zmp:.2e} m, pelvis height range {:.2e} m",
         sim.mass(),
-        sum_f / count as f64 / mg,
-        z0,
-        s.base_position[2],
-        zmp_to_com
+        z.1 - z.0
     );
-    // The bounds of the built-in robot's 10 s standing test (issue 5): both feet
-    // loaded, the weight carried within 0.5 %, the ZMP within 2 mm of the CoM
-    // ground projection, the pelvis within 1 cm of its height (servo sag).
-    assert_eq!(s.foot_contact, [true, true]);
-    assert!(((sum_f / count as f64) / mg - 1.0).abs() < 0.005);
-    assert!(zmp_to_com < 0.002, "{zmp_to_com}");
-    assert!((s.base_position[2] - z0).abs() < 0.01);
+    // The bounds of the built-in robot's 10 s standing test (issue 5), cycle by
+    // cycle: the weight carried within 0.5 %, the ZMP within 2 mm of the CoM
+    // ground projection, no drift (the pelvis height within 1 mm).
+    assert!(worst_force < 0.005, "{worst_force}");
+    assert!(worst_zmp < 0.002, "{worst_zmp}");
+    assert!(z.1 - z.0 < 0.001, "{:?}", z);
 }
