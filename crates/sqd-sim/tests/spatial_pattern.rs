@@ -209,30 +209,24 @@ fn the_planned_zmp_stays_inside_the_planned_support_region() {
 #[test]
 fn a_bad_support_margin_or_rolling_angle_is_an_error_naming_it() {
     let model = RobotModel::builtin().unwrap();
+    let refused_naming = |o: WalkOptions, expect: &str| match plan_walk(&model, &o) {
+        Err(PlanError::Core(sqd_core::Error::OutOfRange { name, .. })) => assert_eq!(name, expect),
+        other => panic!("{o:?}: {other:?}"),
+    };
     // Negative, non-finite, and half the sole length (0.125 m: a flat sole's region a point).
     for m in [-0.01, f64::NAN, f64::INFINITY, 0.125, 0.2] {
         let o = WalkOptions {
             zmp_support_margin: Some(m),
             ..WalkOptions::default()
         };
-        match plan_walk(&model, &o) {
-            Err(PlanError::Core(sqd_core::Error::OutOfRange { name, .. })) => {
-                assert_eq!(name, "zmp_support_margin")
-            }
-            other => panic!("{m}: {other:?}"),
-        }
+        refused_naming(o, "zmp_support_margin");
     }
     for a in [-0.01, f64::NAN, f64::INFINITY, 1.5] {
         let o = WalkOptions {
             zmp_support_rolling_angle: Some(a),
             ..WalkOptions::default()
         };
-        match plan_walk(&model, &o) {
-            Err(PlanError::Core(sqd_core::Error::OutOfRange { name, .. })) => {
-                assert_eq!(name, "zmp_support_rolling_angle")
-            }
-            other => panic!("{a}: {other:?}"),
-        }
+        refused_naming(o, "zmp_support_rolling_angle");
     }
     // The range's ends and None (every loaded sole whole) are accepted.
     for a in [Some(0.0), Some(1.0), None] {
