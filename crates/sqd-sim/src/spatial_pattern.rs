@@ -304,15 +304,7 @@ pub fn plan_walk(model: &RobotModel, options: &WalkOptions) -> Result<SpatialPat
         }
     }
     if let Some(a) = options.zmp_support_rolling_angle {
-        if !(a.is_finite() && (0.0..=1.0).contains(&a)) {
-            return Err(PlanError::Core(sqd_core::Error::OutOfRange {
-                name: "zmp_support_rolling_angle",
-                value: a,
-                min: 0.0,
-                max: 1.0,
-                bounds: sqd_core::Bounds::Closed,
-            }));
-        }
+        crate::walk::check_within("zmp_support_rolling_angle", a, 1.0)?;
     }
     let masses = MassModel::new(model.point_masses())?;
     let biped = Biped {
