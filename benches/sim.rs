@@ -12,9 +12,10 @@
 //! code, on a humanoid of the same structure (floating base + two 6-joint legs
 //! = 13 bodies, 18 DoF, implicit spring servos, box feet on the ground, one
 //! solver iteration, 1 ms, no joint limits), standing for 1 s. The simulator's
-//! `sensing_only` runs faster than it (by 19 % on 2026-12-13): the robots differ
+//! `sensing_only` runs faster than it (by 21 % on 2026-12-13): the robots differ
 //! (masses, collision shapes — a ball on every link here — and collider sets),
-//! so the difference is not what the sensing costs.
+//! so the difference is not what the sensing costs. Both run on the workspace's
+//! patched rapier3d (`vendor/README.md`: 22 % faster than upstream, same results).
 //! Run: `cargo bench --bench sim -- --warm-up-time 1 --measurement-time 3`.
 
 use std::hint::black_box;

@@ -2,9 +2,12 @@
 # Runs every test of the project: installs the Python package with its test
 # extras (this builds the Rust extension once, in release mode), then the Rust
 # tests (release mode: the simulator tests are too slow in debug) and the
-# Python tests.
+# Python tests. The vendored rapier3d (vendor/README.md) is not a workspace
+# member: its patch's own tests run from its manifest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 python3 -m pip install --quiet ".[test]"
 cargo test --release --workspace
+cargo test --release --manifest-path vendor/rapier3d/Cargo.toml \
+    --target-dir target/rapier3d-patch --lib sqd_patch_test
 python3 -m pytest -q python/tests
