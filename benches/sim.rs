@@ -15,7 +15,8 @@
 //! `sensing_only` runs faster than it (by 21 % on 2026-12-13): the robots differ
 //! (masses, collision shapes — a ball on every link here — and collider sets),
 //! so the difference is not what the sensing costs. Both run on the workspace's
-//! patched rapier3d (`vendor/README.md`: 22 % faster than upstream, same results).
+//! patched rapier3d (`vendor/README.md`; same results as upstream, and the
+//! simulator's variants take 20–26 % less time than on it).
 //! Run: `cargo bench --bench sim -- --warm-up-time 1 --measurement-time 3`.
 
 use std::hint::black_box;
