@@ -247,7 +247,10 @@ def test_ctrl_c_inside_a_progress_write_is_not_lost():
 
         def write(self, text):
             self.texts.append(text)
-            if len(self.texts) == 3:
+            # The bar's first write after its 0 %: tqdm writes at most every
+            # 0.1 s, and the walk (7.7 s at about 20x real time) can be over
+            # by the write after it.
+            if len(self.texts) == 2:
                 raise KeyboardInterrupt
             return len(text)
 
@@ -262,7 +265,7 @@ def test_ctrl_c_inside_a_progress_write_is_not_lost():
     # The walk stopped at the interrupting write: closing the bar afterwards
     # only repeats the progress that write showed.
     shown = [int(n) for t in stream.texts for n in re.findall(r"(\d+)/100", t)]
-    assert len(shown) >= 3 and shown[-1] == shown[2] < 100, stream.texts
+    assert len(shown) >= 2 and shown[-1] == shown[1] < 100, stream.texts
 
 
 def test_the_walk_figures_are_written_from_a_run(short_run, tmp_path):
